@@ -1,0 +1,54 @@
+#include "app_util.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include <glog/logging.h>
+
+namespace mocap {
+
+void InitTool(const char* argv0) {
+  google::InitGoogleLogging(argv0);
+  FLAGS_logtostderr = true;
+  FLAGS_minloglevel = google::GLOG_WARNING;
+}
+
+int ReportStatus(const std::string& tool, const Status& status) {
+  if (status.ok()) return kExitOk;
+  std::cerr << tool << ": " << status.message() << std::endl;
+  return kExitBadInput;
+}
+
+bool ParseCommandLine(CLI::App& app, int argc, char** argv, int* exit_code) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    *exit_code = app.exit(e);
+    return false;
+  } catch (const CLI::CallForAllHelp& e) {
+    *exit_code = app.exit(e);
+    return false;
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    *exit_code = kExitBadUsage;
+    return false;
+  }
+  return true;
+}
+
+ProgressLine::ProgressLine(std::string tool, std::string unit, int total)
+    : tool_(std::move(tool)), unit_(std::move(unit)), total_(total), enabled_(isatty(2) != 0) {}
+
+ProgressLine::~ProgressLine() {
+  if (enabled_) std::fprintf(stderr, "\n");
+}
+
+void ProgressLine::Update(int done) {
+  if (!enabled_) return;
+  std::fprintf(stderr, "\r%s: %d/%d %s", tool_.c_str(), done, total_, unit_.c_str());
+  std::fflush(stderr);
+}
+
+}  // namespace mocap

@@ -1,0 +1,40 @@
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "mocap/core/status.h"
+
+namespace mocap {
+
+// Exit codes of every tool (DESIGN.md §7).
+constexpr int kExitOk = 0;
+constexpr int kExitBadInput = 1;
+constexpr int kExitBadUsage = 2;
+
+// Sets up logging for a command-line tool (warnings and errors to stderr, no log files).
+void InitTool(const char* argv0);
+
+// Prints "<tool>: <message>" on one line to stderr and returns kExitBadInput, or returns kExitOk.
+int ReportStatus(const std::string& tool, const Status& status);
+
+// Parses the command line; on --help returns kExitOk through *exit_code, on bad usage prints
+// CLI11's message and sets kExitBadUsage. Returns true when the tool should go on.
+bool ParseCommandLine(CLI::App& app, int argc, char** argv, int* exit_code);
+
+// A progress line on a terminal ("tool: 120/300 frames"), nothing when stderr is not a terminal.
+class ProgressLine {
+ public:
+  ProgressLine(std::string tool, std::string unit, int total);
+  ~ProgressLine();
+  void Update(int done);
+
+ private:
+  std::string tool_;
+  std::string unit_;
+  int total_;
+  bool enabled_;
+};
+
+}  // namespace mocap

@@ -1,0 +1,21 @@
+# Modules in dependency order: a module uses only modules listed before it (DESIGN.md §2).
+set(MOCAP_MODULES core io sensor body render preprocess energy detection tracking calibration
+    shape synth eval)
+
+if(MOCAP_BUILD_TESTS)
+  add_library(mocap_test_main STATIC mocap/testing/test_main.cc mocap/testing/testing.cc)
+  target_include_directories(mocap_test_main PUBLIC ${PROJECT_SOURCE_DIR}/libmocap)
+  target_link_libraries(mocap_test_main PUBLIC GTest::gtest glog::glog Eigen3::Eigen)
+endif()
+
+foreach(module ${MOCAP_MODULES})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mocap/${module}/CMakeLists.txt)
+    add_subdirectory(mocap/${module})
+  endif()
+endforeach()
+
+# The one public target: mocap::mocap links every module.
+get_property(module_targets GLOBAL PROPERTY MOCAP_MODULE_TARGETS)
+add_library(mocap INTERFACE)
+target_link_libraries(mocap INTERFACE ${module_targets})
+add_library(mocap::mocap ALIAS mocap)

@@ -1,0 +1,8 @@
+# End-to-end tests over whole sequences and the installed package.
+foreach(test_source install_test)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${test_source}.cmake)
+    add_test(NAME e2e/${test_source}
+      COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/${test_source}.cmake)
+  endif()
+endforeach()
