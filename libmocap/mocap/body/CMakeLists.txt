@@ -1,4 +1,26 @@
 mocap_add_module(NAME body
-  SRCS skeleton.cc body_model.cc
-  PUBLIC_LINK mocap_core
-  PRIVATE_LINK)
+  SRCS skeleton.cc body_model.cc skinning.cc body_shape.cc mesh_check.cc template_body.cc motion.cc builtin_motions.cc retarget.cc body_io.cc makehuman_import.cc
+  PUBLIC_LINK mocap_core mocap_io
+  PRIVATE_LINK OpenMeshCore TBB::tbb yaml-cpp nlohmann_json::nlohmann_json)
+
+mocap_add_test(MODULE body NAME skeleton_test SRCS skeleton_test.cc LINK mocap_body)
+mocap_add_test(MODULE body NAME skinning_test SRCS skinning_test.cc LINK mocap_body)
+mocap_add_test(MODULE body NAME motion_test SRCS motion_test.cc LINK mocap_body)
+mocap_add_test(MODULE body NAME body_io_test SRCS body_io_test.cc LINK mocap_body OpenMeshCore)
+mocap_add_test(MODULE body NAME makehuman_import_test SRCS makehuman_import_test.cc LINK mocap_body)
+mocap_add_test(MODULE body NAME builtin_motions_test SRCS builtin_motions_test.cc LINK mocap_body)
+mocap_add_test(MODULE body NAME retarget_test SRCS retarget_test.cc LINK mocap_body)
+mocap_add_test(MODULE body NAME body_shape_test SRCS body_shape_test.cc LINK mocap_body)
+mocap_add_test(MODULE body NAME mesh_check_test SRCS mesh_check_test.cc LINK mocap_body)
+mocap_add_test(MODULE body NAME template_body_test SRCS template_body_test.cc LINK mocap_body)
+# Our motion BVH files load in three.js's BVHLoader (see io/bvh_threejs_test; skips without node).
+if(MOCAP_BUILD_TESTS)
+  add_executable(motion_bvh_threejs_writer motion_bvh_threejs_writer.cc)
+  target_compile_options(motion_bvh_threejs_writer PRIVATE ${MOCAP_WARNING_FLAGS})
+  target_link_libraries(motion_bvh_threejs_writer PRIVATE mocap_body glog::glog)
+  set_target_properties(motion_bvh_threejs_writer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  add_test(NAME body/motion_bvh_threejs_test
+    COMMAND sh ${PROJECT_SOURCE_DIR}/libmocap/mocap/io/bvh_threejs_test.sh ${PROJECT_BINARY_DIR}/npm
+            ${PROJECT_BINARY_DIR}/tests/motion_bvh_threejs_body $<TARGET_FILE:motion_bvh_threejs_writer>)
+  set_tests_properties(body/motion_bvh_threejs_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
+endif()

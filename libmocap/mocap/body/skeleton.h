@@ -94,12 +94,25 @@ struct Site {
 // The rest pose is the pose with every joint DoF zero.
 class Skeleton {
  public:
+  // The fixed 36-DoF layout with FromJointCentres' axes, limits and sites for a standard adult
+  // (about 1.75 m, A-pose, feet on y = 0).
   Skeleton();
 
   // A skeleton with the standard DoF axes and anatomical limits, built from the rest joint centres
   // (index by PartIndex; the pelvis entry is the root joint centre, between the hips) and the rest
   // centre of the head. Axes follow the limbs' rest directions, so A-pose and T-pose rests both
   // work: flexion swings a limb forward or back, abduction sideways, twist turns about the bone.
+  // Signs (d = rest bone direction, joint -> child joint; the hand and foot use the forearm and
+  // shank directions, the spine and neck fixed body axes):
+  //   waist / neck flexion about +X: bends forward; side bend about +Z: tilts toward the
+  //   subject's right; upper_back / neck twist about +Y: turns the face toward the subject's left.
+  //   shoulder / hip flexion a = normalised d x (+Z): swings the limb forward (in a T-pose the
+  //   shoulder's is horizontal flexion); abduction b = +-(a x d): swings it away from the midline
+  //   (mirrored left / right), its limits shifted by the rest's own abduction; twist = d (on both
+  //   sides, so twists are not mirror-symmetric). elbow flexion a: the forearm comes forward;
+  //   knee flexion -a: the shank bends backward; wrist flexion a: the hand comes forward; ankle
+  //   flexion a: dorsiflexion (toes up). A bone within ~12 degrees of +Z uses -X made
+  //   perpendicular to d as a; a zero-length bone is taken to point down.
   static Skeleton FromJointCentres(const std::array<Eigen::Vector3d, kNumParts>& joint_centres,
                                    const Eigen::Vector3d& head_centre);
 

@@ -1,0 +1,93 @@
+// mocap-body export builtin:default|BODY_DIR --out DIR [--shape k=v,...]
+// mocap-body import-makehuman MAKEHUMAN_DIR --out DIR
+// mocap-body info builtin:default|BODY_DIR [--shape k=v,...]
+// Body folders (DESIGN.md §4, docs/body_model.md): write the generated body, import MakeHuman's
+// base mesh, or describe a body.
+#include <array>
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "app_util.h"
+#include "mocap/body/body_io.h"
+#include "mocap/body/makehuman_import.h"
+#include "mocap/body/mesh_check.h"
+
+namespace {
+
+using namespace mocap;
+
+void PrintInfo(const std::string& spec, const BodyModel& body) {
+  const MeshTopologyReport topology = AnalyseMeshTopology(body.rest_vertices, body.triangles);
+  std::array<int, kNumParts> counts{};
+  for (uint8_t label : body.labels) ++counts[label];
+  std::printf("body: %s\n", spec.c_str());
+  std::printf("vertices: %d\n", body.num_vertices());
+  std::printf("faces: %d\n", body.num_triangles());
+  std::printf("height: %.3f m\n",
+              body.rest_vertices.row(1).maxCoeff() - body.rest_vertices.row(1).minCoeff());
+  std::printf("volume: %.4f m^3\n", topology.volume);
+  std::printf("watertight: %s\n", topology.watertight() ? "yes" : "no");
+  if (!topology.watertight()) std::printf("topology: %s\n", topology.ToString().c_str());
+  std::printf("parts (vertices labelled):\n");
+  for (int p = 0; p < kNumParts; ++p) {
+    std::printf("  %-16s %6d\n", PartName(PartFromIndex(p)), counts[p]);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  InitTool(argv[0]);
+  const std::string tool = "mocap-body";
+  CLI::App app(
+      "Writes, imports and describes body models (folders of skeleton.yaml, mesh.ply, "
+      "skinning.csv).",
+      tool);
+  app.require_subcommand(1);
+
+  std::string export_spec, export_out, export_shape;
+  CLI::App* export_cmd = app.add_subcommand("export", "write a body as a body folder");
+  export_cmd->add_option("body", export_spec, "builtin:default or a body folder")->required();
+  export_cmd->add_option("--out", export_out, "body folder to write")->required();
+  export_cmd->add_option("--shape", export_shape,
+                         "shape of builtin:default, e.g. height=1.8,hip_width=1.1");
+
+  std::string makehuman_dir, makehuman_out;
+  CLI::App* import_cmd = app.add_subcommand(
+      "import-makehuman", "import MakeHuman's hm08 base mesh with the cmu_mb rig and weights");
+  import_cmd
+      ->add_option("makehuman", makehuman_dir,
+                   "folder with base.obj, basemesh_vertex_groups.json and rigs/")
+      ->required();
+  import_cmd->add_option("--out", makehuman_out, "body folder to write")->required();
+
+  std::string info_spec, info_shape;
+  CLI::App* info_cmd = app.add_subcommand("info", "print a body's size, topology and parts");
+  info_cmd->add_option("body", info_spec, "builtin:default or a body folder")->required();
+  info_cmd->add_option("--shape", info_shape, "shape of builtin:default");
+
+  int exit_code = kExitOk;
+  if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
+
+  BodyModel body;
+  if (export_cmd->parsed()) {
+    Status status = LoadBody(export_spec, export_shape, &body);
+    if (status.ok()) status = WriteBodyFolder(export_out, body);
+    if (!status.ok()) return ReportStatus(tool, status);
+    std::cerr << tool << ": wrote " << export_out << " (" << body.num_vertices() << " vertices, "
+              << body.num_triangles() << " triangles)\n";
+  } else if (import_cmd->parsed()) {
+    MakeHumanImportSummary summary;
+    Status status = ImportMakeHuman(makehuman_dir, &body, &summary);
+    if (status.ok()) status = WriteBodyFolder(makehuman_out, body);
+    if (!status.ok()) return ReportStatus(tool, status);
+    std::cerr << tool << ": " << summary.ToString() << "\n";
+    std::cerr << tool << ": wrote " << makehuman_out << "\n";
+  } else if (info_cmd->parsed()) {
+    const Status status = LoadBody(info_spec, info_shape, &body);
+    if (!status.ok()) return ReportStatus(tool, status);
+    PrintInfo(info_spec, body);
+  }
+  return kExitOk;
+}

@@ -1,0 +1,42 @@
+// mocap-eval --result RESULT --truth SEQ [--json FILE] [--align none|rigid] [--chart FILE.png]
+// Joint-position metrics of a tracking result against ground truth (DESIGN.md §6,
+// docs/metrics.md): a table on stdout, optionally the JSON and the per-joint chart.
+#include <iostream>
+#include <string>
+
+#include "app_util.h"
+#include "mocap/eval/evaluate.h"
+#include "mocap/io/file_util.h"
+
+int main(int argc, char** argv) {
+  using namespace mocap;
+  InitTool(argv[0]);
+  const std::string tool = "mocap-eval";
+  CLI::App app("Compares a tracking result's joints with the ground truth of a sequence.", tool);
+  std::string result_dir, truth, json_path, chart_path, align_name = "none";
+  app.add_option("--result", result_dir, "result folder (joints.csv, summary.json)")->required();
+  app.add_option("--truth", truth, "sequence folder with truth/joints.csv, or a joints.csv")
+      ->required();
+  app.add_option("--json", json_path, "write the metrics as JSON to this file");
+  app.add_option("--align", align_name, "none, or rigid: fit one rigid transform first")
+      ->check(CLI::IsMember({"none", "rigid"}));
+  app.add_option("--chart", chart_path, "write the per-joint error chart (PNG) to this file");
+  int exit_code = kExitOk;
+  if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
+
+  EvalOptions options;
+  AlignFromName(align_name, &options.align);  // checked by CLI11
+  EvalReport report;
+  const Status status = EvaluateRun(result_dir, truth, options, &report);
+  if (!status.ok()) return ReportStatus(tool, status);
+  std::cout << FormatEvalTable(report);
+  if (!json_path.empty()) {
+    const Status written = WriteFileAtomically(json_path, EvalReportToJson(report));
+    if (!written.ok()) return ReportStatus(tool, written);
+  }
+  if (!chart_path.empty()) {
+    const Status written = WriteErrorChart(report, chart_path);
+    if (!written.ok()) return ReportStatus(tool, written);
+  }
+  return kExitOk;
+}

@@ -1,0 +1,73 @@
+// mocap-synth: a synthetic sequence of a body moving in front of simulated Kinect v1 sensors
+// (DESIGN.md §7, §8; docs/simulator.md).
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "app_util.h"
+#include "mocap/body/body_io.h"
+#include "mocap/body/body_shape.h"
+#include "mocap/body/retarget.h"
+#include "mocap/io/rig_io.h"
+#include "mocap/synth/simulator.h"
+
+int main(int argc, char** argv) {
+  using namespace mocap;
+  InitTool(argv[0]);
+  const std::string tool = "mocap-synth";
+  CLI::App app{
+      "Synthesises a depth (and colour) sequence with ground truth: a body following a "
+      "motion, seen by simulated Kinect v1 sensors in a room."};
+  std::string motion_spec, out_dir, subject = "builtin:default", shape,
+                                    rig_spec = "builtin:two-kinect";
+  std::string noise = "kinect-v1";
+  SimulatorOptions options;
+  bool interference = false;
+  app.add_option("--motion", motion_spec, "FILE.bvh, a poses .csv, or builtin:NAME")->required();
+  app.add_option("--out", out_dir, "output sequence folder")->required();
+  app.add_option("--subject", subject, "builtin:default or a body folder")->capture_default_str();
+  app.add_option("--shape", shape, "body shape of builtin:default, e.g. height=1.8,hip_width=1.1");
+  app.add_option("--rig", rig_spec, "builtin:two-kinect or a rig.yaml")->capture_default_str();
+  app.add_option("--frames", options.frames, "output frames (0 = to the end of the motion)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--start", options.start, "first motion frame")->check(CLI::NonNegativeNumber);
+  app.add_option("--noise", noise, "sensor model")
+      ->check(CLI::IsMember({"kinect-v1", "none"}))
+      ->capture_default_str();
+  app.add_option("--seed", options.seed, "random seed")->capture_default_str();
+  app.add_flag("--interference", interference,
+               "add the mutual interference of the sensors (extra dropouts, kinect-v1 only)");
+  app.add_option("--threads", options.threads, "worker threads (0 = all cores)")
+      ->check(CLI::NonNegativeNumber);
+  int exit_code = kExitOk;
+  if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
+  ParseSensorNoise(noise, &options.noise);
+  if (interference) options.kinect.interference_fraction = 0.03;
+
+  // The cheap checks first: building the template body takes seconds.
+  CameraRig rig;
+  Status status = ParseRigSpec(rig_spec, &rig);
+  if (!status.ok()) return ReportStatus(tool, status);
+  if (motion_spec.rfind("builtin:", 0) != 0 && !std::filesystem::is_regular_file(motion_spec))
+    return ReportStatus(tool, Status::Error(motion_spec + ": no such file"));
+  if (subject == "builtin:default") {
+    BodyShape body_shape;
+    status = BodyShape::Parse(shape, &body_shape);
+    if (!status.ok()) return ReportStatus(tool, status.WithContext("--shape"));
+  }
+  BodyModel body;
+  status = LoadBody(subject, shape, &body);
+  if (!status.ok()) return ReportStatus(tool, status);
+  Motion motion;
+  status = LoadMotion(motion_spec, body.skeleton, &motion);
+  if (!status.ok()) return ReportStatus(tool, status);
+
+  std::unique_ptr<ProgressLine> progress;
+  options.progress = [&](int done, int total) {
+    if (!progress) progress = std::make_unique<ProgressLine>(tool, "frames", total);
+    progress->Update(done);
+  };
+  status = SimulateSequence(body, motion, rig, options, out_dir);
+  progress.reset();
+  return ReportStatus(tool, status);
+}

@@ -1,0 +1,1032 @@
+#include "mocap/body/body_io.h"
+
+#include <fcntl.h>   // AT_FDCWD
+#include <stdio.h>   // renameat2
+#include <unistd.h>  // getpid
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+#include <glog/logging.h>
+#include <yaml-cpp/yaml.h>
+
+#include "mocap/body/body_shape.h"
+#include "mocap/body/template_body.h"
+#include "mocap/io/csv.h"
+#include "mocap/io/file_util.h"
+
+namespace mocap {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kBuiltinDefault = "builtin:default";
+constexpr const char* kFormatName = "libmocap-body";
+
+// The evaluation joints of DESIGN.md §5: every body must carry them as sites.
+constexpr const char* kEvaluationSites[] = {
+    "head",       "neck",        "torso",      "left_shoulder", "right_shoulder",
+    "left_elbow", "right_elbow", "left_wrist", "right_wrist",   "left_hip",
+    "right_hip",  "left_knee",   "right_knee", "left_ankle",    "right_ankle"};
+
+// ---------------------------------------------------------------------------------------------
+// Numbers as text.
+
+// Shortest text that reads back to exactly the same double; YAML's spelling of infinities.
+std::string YamlNumber(double value) {
+  if (std::isinf(value)) return value > 0 ? ".inf" : "-.inf";
+  return FormatDouble(value);
+}
+
+// Shortest text that reads back (through a double) to exactly the same float.
+std::string FloatText(float value) {
+  char buffer[32];
+  const auto [end, error] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  CHECK(error == std::errc());
+  return std::string(buffer, end);
+}
+
+std::string VectorYaml(const Eigen::Vector3d& v) {
+  return "[" + YamlNumber(v.x()) + ", " + YamlNumber(v.y()) + ", " + YamlNumber(v.z()) + "]";
+}
+
+// Names are written unquoted, so they are restricted to what needs no quoting in YAML or CSV
+// and cannot be read as YAML's null.
+bool IsPlainName(const std::string& name) {
+  if (name.empty() || name == "null" || name == "Null" || name == "NULL") return false;
+  if (!(std::isalnum(static_cast<unsigned char>(name[0])) || name[0] == '_')) return false;
+  for (char c : name) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) {
+      return false;
+    }
+  }
+  return true;
+}
+
+const char* DofTypeName(DofType type) {
+  switch (type) {
+    case DofType::kTranslation:
+      return "translation";
+    case DofType::kRootRotation:
+      return "root_rotation";
+    case DofType::kHinge:
+      return "hinge";
+  }
+  return "unknown";
+}
+
+bool DofTypeFromName(const std::string& name, DofType* type) {
+  for (DofType t : {DofType::kTranslation, DofType::kRootRotation, DofType::kHinge}) {
+    if (name == DofTypeName(t)) {
+      *type = t;
+      return true;
+    }
+  }
+  return false;
+}
+
+// ---------------------------------------------------------------------------------------------
+// skeleton.yaml
+
+Status SkeletonYaml(const Skeleton& skeleton, std::string* text) {
+  std::ostringstream out;
+  out << "# libmocap body skeleton (docs/body_model.md): metres and radians, rest pose in the\n"
+         "# skeleton frame (+Y up, the subject faces +Z, its left is +X).\n";
+  out << "format: " << kFormatName << "\n";
+  out << "version: " << kBodyFolderVersion << "\n";
+  out << "parts:\n";
+  for (int p = 0; p < kNumParts; ++p) {
+    const Part part = PartFromIndex(p);
+    Part parent;
+    out << "  - {name: " << PartName(part)
+        << ", parent: " << (ParentPart(part, &parent) ? PartName(parent) : "~")
+        << ", joint: " << JointName(part)
+        << ", rest_joint_centre: " << VectorYaml(skeleton.rest_joint_centre(part)) << "}\n";
+  }
+  out << "dofs:\n";
+  for (const Dof& dof : skeleton.dofs()) {
+    if (!IsPlainName(dof.name)) return Status::Error("DoF name \"" + dof.name + "\" is not plain");
+    out << "  - {name: " << dof.name << ", type: " << DofTypeName(dof.type)
+        << ", part: " << PartName(dof.part) << ", axis: " << VectorYaml(dof.axis)
+        << ", lower: " << YamlNumber(dof.lower) << ", upper: " << YamlNumber(dof.upper) << "}\n";
+  }
+  out << "sites:\n";
+  for (const Site& site : skeleton.sites()) {
+    if (!IsPlainName(site.name)) {
+      return Status::Error("site name \"" + site.name +
+                           "\" must be letters, digits, '_', '-' and '.' (not first)");
+    }
+    out << "  - {name: " << site.name << ", part: " << PartName(site.part)
+        << ", rest_position: " << VectorYaml(site.rest_position) << "}\n";
+  }
+  *text = out.str();
+  return Status::Ok();
+}
+
+// Reads skeleton.yaml; every error is "path:line: problem".
+class SkeletonYamlReader {
+ public:
+  explicit SkeletonYamlReader(std::string path) : path_(std::move(path)) {}
+
+  Status Read(const std::string& text, Skeleton* skeleton) {
+    YAML::Node root;
+    try {
+      root = YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+      return Status::Error(path_ + ":" + std::to_string(e.mark.line + 1) + ": bad YAML (" + e.msg +
+                           ")");
+    }
+    try {
+      return ReadRoot(root, skeleton);
+    } catch (const YAML::Exception& e) {
+      // Defensive: the checks below should leave nothing for yaml-cpp to throw about.
+      return Status::Error(path_ + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+  }
+
+ private:
+  Status Error(const YAML::Node& node, const std::string& message) const {
+    const YAML::Mark mark = node.Mark();
+    if (mark.is_null()) return Status::Error(path_ + ": " + message);
+    return Status::Error(path_ + ":" + std::to_string(mark.line + 1) + ": " + message);
+  }
+
+  // Only the listed keys may appear (a misspelt key is an error, not a silent default).
+  Status CheckKeys(const YAML::Node& map, const std::set<std::string>& allowed,
+                   const std::string& what) const {
+    for (const auto& item : map) {
+      if (!item.first.IsScalar() || allowed.count(item.first.Scalar()) == 0) {
+        return Error(
+            item.first,
+            "unknown key '" + (item.first.IsScalar() ? item.first.Scalar() : "?") + "' in " + what);
+      }
+    }
+    return Status::Ok();
+  }
+
+  Status GetMap(const YAML::Node& parent, const std::string& key, const std::string& what,
+                YAML::Node* node) const {
+    const YAML::Node child = parent[key];
+    if (!child) return Error(parent, what + " has no '" + key + "'");
+    *node = child;
+    return Status::Ok();
+  }
+
+  Status GetString(const YAML::Node& parent, const std::string& key, const std::string& what,
+                   std::string* value) const {
+    YAML::Node node;
+    MOCAP_RETURN_IF_ERROR(GetMap(parent, key, what, &node));
+    if (!node.IsScalar()) return Error(node, "'" + key + "' of " + what + " must be a name");
+    *value = node.Scalar();
+    return Status::Ok();
+  }
+
+  Status GetPart(const YAML::Node& parent, const std::string& key, const std::string& what,
+                 Part* part) const {
+    std::string name;
+    MOCAP_RETURN_IF_ERROR(GetString(parent, key, what, &name));
+    if (!PartFromName(name, part)) {
+      return Error(parent[key], "unknown part '" + name + "' in " + what);
+    }
+    return Status::Ok();
+  }
+
+  // A finite number, or with allow_infinite also .inf / -.inf; never NaN.
+  Status ToNumber(const YAML::Node& node, const std::string& what, bool allow_infinite,
+                  double* value) const {
+    if (!node.IsScalar()) return Error(node, what + " must be a number");
+    const std::string& text = node.Scalar();
+    if (ParseDouble(text, value)) return Status::Ok();
+    if (allow_infinite) {
+      static const std::set<std::string> kPlus = {".inf",  ".Inf",  ".INF",
+                                                  "+.inf", "+.Inf", "+.INF"};
+      static const std::set<std::string> kMinus = {"-.inf", "-.Inf", "-.INF"};
+      if (kPlus.count(text)) {
+        *value = std::numeric_limits<double>::infinity();
+        return Status::Ok();
+      }
+      if (kMinus.count(text)) {
+        *value = -std::numeric_limits<double>::infinity();
+        return Status::Ok();
+      }
+    }
+    return Error(node, what + " is not a finite number: '" + text + "'");
+  }
+
+  Status GetNumber(const YAML::Node& parent, const std::string& key, const std::string& what,
+                   bool allow_infinite, double* value) const {
+    YAML::Node node;
+    MOCAP_RETURN_IF_ERROR(GetMap(parent, key, what, &node));
+    return ToNumber(node, "'" + key + "' of " + what, allow_infinite, value);
+  }
+
+  Status GetVector(const YAML::Node& parent, const std::string& key, const std::string& what,
+                   Eigen::Vector3d* value) const {
+    YAML::Node node;
+    MOCAP_RETURN_IF_ERROR(GetMap(parent, key, what, &node));
+    const std::string field = "'" + key + "' of " + what;
+    if (!node.IsSequence() || node.size() != 3) {
+      return Error(node, field + " must be a list of 3 numbers");
+    }
+    for (int k = 0; k < 3; ++k) {
+      MOCAP_RETURN_IF_ERROR(ToNumber(node[k], field, false, &(*value)[k]));
+    }
+    return Status::Ok();
+  }
+
+  Status GetList(const YAML::Node& root, const std::string& key, YAML::Node* node) const {
+    MOCAP_RETURN_IF_ERROR(GetMap(root, key, "the skeleton", node));
+    if (!node->IsSequence()) return Error(*node, "'" + key + "' must be a list");
+    for (const YAML::Node& item : *node) {
+      if (!item.IsMap()) return Error(item, "every entry of '" + key + "' must be a map");
+    }
+    return Status::Ok();
+  }
+
+  Status ReadRoot(const YAML::Node& root, Skeleton* skeleton) {
+    if (!root.IsMap())
+      return Error(root, "expected a map with format, version, parts, dofs, sites");
+    MOCAP_RETURN_IF_ERROR(
+        CheckKeys(root, {"format", "version", "parts", "dofs", "sites"}, "the skeleton"));
+    std::string format;
+    MOCAP_RETURN_IF_ERROR(GetString(root, "format", "the skeleton", &format));
+    if (format != kFormatName) {
+      return Error(root["format"], "format is '" + format + "', expected '" + kFormatName + "'");
+    }
+    double version = 0;
+    MOCAP_RETURN_IF_ERROR(GetNumber(root, "version", "the skeleton", false, &version));
+    if (version != kBodyFolderVersion) {
+      return Error(root["version"], "unsupported version " + root["version"].Scalar() +
+                                        " (this build reads version " +
+                                        std::to_string(kBodyFolderVersion) + ")");
+    }
+
+    Skeleton result;  // the fixed layout; the file fills in its numbers
+    YAML::Node parts, dofs, sites;
+    MOCAP_RETURN_IF_ERROR(GetList(root, "parts", &parts));
+    MOCAP_RETURN_IF_ERROR(GetList(root, "dofs", &dofs));
+    MOCAP_RETURN_IF_ERROR(GetList(root, "sites", &sites));
+
+    std::array<bool, kNumParts> seen{};
+    for (const YAML::Node& entry : parts) {
+      MOCAP_RETURN_IF_ERROR(
+          CheckKeys(entry, {"name", "parent", "joint", "rest_joint_centre"}, "a part"));
+      Part part;
+      MOCAP_RETURN_IF_ERROR(GetPart(entry, "name", "a part", &part));
+      const std::string what = std::string("part '") + PartName(part) + "'";
+      if (seen[PartIndex(part)]) return Error(entry, what + " appears twice");
+      seen[PartIndex(part)] = true;
+      Part expected_parent;
+      const bool has_parent = ParentPart(part, &expected_parent);
+      const YAML::Node parent = entry["parent"];
+      if (!parent) return Error(entry, what + " has no 'parent'");
+      if (!has_parent) {
+        if (!parent.IsNull()) return Error(parent, what + " is the root: its parent must be ~");
+      } else {
+        if (!parent.IsScalar() || parent.Scalar() != PartName(expected_parent)) {
+          return Error(parent, what + " must have parent '" + PartName(expected_parent) + "'");
+        }
+      }
+      if (const YAML::Node joint = entry["joint"]) {
+        if (!joint.IsScalar() || joint.Scalar() != JointName(part)) {
+          return Error(joint, what + " has joint '" + (joint.IsScalar() ? joint.Scalar() : "?") +
+                                  "', expected '" + JointName(part) + "'");
+        }
+      }
+      Eigen::Vector3d centre;
+      MOCAP_RETURN_IF_ERROR(GetVector(entry, "rest_joint_centre", what, &centre));
+      result.set_rest_joint_centre(part, centre);
+    }
+    for (int p = 0; p < kNumParts; ++p) {
+      if (!seen[p])
+        return Error(parts, std::string("part '") + PartName(PartFromIndex(p)) + "' is missing");
+    }
+
+    if (static_cast<int>(dofs.size()) != kNumBodyDofs) {
+      return Error(dofs, "there are " + std::to_string(dofs.size()) + " DoFs, expected " +
+                             std::to_string(kNumBodyDofs) + " in the fixed layout");
+    }
+    for (int i = 0; i < kNumBodyDofs; ++i) {
+      const YAML::Node entry = dofs[i];
+      MOCAP_RETURN_IF_ERROR(
+          CheckKeys(entry, {"name", "type", "part", "axis", "lower", "upper"}, "a DoF"));
+      Dof& dof = result.mutable_dof(i);  // holds the layout's name, type and part
+      const std::string what = "DoF " + std::to_string(i) + " ('" + dof.name + "')";
+      std::string name, type_name;
+      MOCAP_RETURN_IF_ERROR(GetString(entry, "name", what, &name));
+      if (name != dof.name) {
+        return Error(entry["name"],
+                     what + " is named '" + name + "': the DoFs must follow the fixed layout");
+      }
+      MOCAP_RETURN_IF_ERROR(GetString(entry, "type", what, &type_name));
+      DofType type;
+      if (!DofTypeFromName(type_name, &type)) {
+        return Error(entry["type"], what + " has unknown type '" + type_name +
+                                        "' (translation, root_rotation or hinge)");
+      }
+      if (type != dof.type) {
+        return Error(entry["type"], what + " must have type " + DofTypeName(dof.type));
+      }
+      Part part;
+      MOCAP_RETURN_IF_ERROR(GetPart(entry, "part", what, &part));
+      if (part != dof.part) {
+        return Error(entry["part"], what + " must be on part '" + PartName(dof.part) + "'");
+      }
+      MOCAP_RETURN_IF_ERROR(GetVector(entry, "axis", what, &dof.axis));
+      MOCAP_RETURN_IF_ERROR(GetNumber(entry, "lower", what, true, &dof.lower));
+      MOCAP_RETURN_IF_ERROR(GetNumber(entry, "upper", what, true, &dof.upper));
+    }
+
+    std::vector<Site> site_list;
+    site_list.reserve(sites.size());
+    for (const YAML::Node& entry : sites) {
+      MOCAP_RETURN_IF_ERROR(CheckKeys(entry, {"name", "part", "rest_position"}, "a site"));
+      Site site;
+      MOCAP_RETURN_IF_ERROR(GetString(entry, "name", "a site", &site.name));
+      if (!IsPlainName(site.name)) {
+        return Error(entry["name"], "site name '" + site.name +
+                                        "' must be letters, digits, '_', '-' and '.' (not first)");
+      }
+      const std::string what = "site '" + site.name + "'";
+      for (const Site& other : site_list) {
+        if (other.name == site.name) return Error(entry, what + " appears twice");
+      }
+      MOCAP_RETURN_IF_ERROR(GetPart(entry, "part", what, &site.part));
+      MOCAP_RETURN_IF_ERROR(GetVector(entry, "rest_position", what, &site.rest_position));
+      site_list.push_back(std::move(site));
+    }
+    for (const char* name : kEvaluationSites) {
+      const bool found = std::any_of(site_list.begin(), site_list.end(),
+                                     [&](const Site& s) { return s.name == name; });
+      if (!found) return Error(sites, std::string("evaluation site '") + name + "' is missing");
+    }
+    result.set_sites(std::move(site_list));
+
+    MOCAP_RETURN_IF_ERROR(result.Validate().WithContext(path_));
+    *skeleton = std::move(result);
+    return Status::Ok();
+  }
+
+  std::string path_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// skinning.csv
+
+std::vector<std::string> SkinningHeader() {
+  std::vector<std::string> header = {"vertex", "label"};
+  for (int k = 0; k < 4; ++k) {
+    header.push_back("part" + std::to_string(k));
+    header.push_back("weight" + std::to_string(k));
+  }
+  return header;
+}
+
+std::string SkinningCsv(const BodyModel& body) {
+  CsvWriter writer(SkinningHeader());
+  for (int v = 0; v < body.num_vertices(); ++v) {
+    writer.Add(v).Add(PartName(PartFromIndex(body.labels[v])));
+    const SkinWeights& w = body.weights[v];
+    for (int k = 0; k < 4; ++k) {
+      writer.Add(PartName(PartFromIndex(w.parts[k])))
+          .Add(std::string_view(FloatText(w.weights[k])));
+    }
+    writer.EndRow();
+  }
+  return writer.contents();
+}
+
+Status ReadSkinningCsv(const std::string& path, std::vector<SkinWeights>* weights,
+                       std::vector<uint8_t>* labels) {
+  CsvReader reader;
+  MOCAP_RETURN_IF_ERROR(reader.Open(path));
+  const std::vector<std::string> names = SkinningHeader();
+  std::array<int, 10> column{};
+  for (int c = 0; c < 10; ++c) MOCAP_RETURN_IF_ERROR(reader.RequireColumn(names[c], &column[c]));
+  weights->clear();
+  labels->clear();
+  auto get_part = [&](int c, uint8_t* index) {
+    std::string name;
+    MOCAP_RETURN_IF_ERROR(reader.GetString(column[c], &name));
+    Part part;
+    if (!PartFromName(name, &part))
+      return reader.ColumnError(column[c], "unknown part '" + name + "'");
+    *index = static_cast<uint8_t>(PartIndex(part));
+    return Status::Ok();
+  };
+  while (true) {
+    bool end = false;
+    MOCAP_RETURN_IF_ERROR(reader.Next(&end));
+    if (end) break;
+    int64_t vertex = 0;
+    MOCAP_RETURN_IF_ERROR(reader.GetInt(column[0], &vertex));
+    if (vertex != static_cast<int64_t>(labels->size())) {
+      return reader.ColumnError(column[0], "vertex " + std::to_string(vertex) + " where " +
+                                               std::to_string(labels->size()) +
+                                               " was expected (one row per vertex, in order)");
+    }
+    uint8_t label = 0;
+    MOCAP_RETURN_IF_ERROR(get_part(1, &label));
+    SkinWeights w;
+    for (int k = 0; k < 4; ++k) {
+      MOCAP_RETURN_IF_ERROR(get_part(2 + 2 * k, &w.parts[k]));
+      double weight = 0;
+      MOCAP_RETURN_IF_ERROR(reader.GetDouble(column[3 + 2 * k], &weight));
+      if (weight < 0 || weight > 1) {
+        return reader.ColumnError(column[3 + 2 * k],
+                                  "weight " + FormatDouble(weight) + " is outside [0, 1]");
+      }
+      w.weights[k] = static_cast<float>(weight);
+    }
+    const double sum = double(w.weights[0]) + w.weights[1] + w.weights[2] + w.weights[3];
+    if (std::abs(sum - 1.0) > 1e-3) {
+      return reader.Error("the weights of vertex " + std::to_string(vertex) + " sum to " +
+                          FormatDouble(sum) + ", not 1");
+    }
+    labels->push_back(label);
+    weights->push_back(w);
+  }
+  if (labels->empty()) return Status::Error(path + ": no rows (one per mesh vertex expected)");
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------------------------------------
+// PLY
+
+enum class PlyType { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFloat64 };
+
+bool PlyTypeFromName(const std::string& name, PlyType* type) {
+  static const std::pair<const char*, PlyType> kNames[] = {
+      {"char", PlyType::kInt8},      {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
+      {"uint8", PlyType::kUint8},    {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
+      {"ushort", PlyType::kUint16},  {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
+      {"int32", PlyType::kInt32},    {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
+      {"float", PlyType::kFloat32},  {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
+      {"float64", PlyType::kFloat64}};
+  for (const auto& [n, t] : kNames) {
+    if (name == n) {
+      *type = t;
+      return true;
+    }
+  }
+  return false;
+}
+
+int PlyTypeSize(PlyType type) {
+  switch (type) {
+    case PlyType::kInt8:
+    case PlyType::kUint8:
+      return 1;
+    case PlyType::kInt16:
+    case PlyType::kUint16:
+      return 2;
+    case PlyType::kInt32:
+    case PlyType::kUint32:
+    case PlyType::kFloat32:
+      return 4;
+    case PlyType::kFloat64:
+      return 8;
+  }
+  return 0;
+}
+
+bool IsIntegerType(PlyType type) { return type != PlyType::kFloat32 && type != PlyType::kFloat64; }
+
+struct PlyProperty {
+  std::string name;
+  PlyType type = PlyType::kFloat32;
+  bool is_list = false;
+  PlyType count_type = PlyType::kUint8;
+};
+
+struct PlyElement {
+  std::string name;
+  int64_t count = 0;
+  std::vector<PlyProperty> properties;
+};
+
+enum class PlyFormat { kAscii, kBinaryLittle, kBinaryBig };
+
+std::vector<std::string> SplitWords(const std::string& line) {
+  std::vector<std::string> words;
+  std::istringstream in(line);
+  std::string word;
+  while (in >> word) words.push_back(word);
+  return words;
+}
+
+// Reads the data section value by value, in either encoding.
+class PlyValueReader {
+ public:
+  PlyValueReader(const std::string& data, size_t position, PlyFormat format)
+      : data_(data), position_(position), format_(format) {}
+
+  // False at the end of the data or on a token that is not a number.
+  bool Read(PlyType type, double* value) {
+    if (format_ == PlyFormat::kAscii) return ReadAscii(type, value);
+    const int size = PlyTypeSize(type);
+    if (data_.size() - position_ < static_cast<size_t>(size)) return false;
+    unsigned char bytes[8];
+    std::memcpy(bytes, data_.data() + position_, size);
+    position_ += size;
+    // This machine is little-endian (checked in WritePlyMesh's CHECK), so big-endian swaps.
+    if (format_ == PlyFormat::kBinaryBig) std::reverse(bytes, bytes + size);
+    switch (type) {
+      case PlyType::kInt8:
+        *value = static_cast<int8_t>(bytes[0]);
+        break;
+      case PlyType::kUint8:
+        *value = bytes[0];
+        break;
+      case PlyType::kInt16: {
+        int16_t v;
+        std::memcpy(&v, bytes, 2);
+        *value = v;
+        break;
+      }
+      case PlyType::kUint16: {
+        uint16_t v;
+        std::memcpy(&v, bytes, 2);
+        *value = v;
+        break;
+      }
+      case PlyType::kInt32: {
+        int32_t v;
+        std::memcpy(&v, bytes, 4);
+        *value = v;
+        break;
+      }
+      case PlyType::kUint32: {
+        uint32_t v;
+        std::memcpy(&v, bytes, 4);
+        *value = v;
+        break;
+      }
+      case PlyType::kFloat32: {
+        float v;
+        std::memcpy(&v, bytes, 4);
+        *value = v;
+        break;
+      }
+      case PlyType::kFloat64: {
+        double v;
+        std::memcpy(&v, bytes, 8);
+        *value = v;
+        break;
+      }
+    }
+    return true;
+  }
+
+  // Bytes (binary) or characters (ASCII) left.
+  size_t remaining() const { return data_.size() - position_; }
+  // True when only whitespace (ASCII) or nothing (binary) is left.
+  bool AtEnd() {
+    if (format_ == PlyFormat::kAscii) SkipSpace();
+    return position_ == data_.size();
+  }
+
+ private:
+  void SkipSpace() {
+    while (position_ < data_.size() && std::isspace(static_cast<unsigned char>(data_[position_]))) {
+      ++position_;
+    }
+  }
+
+  bool ReadAscii(PlyType type, double* value) {
+    SkipSpace();
+    const size_t start = position_;
+    while (position_ < data_.size() &&
+           !std::isspace(static_cast<unsigned char>(data_[position_]))) {
+      ++position_;
+    }
+    if (start == position_) return false;
+    const std::string_view token(data_.data() + start, position_ - start);
+    if (IsIntegerType(type)) {
+      int64_t v = 0;
+      if (!ParseInt64(token, &v)) return false;
+      *value = static_cast<double>(v);
+      return true;
+    }
+    // Non-finite coordinates are let through here and reported with their vertex below.
+    if (token == "nan" || token == "-nan" || token == "NaN") {
+      *value = std::numeric_limits<double>::quiet_NaN();
+      return true;
+    }
+    if (token == "inf" || token == "-inf" || token == "+inf") {
+      *value = (token[0] == '-' ? -1 : 1) * std::numeric_limits<double>::infinity();
+      return true;
+    }
+    return ParseDouble(token, value);
+  }
+
+  const std::string& data_;
+  size_t position_;
+  PlyFormat format_;
+};
+
+Status ParsePly(const std::string& path, const std::string& data, Eigen::Matrix3Xd* vertices,
+                Eigen::Matrix3Xi* triangles) {
+  auto error = [&](const std::string& message) { return Status::Error(path + ": " + message); };
+  // The header is text up to and including the "end_header" line.
+  size_t position = 0;
+  std::vector<std::string> lines;
+  bool ended = false;
+  while (position < data.size() && lines.size() < 100000) {
+    size_t end = data.find('\n', position);
+    if (end == std::string::npos) break;
+    std::string line = data.substr(position, end - position);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    position = end + 1;
+    lines.push_back(line);
+    if (line == "end_header") {
+      ended = true;
+      break;
+    }
+  }
+  if (lines.empty() || lines[0] != "ply") return error("not a PLY file (no 'ply' line)");
+  if (!ended) return error("the PLY header has no end_header line");
+
+  PlyFormat format = PlyFormat::kAscii;
+  bool has_format = false;
+  std::vector<PlyElement> elements;
+  for (size_t i = 1; i + 1 < lines.size(); ++i) {
+    const std::vector<std::string> w = SplitWords(lines[i]);
+    const std::string where = "header line " + std::to_string(i + 1) + ": ";
+    if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
+    if (w[0] == "format") {
+      if (w.size() != 3 || w[2] != "1.0") return error(where + "expected 'format <encoding> 1.0'");
+      if (w[1] == "ascii") {
+        format = PlyFormat::kAscii;
+      } else if (w[1] == "binary_little_endian") {
+        format = PlyFormat::kBinaryLittle;
+      } else if (w[1] == "binary_big_endian") {
+        format = PlyFormat::kBinaryBig;
+      } else {
+        return error(where + "unknown encoding '" + w[1] + "'");
+      }
+      has_format = true;
+    } else if (w[0] == "element") {
+      int64_t count = -1;
+      if (w.size() != 3 || !ParseInt64(w[2], &count) || count < 0 ||
+          count > std::numeric_limits<int>::max()) {
+        return error(where + "expected 'element <name> <count>'");
+      }
+      elements.push_back({w[1], count, {}});
+    } else if (w[0] == "property") {
+      if (elements.empty()) return error(where + "a property before any element");
+      PlyProperty property;
+      bool ok;
+      if (w.size() == 5 && w[1] == "list") {
+        property.is_list = true;
+        property.name = w[4];
+        ok = PlyTypeFromName(w[2], &property.count_type) && IsIntegerType(property.count_type) &&
+             PlyTypeFromName(w[3], &property.type);
+      } else {
+        property.name = w.size() == 3 ? w[2] : "";
+        ok = w.size() == 3 && PlyTypeFromName(w[1], &property.type);
+      }
+      if (!ok) return error(where + "bad property '" + lines[i] + "'");
+      elements.back().properties.push_back(property);
+    } else {
+      return error(where + "unknown keyword '" + w[0] + "'");
+    }
+  }
+  if (!has_format) return error("the PLY header has no format line");
+
+  // Where x, y, z and the face indices are.
+  const PlyElement* vertex_element = nullptr;
+  const PlyElement* face_element = nullptr;
+  std::array<int, 3> xyz = {-1, -1, -1};
+  int indices = -1;
+  for (const PlyElement& element : elements) {
+    if (element.name == "vertex" && vertex_element == nullptr) {
+      vertex_element = &element;
+      for (int p = 0; p < static_cast<int>(element.properties.size()); ++p) {
+        const PlyProperty& property = element.properties[p];
+        for (int k = 0; k < 3; ++k) {
+          if (property.name == std::string(1, "xyz"[k])) {
+            if (property.is_list) return error("vertex property " + property.name + " is a list");
+            xyz[k] = p;
+          }
+        }
+      }
+    } else if (element.name == "face" && face_element == nullptr) {
+      face_element = &element;
+      for (int p = 0; p < static_cast<int>(element.properties.size()); ++p) {
+        const PlyProperty& property = element.properties[p];
+        if (property.name == "vertex_indices" || property.name == "vertex_index") {
+          if (!property.is_list || !IsIntegerType(property.type)) {
+            return error("face property " + property.name + " must be a list of integers");
+          }
+          indices = p;
+        }
+      }
+    }
+  }
+  if (vertex_element == nullptr) return error("no vertex element");
+  if (xyz[0] < 0 || xyz[1] < 0 || xyz[2] < 0) return error("the vertices lack x, y or z");
+  if (face_element == nullptr) return error("no face element");
+  if (indices < 0) return error("the faces have no vertex_indices list");
+
+  PlyValueReader reader(data, position, format);
+  const int num_vertices = static_cast<int>(vertex_element->count);
+  const int num_faces = static_cast<int>(face_element->count);
+  Eigen::Matrix3Xd v(3, 0);
+  Eigen::Matrix3Xi f(3, 0);
+  for (const PlyElement& element : elements) {
+    const bool is_vertex = &element == vertex_element;
+    const bool is_face = &element == face_element;
+    // Every instance takes at least one byte (binary) or two characters (ASCII), so a count
+    // beyond that is a lie and must not be allocated for.
+    if (static_cast<size_t>(element.count) > reader.remaining()) {
+      return error("truncated: the header promises " + std::to_string(element.count) + " " +
+                   element.name + " entries");
+    }
+    if (is_vertex) v.resize(3, num_vertices);
+    if (is_face) f.resize(3, num_faces);
+    for (int64_t i = 0; i < element.count; ++i) {
+      for (int p = 0; p < static_cast<int>(element.properties.size()); ++p) {
+        const PlyProperty& property = element.properties[p];
+        const std::string where = element.name + " " + std::to_string(i);
+        double value = 0;
+        if (!property.is_list) {
+          if (!reader.Read(property.type, &value)) {
+            return error("truncated or malformed data at " + where);
+          }
+          if (is_vertex) {
+            for (int k = 0; k < 3; ++k) {
+              if (p == xyz[k]) {
+                if (!std::isfinite(value)) return error(where + " has a non-finite coordinate");
+                v(k, i) = value;
+              }
+            }
+          }
+          continue;
+        }
+        double count_value = 0;
+        // A list longer than the rest of the file is a lie (and must not overflow an int).
+        if (!reader.Read(property.count_type, &count_value) || count_value < 0 ||
+            count_value > static_cast<double>(reader.remaining())) {
+          return error("truncated or malformed data at " + where);
+        }
+        const int count = static_cast<int>(count_value);
+        if (is_face && p == indices && count != 3) {
+          return error(where + " has " + std::to_string(count) +
+                       " vertices (the mesh must be made of triangles)");
+        }
+        for (int k = 0; k < count; ++k) {
+          if (!reader.Read(property.type, &value)) {
+            return error("truncated or malformed data at " + where);
+          }
+          if (is_face && p == indices) {
+            if (value < 0 || value >= num_vertices) {
+              return error(where + " has vertex index " + FormatDouble(value) + " (there are " +
+                           std::to_string(num_vertices) + " vertices)");
+            }
+            f(k, i) = static_cast<int>(value);
+          }
+        }
+      }
+    }
+  }
+  if (!reader.AtEnd()) return error("unexpected data after the last element");
+  *vertices = std::move(v);
+  *triangles = std::move(f);
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Folders
+
+// The absolute, normalised form of a folder path without a trailing slash.
+fs::path NormalisedFolder(const std::string& dir) {
+  std::error_code ignored;
+  fs::path path = fs::absolute(fs::path(dir), ignored).lexically_normal();
+  if (path.filename().empty() && path.has_parent_path()) path = path.parent_path();
+  return path;
+}
+
+bool IsBodyFileName(const std::string& name) {
+  return name == kSkeletonFileName || name == kMeshFileName || name == kSkinningFileName;
+}
+
+// Ok when `dir` may be replaced: absent, an empty folder, or a body folder.
+Status CheckReplaceable(const fs::path& dir, const std::string& name_for_messages, bool* exists) {
+  std::error_code error;
+  const fs::file_status status = fs::symlink_status(dir, error);
+  *exists = fs::exists(status);
+  if (!*exists) return Status::Ok();
+  if (fs::is_symlink(status)) {
+    return Status::Error(name_for_messages + ": is a symbolic link; refusing to replace it");
+  }
+  if (!fs::is_directory(status))
+    return Status::Error(name_for_messages + ": exists and is not a folder");
+  bool has_skeleton = false, empty = true;
+  for (fs::directory_iterator it(dir, error), end; !error && it != end; it.increment(error)) {
+    empty = false;
+    const std::string name = it->path().filename().string();
+    if (!IsBodyFileName(name)) {
+      return Status::Error(name_for_messages + ": exists and is not a body folder (it holds '" +
+                           name + "'); refusing to overwrite it");
+    }
+    if (name == kSkeletonFileName) has_skeleton = true;
+  }
+  if (error) return Status::Error(name_for_messages + ": cannot list (" + error.message() + ")");
+  if (!empty && !has_skeleton) {
+    return Status::Error(name_for_messages + ": exists and is not a body folder (no " +
+                         kSkeletonFileName + "); refusing to overwrite it");
+  }
+  return Status::Ok();
+}
+
+// Puts the finished temporary folder in place of `dir`, which is absent, empty or a body folder.
+Status MoveIntoPlace(const fs::path& temporary, const fs::path& dir, bool exists) {
+  std::error_code error;
+  if (!exists) {
+    fs::rename(temporary, dir, error);
+    if (!error) return Status::Ok();
+    return Status::Error(dir.string() + ": cannot move the new body folder into place (" +
+                         error.message() + ")");
+  }
+  // Swap the two folders in one step where the file system allows it; then `temporary` holds
+  // the old body and is removed.
+  if (renameat2(AT_FDCWD, temporary.c_str(), AT_FDCWD, dir.c_str(), RENAME_EXCHANGE) != 0) {
+    // Fallback: move the old folder aside first, so `dir` is briefly absent but never partial.
+    fs::path old = temporary;
+    old += ".old";
+    fs::rename(dir, old, error);
+    if (error) {
+      return Status::Error(dir.string() + ": cannot replace (" + error.message() + ")");
+    }
+    fs::rename(temporary, dir, error);
+    if (error) {
+      std::error_code ignored;
+      fs::rename(old, dir, ignored);  // put the old body back
+      return Status::Error(dir.string() + ": cannot replace (" + error.message() + ")");
+    }
+    fs::remove_all(old, error);
+    return Status::Ok();
+  }
+  fs::remove_all(temporary, error);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status WritePlyMesh(const std::string& path, const Eigen::Matrix3Xd& vertices,
+                    const Eigen::Matrix3Xi& triangles) {
+  const uint16_t probe = 1;
+  unsigned char first_byte;
+  std::memcpy(&first_byte, &probe, 1);
+  CHECK_EQ(first_byte, 1) << "the PLY writer assumes a little-endian machine";
+  const int num_vertices = static_cast<int>(vertices.cols());
+  for (int f = 0; f < triangles.cols(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      if (triangles(k, f) < 0 || triangles(k, f) >= num_vertices) {
+        return Status::Error(path + ": triangle " + std::to_string(f) + " has vertex index " +
+                             std::to_string(triangles(k, f)) + " (there are " +
+                             std::to_string(num_vertices) + " vertices)");
+      }
+    }
+  }
+  std::string out =
+      "ply\n"
+      "format binary_little_endian 1.0\n"
+      "comment libmocap body rest mesh: metres, skeleton frame (+Y up, faces +Z, left +X)\n"
+      "element vertex " +
+      std::to_string(num_vertices) +
+      "\n"
+      "property double x\n"
+      "property double y\n"
+      "property double z\n"
+      "element face " +
+      std::to_string(triangles.cols()) +
+      "\n"
+      "property list uchar int vertex_indices\n"
+      "end_header\n";
+  const size_t header_size = out.size();
+  out.resize(header_size + vertices.cols() * 24 + triangles.cols() * 13);
+  char* p = out.data() + header_size;
+  for (int v = 0; v < num_vertices; ++v) {
+    const double xyz[3] = {vertices(0, v), vertices(1, v), vertices(2, v)};
+    std::memcpy(p, xyz, 24);
+    p += 24;
+  }
+  for (int f = 0; f < triangles.cols(); ++f) {
+    *p++ = 3;
+    const int32_t index[3] = {triangles(0, f), triangles(1, f), triangles(2, f)};
+    std::memcpy(p, index, 12);
+    p += 12;
+  }
+  return WriteFileAtomically(path, out);
+}
+
+Status ReadPlyMesh(const std::string& path, Eigen::Matrix3Xd* vertices,
+                   Eigen::Matrix3Xi* triangles) {
+  std::string data;
+  MOCAP_RETURN_IF_ERROR(ReadFile(path, &data));
+  return ParsePly(path, data, vertices, triangles);
+}
+
+Status WriteBodyFolder(const std::string& dir, const BodyModel& body) {
+  if (dir.empty()) return Status::Error("no body folder name given");
+  const fs::path target = NormalisedFolder(dir);
+  MOCAP_RETURN_IF_ERROR(body.Validate().WithContext("cannot write " + target.string()));
+  std::string skeleton_text;
+  MOCAP_RETURN_IF_ERROR(SkeletonYaml(body.skeleton, &skeleton_text).WithContext(target.string()));
+  bool exists = false;
+  MOCAP_RETURN_IF_ERROR(CheckReplaceable(target, dir, &exists));
+  if (!target.has_parent_path() || target.filename().empty()) {
+    return Status::Error(dir + ": not a usable folder name");
+  }
+  MOCAP_RETURN_IF_ERROR(EnsureDirectory(target.parent_path().string()));
+
+  // A hidden sibling, so the final rename stays within one file system. create_directory (not
+  // mkdtemp) so that the folder gets the usual permissions under the umask.
+  fs::path temporary;
+  for (int attempt = 0;; ++attempt) {
+    temporary = target.parent_path() / ("." + target.filename().string() + ".tmp" +
+                                        std::to_string(getpid()) + "_" + std::to_string(attempt));
+    std::error_code error;
+    if (fs::create_directory(temporary, error)) break;
+    if (error || attempt >= 1000) {
+      return Status::Error(target.string() + ": cannot create a temporary folder beside it (" +
+                           (error ? error.message() : std::string("all names taken")) + ")");
+    }
+  }
+  auto write_all = [&]() -> Status {
+    MOCAP_RETURN_IF_ERROR(
+        WriteFileAtomically((temporary / kSkeletonFileName).string(), skeleton_text));
+    MOCAP_RETURN_IF_ERROR(
+        WritePlyMesh((temporary / kMeshFileName).string(), body.rest_vertices, body.triangles));
+    MOCAP_RETURN_IF_ERROR(
+        WriteFileAtomically((temporary / kSkinningFileName).string(), SkinningCsv(body)));
+    return MoveIntoPlace(temporary, target, exists);
+  };
+  const Status status = write_all();
+  if (!status.ok()) {
+    std::error_code ignored;
+    fs::remove_all(temporary, ignored);
+  }
+  return status;
+}
+
+Status ReadBodyFolder(const std::string& dir, BodyModel* body) {
+  std::error_code error;
+  if (!fs::exists(dir, error)) return Status::Error(dir + ": no such body folder");
+  if (!fs::is_directory(dir, error)) return Status::Error(dir + ": is not a folder");
+  BodyModel result;
+
+  const std::string skeleton_path = JoinPath(dir, kSkeletonFileName);
+  std::string text;
+  MOCAP_RETURN_IF_ERROR(ReadFile(skeleton_path, &text));
+  MOCAP_RETURN_IF_ERROR(SkeletonYamlReader(skeleton_path).Read(text, &result.skeleton));
+
+  const std::string mesh_path = JoinPath(dir, kMeshFileName);
+  MOCAP_RETURN_IF_ERROR(ReadPlyMesh(mesh_path, &result.rest_vertices, &result.triangles));
+  if (result.num_vertices() == 0) return Status::Error(mesh_path + ": the mesh has no vertices");
+  if (result.num_triangles() == 0) return Status::Error(mesh_path + ": the mesh has no triangles");
+
+  const std::string skinning_path = JoinPath(dir, kSkinningFileName);
+  MOCAP_RETURN_IF_ERROR(ReadSkinningCsv(skinning_path, &result.weights, &result.labels));
+  if (static_cast<int>(result.labels.size()) != result.num_vertices()) {
+    return Status::Error(skinning_path + ": " + std::to_string(result.labels.size()) +
+                         " rows for the " + std::to_string(result.num_vertices()) +
+                         " vertices of " + kMeshFileName);
+  }
+  MOCAP_RETURN_IF_ERROR(result.Validate().WithContext(dir));
+  *body = std::move(result);
+  return Status::Ok();
+}
+
+Status LoadBody(const std::string& spec, const std::string& shape_text, BodyModel* body) {
+  if (spec.empty()) return Status::Error("no body given (builtin:default or a body folder)");
+  if (spec.rfind("builtin:", 0) == 0) {
+    if (spec != kBuiltinDefault) {
+      return Status::Error("unknown builtin body '" + spec + "' (known: " + kBuiltinDefault + ")");
+    }
+    BodyShape shape;
+    MOCAP_RETURN_IF_ERROR(BodyShape::Parse(shape_text, &shape));
+    return MakeTemplateBody(shape, body).WithContext(kBuiltinDefault);
+  }
+  if (!shape_text.empty()) {
+    return Status::Error(spec + ": a shape ('" + shape_text +
+                         "') applies only to builtin:default; a body folder has its own");
+  }
+  return ReadBodyFolder(spec, body);
+}
+
+}  // namespace mocap

@@ -1,0 +1,58 @@
+#pragma once
+
+// Body folders (DESIGN.md §4, docs/body_model.md): a skinned body on disk is a folder
+//   skeleton.yaml  format version, the 16 parts with their parents and rest joint centres, the 36
+//                  DoFs (name, type, part, axis, lower, upper; .inf / -.inf when unbounded) and
+//                  the sites (name, part, rest position)
+//   mesh.ply       the rest-pose triangle mesh: metres, skeleton frame, binary little-endian PLY
+//                  with double coordinates, vertices and triangles in BodyModel order
+//   skinning.csv   vertex,label,part0,weight0,...,part3,weight3 with part names, one row per
+//                  vertex in order
+// Writing then reading a body gives it back exactly (doubles and floats bit for bit).
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "mocap/body/body_model.h"
+#include "mocap/core/status.h"
+
+namespace mocap {
+
+// The file names inside a body folder.
+constexpr const char* kSkeletonFileName = "skeleton.yaml";
+constexpr const char* kMeshFileName = "mesh.ply";
+constexpr const char* kSkinningFileName = "skinning.csv";
+// The skeleton.yaml format version this build writes and reads.
+constexpr int kBodyFolderVersion = 1;
+
+// Writes the body (which must pass BodyModel::Validate) as a folder. The files are written into a
+// temporary folder beside `dir` that then replaces `dir` in one rename, so `dir` is never left
+// half-written. Missing parent folders are created. An existing `dir` is replaced only when it is
+// empty or a body folder (it holds skeleton.yaml and nothing but the body files); anything else
+// is refused.
+Status WriteBodyFolder(const std::string& dir, const BodyModel& body);
+
+// Reads and checks a body folder: every file present and well formed, known part names, finite
+// numbers, the fixed DoF layout, the 15 evaluation sites, one skinning row per mesh vertex,
+// indices in range; then Skeleton::Validate and BodyModel::Validate. The message names the file
+// and the problem. *body is changed only on success.
+Status ReadBodyFolder(const std::string& dir, BodyModel* body);
+
+// Loads a body by its command-line name: "builtin:default" generates the template body with
+// MakeTemplateBody for the shape `shape_text` ("height=1.8,..." as BodyShape::Parse reads it;
+// empty for the defaults); anything else is a body folder, and then `shape_text` must be empty
+// (a folder's shape is fixed).
+Status LoadBody(const std::string& spec, const std::string& shape_text, BodyModel* body);
+
+// The two halves of mesh.ply on their own (used by the folder functions, and handy for
+// exporting a posed mesh). The writer writes atomically. The reader accepts any PLY 1.0 (ASCII,
+// binary little- or big-endian) whose vertex element has x, y, z and whose face element holds
+// triangles in a vertex_indices (or vertex_index) list; other elements and properties are
+// skipped. Vertices and triangles come back in file order (nothing is merged or reordered).
+Status WritePlyMesh(const std::string& path, const Eigen::Matrix3Xd& vertices,
+                    const Eigen::Matrix3Xi& triangles);
+Status ReadPlyMesh(const std::string& path, Eigen::Matrix3Xd* vertices,
+                   Eigen::Matrix3Xi* triangles);
+
+}  // namespace mocap

@@ -1,0 +1,493 @@
+#include "mocap/body/makehuman_import.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <sstream>
+#include <string_view>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include <glog/logging.h>
+#include <nlohmann/json.hpp>
+
+#include "mocap/body/mesh_check.h"
+#include "mocap/body/skeleton.h"
+#include "mocap/io/csv.h"
+#include "mocap/io/file_util.h"
+
+namespace mocap {
+namespace {
+
+using Json = nlohmann::json;
+
+constexpr double kMetresPerObjUnit = 0.1;  // base.obj is in decimetres
+
+// The 31 cmu_mb bones and the part each is merged into. The clavicles (LeftShoulder /
+// RightShoulder) go to the chest: our model has no clavicle joint, and hanging the trapezius on
+// the upper arm would swing it about the shoulder joint; the shoulder-cap blend between the
+// clavicle and arm bones then becomes a chest / upper-arm blend. The hip-joint stubs
+// (LHipJoint / RHipJoint, pelvis to hip) stay with the pelvis.
+constexpr std::pair<const char*, Part> kBoneParts[] = {
+    {"Hips", Part::kPelvis},
+    {"LHipJoint", Part::kPelvis},
+    {"RHipJoint", Part::kPelvis},
+    {"LowerBack", Part::kAbdomen},
+    {"Spine", Part::kChest},
+    {"Spine1", Part::kChest},
+    {"LeftShoulder", Part::kChest},
+    {"RightShoulder", Part::kChest},
+    {"Neck", Part::kHead},
+    {"Neck1", Part::kHead},
+    {"Head", Part::kHead},
+    {"LeftArm", Part::kLeftUpperArm},
+    {"LeftForeArm", Part::kLeftForearm},
+    {"LeftHand", Part::kLeftHand},
+    {"LeftFingerBase", Part::kLeftHand},
+    {"LeftHandFinger1", Part::kLeftHand},
+    {"LThumb", Part::kLeftHand},
+    {"RightArm", Part::kRightUpperArm},
+    {"RightForeArm", Part::kRightForearm},
+    {"RightHand", Part::kRightHand},
+    {"RightFingerBase", Part::kRightHand},
+    {"RightHandFinger1", Part::kRightHand},
+    {"RThumb", Part::kRightHand},
+    {"LeftUpLeg", Part::kLeftThigh},
+    {"LeftLeg", Part::kLeftShank},
+    {"LeftFoot", Part::kLeftFoot},
+    {"LeftToeBase", Part::kLeftFoot},
+    {"RightUpLeg", Part::kRightThigh},
+    {"RightLeg", Part::kRightShank},
+    {"RightFoot", Part::kRightFoot},
+    {"RightToeBase", Part::kRightFoot},
+};
+
+// Each part's joint is the head of the part's proximal bone (the root is handled separately,
+// midway between the hips).
+constexpr std::pair<Part, const char*> kJointBones[] = {
+    {Part::kAbdomen, "LowerBack"},
+    {Part::kChest, "Spine"},
+    {Part::kHead, "Neck"},
+    {Part::kLeftUpperArm, "LeftArm"},
+    {Part::kLeftForearm, "LeftForeArm"},
+    {Part::kLeftHand, "LeftHand"},
+    {Part::kRightUpperArm, "RightArm"},
+    {Part::kRightForearm, "RightForeArm"},
+    {Part::kRightHand, "RightHand"},
+    {Part::kLeftThigh, "LeftUpLeg"},
+    {Part::kLeftShank, "LeftLeg"},
+    {Part::kLeftFoot, "LeftFoot"},
+    {Part::kRightThigh, "RightUpLeg"},
+    {Part::kRightShank, "RightLeg"},
+    {Part::kRightFoot, "RightFoot"},
+};
+
+struct ObjMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::vector<int>> faces;  // 0-based
+};
+
+std::string_view NextToken(std::string_view line, size_t* position) {
+  while (*position < line.size() && (line[*position] == ' ' || line[*position] == '\t')) {
+    ++*position;
+  }
+  const size_t start = *position;
+  while (*position < line.size() && line[*position] != ' ' && line[*position] != '\t') {
+    ++*position;
+  }
+  return line.substr(start, *position - start);
+}
+
+Status ReadObj(const std::string& path, ObjMesh* mesh) {
+  std::string text;
+  MOCAP_RETURN_IF_ERROR(ReadFile(path, &text));
+  size_t position = 0;
+  int line_number = 0;
+  while (position < text.size()) {
+    size_t end = text.find('\n', position);
+    if (end == std::string::npos) end = text.size();
+    std::string_view line(text.data() + position, end - position);
+    position = end + 1;
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    auto error = [&](const std::string& message) {
+      return Status::Error(path + ":" + std::to_string(line_number) + ": " + message);
+    };
+    size_t at = 0;
+    const std::string_view keyword = NextToken(line, &at);
+    if (keyword == "v") {
+      Eigen::Vector3d v;
+      for (int k = 0; k < 3; ++k) {
+        if (!ParseDouble(NextToken(line, &at), &v[k])) return error("bad vertex");
+      }
+      mesh->vertices.push_back(v);
+    } else if (keyword == "f") {
+      std::vector<int> face;
+      for (std::string_view token = NextToken(line, &at); !token.empty();
+           token = NextToken(line, &at)) {
+        int64_t index = 0;
+        if (!ParseInt64(token.substr(0, token.find('/')), &index)) return error("bad face");
+        const int64_t count = static_cast<int64_t>(mesh->vertices.size());
+        if (index < 0) index += count + 1;  // relative to the last vertex
+        if (index < 1 || index > count) {
+          return error("face vertex " + std::to_string(index) + " out of range (" +
+                       std::to_string(count) + " vertices so far)");
+        }
+        face.push_back(static_cast<int>(index - 1));
+      }
+      if (face.size() < 3) return error("a face with fewer than 3 vertices");
+      mesh->faces.push_back(std::move(face));
+    }
+  }
+  if (mesh->vertices.empty()) return Status::Error(path + ": no vertices");
+  return Status::Ok();
+}
+
+Status ReadJson(const std::string& path, Json* json) {
+  std::string text;
+  MOCAP_RETURN_IF_ERROR(ReadFile(path, &text));
+  try {
+    *json = Json::parse(text);
+  } catch (const Json::exception& e) {
+    return Status::Error(path + ": bad JSON (" + e.what() + ")");
+  }
+  if (!json->is_object()) return Status::Error(path + ": expected a JSON object");
+  return Status::Ok();
+}
+
+// Vertex groups: {name: [[first, last], ...]} with inclusive ranges.
+Status GroupVertices(const Json& groups, const std::string& path, const std::string& name,
+                     int num_vertices, std::vector<int>* vertices) {
+  vertices->clear();
+  const auto it = groups.find(name);
+  if (it == groups.end()) return Status::Error(path + ": no vertex group '" + name + "'");
+  if (!it->is_array()) return Status::Error(path + ": group '" + name + "' is not a list");
+  for (const Json& range : *it) {
+    if (!range.is_array() || range.size() != 2 || !range[0].is_number_integer() ||
+        !range[1].is_number_integer()) {
+      return Status::Error(path + ": group '" + name + "' holds a bad range");
+    }
+    const int64_t first = range[0].get<int64_t>(), last = range[1].get<int64_t>();
+    if (first < 0 || last < first || last >= num_vertices) {
+      return Status::Error(path + ": group '" + name + "' has range [" + std::to_string(first) +
+                           ", " + std::to_string(last) + "] outside the " +
+                           std::to_string(num_vertices) + " vertices of base.obj");
+    }
+    for (int64_t v = first; v <= last; ++v) vertices->push_back(static_cast<int>(v));
+  }
+  if (vertices->empty()) return Status::Error(path + ": group '" + name + "' is empty");
+  return Status::Ok();
+}
+
+// A rig joint (a bone's head or tail) in obj coordinates: the centroid of a joint cube, or the
+// mean of listed vertices.
+Status RigJoint(const Json& rig, const std::string& rig_path, const std::string& bone,
+                const char* end, const Json& groups, const std::string& groups_path,
+                const ObjMesh& obj, Eigen::Vector3d* position) {
+  const auto b = rig.find(bone);
+  if (b == rig.end() || !b->is_object()) {
+    return Status::Error(rig_path + ": no bone '" + bone + "'");
+  }
+  const auto j = b->find(end);
+  if (j == b->end() || !j->is_object()) {
+    return Status::Error(rig_path + ": bone '" + bone + "' has no " + end);
+  }
+  const std::string strategy = j->value("strategy", "");
+  std::vector<int> vertices;
+  if (strategy == "CUBE") {
+    const std::string cube = j->value("cube_name", "");
+    MOCAP_RETURN_IF_ERROR(
+        GroupVertices(groups, groups_path, cube, static_cast<int>(obj.vertices.size()), &vertices));
+  } else if (strategy == "MEAN" || strategy == "VERTEX") {
+    const auto list = j->find(strategy == "MEAN" ? "vertex_indices" : "vertex_index");
+    if (list != j->end() && list->is_number_integer()) {
+      vertices.push_back(list->get<int>());
+    } else if (list != j->end() && list->is_array()) {
+      for (const Json& v : *list) {
+        if (!v.is_number_integer()) break;
+        vertices.push_back(v.get<int>());
+      }
+    }
+    if (vertices.empty()) {
+      return Status::Error(rig_path + ": bone '" + bone + "' " + end + " lists no vertices");
+    }
+  } else {
+    return Status::Error(rig_path + ": bone '" + bone + "' " + end + " has unsupported strategy '" +
+                         strategy + "'");
+  }
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int v : vertices) {
+    if (v < 0 || v >= static_cast<int>(obj.vertices.size())) {
+      return Status::Error(rig_path + ": bone '" + bone + "' " + end + " uses vertex " +
+                           std::to_string(v) + " outside base.obj");
+    }
+    sum += obj.vertices[v];
+  }
+  *position = sum / static_cast<double>(vertices.size());
+  return Status::Ok();
+}
+
+}  // namespace
+
+std::string MakeHumanImportSummary::ToString() const {
+  std::ostringstream out;
+  out << "base.obj: " << obj_vertices << " vertices; body " << body_vertices << " vertices, "
+      << body_quads << " quads + " << body_triangles_in << " triangles -> " << triangles
+      << " triangles";
+  if (dropped_faces > 0) out << ", " << dropped_faces << " faces on helper vertices dropped";
+  out << ", " << holes_filled << " holes filled (" << fill_triangles << " triangles), height "
+      << height << " m";
+  return out.str();
+}
+
+bool CmuMbBonePart(const std::string& bone, Part* part) {
+  for (const auto& [name, p] : kBoneParts) {
+    if (bone == name) {
+      *part = p;
+      return true;
+    }
+  }
+  return false;
+}
+
+int FillBoundaryLoops(Eigen::Matrix3Xi* triangles, int* added) {
+  // Half-edges a -> b used by the triangles; a boundary half-edge has no b -> a twin.
+  auto key = [](int a, int b) {
+    return (static_cast<uint64_t>(a) << 32) | static_cast<uint32_t>(b);
+  };
+  std::unordered_map<uint64_t, int> used;
+  used.reserve(triangles->cols() * 3);
+  for (int f = 0; f < triangles->cols(); ++f) {
+    for (int k = 0; k < 3; ++k) ++used[key((*triangles)(k, f), (*triangles)((k + 1) % 3, f))];
+  }
+  // Boundary half-edges by their start, ordered so that the result is deterministic.
+  std::multimap<int, int> next;
+  for (const auto& [edge, count] : used) {
+    const int a = static_cast<int>(edge >> 32), b = static_cast<int>(edge & 0xffffffffu);
+    if (used.count(key(b, a)) == 0) next.emplace(a, b);
+  }
+  std::vector<Eigen::Vector3i> fill;
+  int loops = 0;
+  // Triangle (a0, a_{i+1}, a_i) runs each boundary edge a_i -> a_{i+1} backwards.
+  auto close = [&](const std::vector<int>& loop, size_t first) {
+    if (loop.size() - first < 3) return;
+    for (size_t i = first + 1; i + 1 < loop.size(); ++i) {
+      fill.emplace_back(loop[first], loop[i + 1], loop[i]);
+    }
+    ++loops;
+  };
+  std::vector<int> path;
+  std::unordered_map<int, size_t> on_path;
+  while (!next.empty()) {
+    // Walk a0 -> a1 -> ... along the boundary; where the walk comes back to a vertex it has
+    // passed (two holes touching at a vertex), the part since then is a loop of its own.
+    auto it = next.begin();
+    path.assign(1, it->first);
+    on_path.clear();
+    on_path[it->first] = 0;
+    int current = it->second;
+    next.erase(it);
+    while (true) {
+      if (current == path[0]) {
+        close(path, 0);
+        break;
+      }
+      const auto seen = on_path.find(current);
+      if (seen != on_path.end()) {
+        const size_t k = seen->second;
+        close(path, k);
+        for (size_t i = k + 1; i < path.size(); ++i) on_path.erase(path[i]);
+        path.resize(k + 1);
+      } else {
+        on_path[current] = path.size();
+        path.push_back(current);
+      }
+      const auto step = next.find(current);
+      if (step == next.end()) break;  // an open chain (non-manifold): left as it is
+      current = step->second;
+      next.erase(step);
+    }
+  }
+  const int old_count = static_cast<int>(triangles->cols());
+  triangles->conservativeResize(3, old_count + static_cast<int>(fill.size()));
+  for (size_t i = 0; i < fill.size(); ++i) triangles->col(old_count + i) = fill[i];
+  if (added != nullptr) *added = static_cast<int>(fill.size());
+  return loops;
+}
+
+Status ImportMakeHuman(const std::string& makehuman_dir, BodyModel* body,
+                       MakeHumanImportSummary* summary) {
+  MakeHumanImportSummary report;
+  BodyModel result;  // *body changes only on success
+  const std::string obj_path = JoinPath(makehuman_dir, "base.obj");
+  const std::string groups_path = JoinPath(makehuman_dir, "basemesh_vertex_groups.json");
+  const std::string rig_path = JoinPath(makehuman_dir, "rigs/rig.cmu_mb.json");
+  const std::string weights_path = JoinPath(makehuman_dir, "rigs/weights.cmu_mb.json");
+
+  ObjMesh obj;
+  MOCAP_RETURN_IF_ERROR(ReadObj(obj_path, &obj));
+  const int num_obj = static_cast<int>(obj.vertices.size());
+  report.obj_vertices = num_obj;
+  Json groups, rig, weights_file;
+  MOCAP_RETURN_IF_ERROR(ReadJson(groups_path, &groups));
+  MOCAP_RETURN_IF_ERROR(ReadJson(rig_path, &rig));
+  MOCAP_RETURN_IF_ERROR(ReadJson(weights_path, &weights_file));
+
+  // The body is the vertex group "body", which must be the first vertices of the obj.
+  std::vector<int> body_group;
+  MOCAP_RETURN_IF_ERROR(GroupVertices(groups, groups_path, "body", num_obj, &body_group));
+  for (int i = 0; i < static_cast<int>(body_group.size()); ++i) {
+    if (body_group[i] != i) {
+      return Status::Error(groups_path + ": group 'body' is not the first vertices of base.obj");
+    }
+  }
+  const int num_body = static_cast<int>(body_group.size());
+  report.body_vertices = num_body;
+
+  // Faces on body vertices only; quads split along the shorter diagonal (better triangles).
+  std::vector<Eigen::Vector3i> tris;
+  tris.reserve(2 * obj.faces.size());
+  for (const std::vector<int>& face : obj.faces) {
+    const int in_body = static_cast<int>(
+        std::count_if(face.begin(), face.end(), [&](int v) { return v < num_body; }));
+    if (in_body == 0) continue;
+    if (in_body < static_cast<int>(face.size())) {
+      ++report.dropped_faces;
+      continue;
+    }
+    if (face.size() == 3) {
+      ++report.body_triangles_in;
+      tris.emplace_back(face[0], face[1], face[2]);
+    } else if (face.size() == 4) {
+      ++report.body_quads;
+      const auto& p = obj.vertices;
+      if ((p[face[0]] - p[face[2]]).squaredNorm() <= (p[face[1]] - p[face[3]]).squaredNorm()) {
+        tris.emplace_back(face[0], face[1], face[2]);
+        tris.emplace_back(face[0], face[2], face[3]);
+      } else {
+        tris.emplace_back(face[0], face[1], face[3]);
+        tris.emplace_back(face[1], face[2], face[3]);
+      }
+    } else {
+      for (size_t k = 1; k + 1 < face.size(); ++k) tris.emplace_back(face[0], face[k], face[k + 1]);
+    }
+  }
+  Eigen::Matrix3Xi triangles(3, tris.size());
+  for (size_t f = 0; f < tris.size(); ++f) triangles.col(f) = tris[f];
+  report.holes_filled = FillBoundaryLoops(&triangles, &report.fill_triangles);
+  report.triangles = static_cast<int>(triangles.cols());
+
+  // Units and frame: base.obj is already +Y up, facing +Z, the character's left at +X (its
+  // "Left" vertex group and Left* bones lie at x > 0); only the scale and the origin change.
+  Eigen::Matrix3Xd vertices(3, num_body);
+  for (int v = 0; v < num_body; ++v) vertices.col(v) = obj.vertices[v] * kMetresPerObjUnit;
+  const MeshTopologyReport topology = AnalyseMeshTopology(vertices, triangles);
+  if (!topology.watertight()) {
+    return Status::Error(obj_path + ": the body mesh is not watertight after filling " +
+                         std::to_string(report.holes_filled) + " holes (" + topology.ToString() +
+                         ")");
+  }
+
+  // Skinning: bone weights summed per part.
+  const auto weight_map = weights_file.find("weights");
+  if (weight_map == weights_file.end() || !weight_map->is_object()) {
+    return Status::Error(weights_path + ": no 'weights' object");
+  }
+  std::vector<std::array<double, kNumParts>> part_weights(num_body);
+  for (auto& w : part_weights) w.fill(0.0);
+  std::vector<double> head_bone_weight(num_body, 0.0);
+  for (const auto& [bone, list] : weight_map->items()) {
+    Part part;
+    if (!CmuMbBonePart(bone, &part)) {
+      return Status::Error(weights_path + ": unknown cmu_mb bone '" + bone + "'");
+    }
+    if (!list.is_array())
+      return Status::Error(weights_path + ": bone '" + bone + "' is not a list");
+    for (const Json& pair : list) {
+      if (!pair.is_array() || pair.size() != 2 || !pair[0].is_number_integer() ||
+          !pair[1].is_number()) {
+        return Status::Error(weights_path + ": bone '" + bone + "' holds a bad [vertex, weight]");
+      }
+      const int64_t v = pair[0].get<int64_t>();
+      const double weight = pair[1].get<double>();
+      if (v < 0 || v >= num_obj) {
+        return Status::Error(weights_path + ": bone '" + bone + "' weights vertex " +
+                             std::to_string(v) + " outside base.obj");
+      }
+      if (!std::isfinite(weight) || weight < 0) {
+        return Status::Error(weights_path + ": bone '" + bone + "' has weight " +
+                             FormatDouble(weight) + " on vertex " + std::to_string(v));
+      }
+      if (v >= num_body) continue;  // helper geometry
+      part_weights[v][PartIndex(part)] += weight;
+      if (bone == "Head") head_bone_weight[v] += weight;
+    }
+  }
+  result.weights.assign(num_body, SkinWeights());
+  result.labels.assign(num_body, 0);
+  std::array<int, kNumParts> order;
+  for (int v = 0; v < num_body; ++v) {
+    const std::array<double, kNumParts>& w = part_weights[v];
+    std::iota(order.begin(), order.end(), 0);
+    // Largest first; ties by part index so the result does not depend on the sort.
+    std::partial_sort(order.begin(), order.begin() + 4, order.end(),
+                      [&](int a, int b) { return w[a] > w[b] || (w[a] == w[b] && a < b); });
+    const double kept = w[order[0]] + w[order[1]] + w[order[2]] + w[order[3]];
+    if (!(kept > 0)) {
+      return Status::Error(weights_path + ": body vertex " + std::to_string(v) +
+                           " has no skinning weight");
+    }
+    SkinWeights& out = result.weights[v];
+    for (int k = 0; k < 4; ++k) {
+      out.parts[k] = static_cast<uint8_t>(order[k]);
+      out.weights[k] = static_cast<float>(w[order[k]] / kept);
+    }
+    result.labels[v] = static_cast<uint8_t>(order[0]);
+  }
+
+  // Joint centres (obj coordinates, scaled below) from the rig's joint cubes.
+  std::array<Eigen::Vector3d, kNumParts> joints;
+  for (const auto& [part, bone] : kJointBones) {
+    MOCAP_RETURN_IF_ERROR(
+        RigJoint(rig, rig_path, bone, "head", groups, groups_path, obj, &joints[PartIndex(part)]));
+  }
+  joints[PartIndex(Part::kPelvis)] =
+      0.5 * (joints[PartIndex(Part::kLeftThigh)] + joints[PartIndex(Part::kRightThigh)]);
+  for (auto& j : joints) j *= kMetresPerObjUnit;
+  // The head centre: middle of the box around the vertices the Head bone mostly moves (the
+  // vertex centroid would sit too far forward, the face being much denser than the skull).
+  Eigen::Vector3d head_min = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d head_max = -head_min;
+  for (int v = 0; v < num_body; ++v) {
+    if (head_bone_weight[v] > 0.5) {
+      head_min = head_min.cwiseMin(vertices.col(v));
+      head_max = head_max.cwiseMax(vertices.col(v));
+    }
+  }
+  if (!(head_min.array() <= head_max.array()).all()) {
+    return Status::Error(weights_path + ": no vertex is mostly on the Head bone");
+  }
+  Eigen::Vector3d head_centre = 0.5 * (head_min + head_max);
+
+  // Feet on y = 0 and the root joint above the origin.
+  const Eigen::Vector3d offset(-joints[PartIndex(Part::kPelvis)].x(), -vertices.row(1).minCoeff(),
+                               -joints[PartIndex(Part::kPelvis)].z());
+  vertices.colwise() += offset;
+  for (auto& j : joints) j += offset;
+  head_centre += offset;
+  report.height = vertices.row(1).maxCoeff();
+
+  result.rest_vertices = std::move(vertices);
+  result.triangles = std::move(triangles);
+  result.skeleton = Skeleton::FromJointCentres(joints, head_centre);
+  MOCAP_RETURN_IF_ERROR(result.Validate().WithContext(makehuman_dir + ": imported body"));
+  *body = std::move(result);
+  if (summary != nullptr) *summary = report;
+  return Status::Ok();
+}
+
+}  // namespace mocap

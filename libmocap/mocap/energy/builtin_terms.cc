@@ -1,0 +1,38 @@
+#include "mocap/energy/builtin_terms.h"
+
+#include <memory>
+
+namespace mocap {
+
+bool BuiltinTermOptions::IsValid(std::string* error) const {
+  return depth.IsValid(error) && extra.IsValid(error) && temporal.IsValid(error) &&
+         camera_prior.IsValid(error);
+}
+
+Status RegisterBuiltinTerms(const BuiltinTermOptions& options, TermRegistry* registry) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error(error);
+  MOCAP_RETURN_IF_ERROR(registry->Register("depth", [options](const TermConfig& config) {
+    return std::make_unique<DepthTerm>(options.depth, config.weight, config.name);
+  }));
+  MOCAP_RETURN_IF_ERROR(registry->Register("extra", [options](const TermConfig& config) {
+    return std::make_unique<ExtraTerm>(options.extra, config.weight, config.name);
+  }));
+  MOCAP_RETURN_IF_ERROR(registry->Register("previous", [](const TermConfig& config) {
+    return std::make_unique<PreviousTerm>(config.weight, config.name);
+  }));
+  MOCAP_RETURN_IF_ERROR(registry->Register("temporal", [options](const TermConfig& config) {
+    return std::make_unique<TemporalTerm>(options.temporal, config.weight, config.name);
+  }));
+  MOCAP_RETURN_IF_ERROR(registry->Register("camera_prior", [options](const TermConfig& config) {
+    return std::make_unique<CameraPriorTerm>(options.camera_prior, config.weight, config.name);
+  }));
+  return Status::Ok();
+}
+
+std::vector<TermConfig> DefaultTermConfigs() {
+  return {{"depth", 1.0}, {"extra", 0.08}, {"previous", 12.33}, {"temporal", 11.5},
+          {"camera_prior", 1.0}};
+}
+
+}  // namespace mocap

@@ -1,0 +1,173 @@
+#include "mocap/energy/depth_term.h"
+
+#include <cmath>
+
+#include <glog/logging.h>
+
+namespace mocap {
+namespace {
+
+bool SameIntrinsics(const CameraIntrinsics& a, const CameraIntrinsics& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy && a.distortion == b.distortion;
+}
+
+// The triangle's vertices in the camera frame.
+inline void TriangleInCamera(const EnergyContext& context, const CameraTransform& transform,
+                             int triangle, int vertices[3], Eigen::Vector3d corners[3]) {
+  for (int k = 0; k < 3; ++k) {
+    vertices[k] = context.body->triangles(k, triangle);
+    corners[k] = transform.Apply(context.vertices.col(vertices[k]));
+  }
+}
+
+}  // namespace
+
+bool DepthTermOptions::IsValid(std::string* error) const {
+  if (!(max_difference_m > 0) || !std::isfinite(max_difference_m)) {
+    *error = "depth term: max_difference_m must be positive";
+    return false;
+  }
+  if (stride < 0) {
+    *error = "depth term: stride must be >= 0";
+    return false;
+  }
+  if (!(min_cos_incidence >= 0 && min_cos_incidence < 1)) {
+    *error = "depth term: min_cos_incidence must be in [0, 1)";
+    return false;
+  }
+  return true;
+}
+
+DepthTerm::DepthTerm(DepthTermOptions options, double weight, std::string name)
+    : Term(std::move(name), weight), options_(options) {
+  std::string error;
+  CHECK(options_.IsValid(&error)) << error;
+}
+
+int DepthTerm::Stride(const CameraData& camera) const {
+  return options_.stride > 0 ? options_.stride : std::max(1, camera.render_stride);
+}
+
+int DepthTerm::num_pixels(int camera) const {
+  int count = 0;
+  for (const Sample& sample : samples_) count += sample.camera == camera;
+  return count;
+}
+
+Status DepthTerm::BeginFrame(const EnergyContext& context) {
+  const int n = static_cast<int>(context.cameras.size());
+  ray_intrinsics_.resize(n);
+  rays_.resize(n);
+  for (int c = 0; c < n; ++c) {
+    const CameraData& camera = context.cameras[c];
+    const int render_stride = std::max(1, camera.render_stride);
+    if (Stride(camera) % render_stride != 0) {
+      return Status::Error(name() + " term: stride " + std::to_string(Stride(camera)) +
+                           " is not a multiple of the render stride " +
+                           std::to_string(render_stride));
+    }
+    const CameraIntrinsics& intrinsics = camera.camera.intrinsics;
+    if (!rays_[c].empty() && SameIntrinsics(ray_intrinsics_[c], intrinsics)) continue;
+    ray_intrinsics_[c] = intrinsics;
+    rays_[c].Resize(intrinsics.width, intrinsics.height, Eigen::Vector2d::Zero());
+    for (int y = 0; y < intrinsics.height; ++y) {
+      for (int x = 0; x < intrinsics.width; ++x) {
+        rays_[c](x, y) = intrinsics.Unproject(Eigen::Vector2d(x, y), 1.0).head<2>();
+      }
+    }
+  }
+  const int size = context.layout.size();
+  row_.assign(size, 0.0);
+  values_.assign(size, 0.0);
+  indices_.assign(size, 0);
+  return Status::Ok();
+}
+
+void DepthTerm::Associate(const EnergyContext& context) {
+  samples_.clear();
+  CHECK_EQ(rays_.size(), context.cameras.size()) << "BeginFrame() was not called";
+  const double min_cos = options_.min_cos_incidence;
+  for (int c = 0; c < static_cast<int>(context.cameras.size()); ++c) {
+    const CameraData& camera = context.cameras[c];
+    CHECK(camera.observation != nullptr);
+    const PreprocessedFrame& observation = *camera.observation;
+    const RenderMaps& maps = camera.maps;
+    const int width = camera.camera.intrinsics.width, height = camera.camera.intrinsics.height;
+    if (maps.triangle.width() != width || maps.depth.width() != width) continue;  // not rendered
+    const bool have_silhouette = !maps.silhouette.empty();
+    const int stride = Stride(camera);
+    for (int y = 0; y < height; y += stride) {
+      const float* observed_row = observation.depth.row(y);
+      const uint8_t* foreground_row = observation.foreground.row(y);
+      const int32_t* triangle_row = maps.triangle.row(y);
+      const float* rendered_row = maps.depth.row(y);
+      for (int x = 0; x < width; x += stride) {
+        const int triangle = triangle_row[x];
+        if (triangle < 0 || !foreground_row[x] || !(observed_row[x] > 0)) continue;
+        if (have_silhouette && !maps.silhouette(x, y)) continue;
+        if (!(std::abs(observed_row[x] - rendered_row[x]) < options_.max_difference_m)) continue;
+        const Eigen::Vector2d& ray = rays_[c](x, y);
+        int vertices[3];
+        Eigen::Vector3d corners[3];
+        TriangleInCamera(context, camera.transform, triangle, vertices, corners);
+        const Eigen::Vector3d normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
+        const Eigen::Vector3d direction(ray.x(), ray.y(), 1.0);
+        const double norms = normal.norm() * direction.norm();
+        if (!(std::abs(normal.dot(direction)) >= min_cos * norms) || norms == 0) continue;
+        Sample sample;
+        sample.ray = ray;
+        sample.observed = observed_row[x];
+        sample.camera = c;
+        sample.triangle = triangle;
+        sample.pixel = y * width + x;
+        samples_.push_back(sample);
+      }
+    }
+  }
+}
+
+void DepthTerm::Accumulate(const EnergyContext& context, NormalEquations* system) {
+  const int size = context.layout.size();
+  CHECK_EQ(system->size(), size);
+  if (static_cast<int>(row_.size()) != size) {
+    row_.assign(size, 0.0);
+    values_.assign(size, 0.0);
+    indices_.assign(size, 0);
+  }
+  PointJacobian world_jacobian;
+  for (const Sample& sample : samples_) {
+    const CameraData& camera = context.cameras[sample.camera];
+    const int stride = Stride(camera);
+    const double weight = this->weight() * stride * stride;
+    int vertices[3];
+    Eigen::Vector3d corners[3];
+    TriangleInCamera(context, camera.transform, sample.triangle, vertices, corners);
+    const Eigen::Vector3d e1 = corners[1] - corners[0], e2 = corners[2] - corners[0];
+    const Eigen::Vector3d normal = e1.cross(e2);
+    const Eigen::Vector3d direction(sample.ray.x(), sample.ray.y(), 1.0);
+    const double normal_dot_ray = normal.dot(direction);
+    if (normal_dot_ray == 0.0) continue;  // degenerate at this state: no defined depth
+    const double z = normal.dot(corners[0]) / normal_dot_ray;
+    const double residual = sample.observed - z;
+    if (system->cost_only) {
+      system->AddResidual(residual, weight, nullptr, nullptr, 0);
+      continue;
+    }
+    // Barycentrics of the hit (hit - c0 = u e1 + v e2), for the surface point's motion.
+    const Eigen::Vector3d hit = z * direction;
+    const double inverse_area2 = 1.0 / normal.squaredNorm();
+    const double u = (hit - corners[0]).cross(e2).dot(normal) * inverse_area2;
+    const double v = e1.cross(hit - corners[0]).dot(normal) * inverse_area2;
+    const double barycentric[3] = {1.0 - u - v, u, v};
+    SurfacePointJacobian(*context.body, context.posed, vertices, barycentric, 3,
+                         &world_jacobian);
+    // dr/dx = -dz/dx = -n / (n . ray).
+    const Eigen::Vector3d a = -normal / normal_dot_ray;
+    CameraPointRow(camera.transform, a, camera.transform.Unapply(hit), world_jacobian,
+                   row_.data());
+    system->AddDenseResidual(residual, weight, row_.data(), indices_.data(), values_.data());
+  }
+}
+
+}  // namespace mocap

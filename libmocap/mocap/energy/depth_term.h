@@ -1,0 +1,71 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mocap/energy/term.h"
+
+namespace mocap {
+
+struct DepthTermOptions {
+  // A pixel is used when it is observed (foreground with a depth) and rendered, with
+  // |observed - rendered| below this (metres): region 1 of DESIGN.md §1.4. The paper's 5 cm.
+  double max_difference_m = 0.05;
+  // Use the pixels whose x and y are multiples of this; it must be a multiple of the maps' render
+  // stride, and 0 means the render stride. Residuals are weighted by stride^2, so the energy
+  // (and the meaning of the weight) does not depend on it: it counts full-resolution pixels.
+  int stride = 0;
+  // Skip pixels where the rendered triangle is seen at a grazing angle (|cos| between the pixel
+  // ray and the triangle normal below this): the depth derivative grows as 1 / cos there.
+  double min_cos_incidence = 0.1;
+
+  bool IsValid(std::string* error) const;
+};
+
+// Rendered versus observed depth, per camera (docs/energy.md): for every used pixel p,
+//   r_p(q) = observed_z(p) - z_p(q),
+// where z_p(q) is the depth at which p's ray meets the plane of the triangle the render hit
+// there, with that triangle's vertices skinned at q and seen through camera c's transform. At the
+// render's state this is the rendered depth; its derivative is the exact ray-plane one,
+//   d z_p = n . dx / (n . ray),   ray = (x/z, y/z, 1),
+// with x the hit point moving with the skinned vertices (barycentric blend). The pixel set and
+// the triangles are associated at each render (Associate) and held.
+class DepthTerm : public Term {
+ public:
+  explicit DepthTerm(DepthTermOptions options = {}, double weight = 1.0,
+                     std::string name = "depth");
+
+  const DepthTermOptions& options() const { return options_; }
+
+  Status BeginFrame(const EnergyContext& context) override;
+  void Associate(const EnergyContext& context) override;
+  void Accumulate(const EnergyContext& context, NormalEquations* system) override;
+
+  // One associated pixel.
+  struct Sample {
+    Eigen::Vector2d ray;  // (x/z, y/z) of the pixel
+    double observed = 0;  // metres
+    int32_t camera = 0;
+    int32_t triangle = 0;
+    int32_t pixel = 0;  // y * width + x
+  };
+  // The pixels associated at the last Associate(), in the order of the residuals.
+  const std::vector<Sample>& samples() const { return samples_; }
+  int num_pixels() const { return static_cast<int>(samples_.size()); }
+  int num_pixels(int camera) const;
+
+ private:
+  int Stride(const CameraData& camera) const;
+
+  DepthTermOptions options_;
+  std::vector<Sample> samples_;
+  // Per camera: undistorted rays (x/z, y/z) of every pixel, rebuilt when the intrinsics change.
+  std::vector<CameraIntrinsics> ray_intrinsics_;
+  std::vector<Image<Eigen::Vector2d>> rays_;
+  // Scratch of the state's size.
+  std::vector<double> row_, values_;
+  std::vector<int> indices_;
+};
+
+}  // namespace mocap

@@ -1,0 +1,186 @@
+#include "mocap/energy/extra_term.h"
+
+#include <cmath>
+
+#include <flann/flann.hpp>
+#include <glog/logging.h>
+
+#include "mocap/body/skinning.h"
+
+namespace mocap {
+
+struct ExtraTerm::Index {
+  std::unique_ptr<flann::Index<flann::L2_Simple<float>>> tree;
+};
+
+bool ExtraTermOptions::IsValid(std::string* error) const {
+  if (!(min_difference_m > 0) || !std::isfinite(min_difference_m)) {
+    *error = "extra term: min_difference_m must be positive";
+    return false;
+  }
+  if (stride < 0) {
+    *error = "extra term: stride must be >= 0";
+    return false;
+  }
+  if (neighbours < 1 || neighbours > 64) {
+    *error = "extra term: neighbours must be in [1, 64]";
+    return false;
+  }
+  if (!(max_normal_angle_deg >= 0 && max_normal_angle_deg <= 180)) {
+    *error = "extra term: max_normal_angle_deg must be in [0, 180]";
+    return false;
+  }
+  if (!(max_distance_m > 0) || !std::isfinite(max_distance_m)) {
+    *error = "extra term: max_distance_m must be positive";
+    return false;
+  }
+  return true;
+}
+
+ExtraTerm::ExtraTerm(ExtraTermOptions options, double weight, std::string name)
+    : Term(std::move(name), weight), options_(options), index_(std::make_unique<Index>()) {
+  std::string error;
+  CHECK(options_.IsValid(&error)) << error;
+}
+
+ExtraTerm::~ExtraTerm() = default;
+
+int ExtraTerm::Stride(const CameraData& camera) const {
+  return options_.stride > 0 ? options_.stride : std::max(1, camera.render_stride);
+}
+
+int ExtraTerm::num_points(int camera) const {
+  int count = 0;
+  for (const Match& match : matches_) count += match.camera == camera;
+  return count;
+}
+
+Status ExtraTerm::BeginFrame(const EnergyContext& context) {
+  for (const CameraData& camera : context.cameras) {
+    const int render_stride = std::max(1, camera.render_stride);
+    if (Stride(camera) % render_stride != 0) {
+      return Status::Error(name() + " term: stride " + std::to_string(Stride(camera)) +
+                           " is not a multiple of the render stride " +
+                           std::to_string(render_stride));
+    }
+  }
+  const int size = context.layout.size();
+  row_.assign(size, 0.0);
+  values_.assign(size, 0.0);
+  indices_.assign(size, 0);
+  return Status::Ok();
+}
+
+void ExtraTerm::Associate(const EnergyContext& context) {
+  matches_.clear();
+  num_candidates_ = 0;
+
+  // The candidates: observed points in regions 2 and 4, mapped into the body's world frame as
+  // their camera sees it (through C_c^-1), so that one tree serves every camera.
+  queries_.clear();
+  query_camera_.clear();
+  query_point_.clear();
+  for (int c = 0; c < static_cast<int>(context.cameras.size()); ++c) {
+    const CameraData& camera = context.cameras[c];
+    CHECK(camera.observation != nullptr);
+    const PreprocessedFrame& observation = *camera.observation;
+    const RenderMaps& maps = camera.maps;
+    const int width = camera.camera.intrinsics.width;
+    const bool rendered = maps.triangle.width() == width && maps.depth.width() == width;
+    const bool have_silhouette = !maps.silhouette.empty();
+    const int stride = Stride(camera);
+    for (size_t k = 0; k < observation.points.size(); ++k) {
+      const int pixel = observation.point_pixels[k];
+      const int x = pixel % width, y = pixel / width;
+      if (x % stride != 0 || y % stride != 0) continue;
+      if (rendered && maps.triangle(x, y) >= 0 && (!have_silhouette || maps.silhouette(x, y))) {
+        const float observed = observation.depth(x, y);
+        if (std::abs(observed - maps.depth(x, y)) < options_.min_difference_m) continue;
+      }
+      const Eigen::Vector3d world =
+          camera.transform.Unapply(observation.points[k].cast<double>());
+      queries_.push_back(static_cast<float>(world.x()));
+      queries_.push_back(static_cast<float>(world.y()));
+      queries_.push_back(static_cast<float>(world.z()));
+      query_camera_.push_back(c);
+      query_point_.push_back(static_cast<int>(k));
+    }
+  }
+  num_candidates_ = static_cast<int>(query_point_.size());
+  if (num_candidates_ == 0) return;
+
+  // The tree over the skinned vertices that have a normal.
+  tree_points_.clear();
+  tree_vertices_.clear();
+  for (int v = 0; v < context.vertices.cols(); ++v) {
+    if (context.normals.col(v).squaredNorm() == 0) continue;
+    for (int k = 0; k < 3; ++k) tree_points_.push_back(static_cast<float>(context.vertices(k, v)));
+    tree_vertices_.push_back(v);
+  }
+  const int num_tree = static_cast<int>(tree_vertices_.size());
+  if (num_tree == 0) return;
+  const flann::Matrix<float> dataset(tree_points_.data(), num_tree, 3);
+  index_->tree = std::make_unique<flann::Index<flann::L2_Simple<float>>>(
+      dataset, flann::KDTreeSingleIndexParams(12));
+  index_->tree->buildIndex();
+
+  const int k = std::min(options_.neighbours, num_tree);
+  knn_indices_.resize(static_cast<size_t>(num_candidates_) * k);
+  knn_distances_.resize(static_cast<size_t>(num_candidates_) * k);
+  const flann::Matrix<float> queries(queries_.data(), num_candidates_, 3);
+  flann::Matrix<int> indices(knn_indices_.data(), num_candidates_, k);
+  flann::Matrix<float> distances(knn_distances_.data(), num_candidates_, k);
+  flann::SearchParams params(flann::FLANN_CHECKS_UNLIMITED);
+  params.cores = 1;
+  index_->tree->knnSearch(queries, indices, distances, k, params);
+
+  const double max_distance2 = options_.max_distance_m * options_.max_distance_m;
+  const double min_cos = std::cos(options_.max_normal_angle_deg * M_PI / 180.0);
+  for (int q = 0; q < num_candidates_; ++q) {
+    const CameraData& camera = context.cameras[query_camera_[q]];
+    const PreprocessedFrame& observation = *camera.observation;
+    const Eigen::Vector3d observed_normal =
+        observation.point_normals[query_point_[q]].cast<double>();
+    for (int j = 0; j < k; ++j) {
+      const int slot = indices[q][j];
+      if (slot < 0 || distances[q][j] > max_distance2) break;  // sorted by distance
+      const int vertex = tree_vertices_[slot];
+      const Eigen::Vector3d normal = camera.transform.rotation * context.normals.col(vertex);
+      if (normal.dot(observed_normal) < min_cos) continue;
+      Match match;
+      match.point = observation.points[query_point_[q]].cast<double>();
+      match.normal = normal;
+      match.camera = query_camera_[q];
+      match.vertex = vertex;
+      matches_.push_back(match);
+      break;
+    }
+  }
+}
+
+void ExtraTerm::Accumulate(const EnergyContext& context, NormalEquations* system) {
+  const int size = context.layout.size();
+  CHECK_EQ(system->size(), size);
+  if (static_cast<int>(row_.size()) != size) {
+    row_.assign(size, 0.0);
+    values_.assign(size, 0.0);
+    indices_.assign(size, 0);
+  }
+  PointJacobian world_jacobian;
+  for (const Match& match : matches_) {
+    const CameraData& camera = context.cameras[match.camera];
+    const int stride = Stride(camera);
+    const double weight = this->weight() * stride * stride;
+    const Eigen::Vector3d world = context.vertices.col(match.vertex);
+    const double residual = match.normal.dot(camera.transform.Apply(world) - match.point);
+    if (system->cost_only) {
+      system->AddResidual(residual, weight, nullptr, nullptr, 0);
+      continue;
+    }
+    SkinnedVertexJacobian(*context.body, context.posed, match.vertex, &world_jacobian);
+    CameraPointRow(camera.transform, match.normal, world, world_jacobian, row_.data());
+    system->AddDenseResidual(residual, weight, row_.data(), indices_.data(), values_.data());
+  }
+}
+
+}  // namespace mocap

@@ -1,0 +1,229 @@
+#include "mocap/energy/solver.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "mocap/core/rotation.h"
+#include "mocap/energy/builtin_terms.h"
+#include "mocap/energy/energy_test_scene.h"
+
+namespace mocap {
+namespace {
+
+using energy_test::SharedTestBody;
+
+// The 15 evaluation joints (sites) of a pose, world metres.
+std::vector<Eigen::Vector3d> Joints(const BodyModel& body, const BodyPose& pose) {
+  PosedSkeleton posed;
+  posed.Compute(body.skeleton, pose);
+  std::vector<Eigen::Vector3d> joints;
+  for (const Site& site : body.skeleton.sites()) joints.push_back(posed.SitePosition(site));
+  return joints;
+}
+
+double WorstJointError(const BodyModel& body, const BodyPose& a, const BodyPose& b) {
+  const std::vector<Eigen::Vector3d> ja = Joints(body, a), jb = Joints(body, b);
+  double worst = 0.0;
+  for (size_t k = 0; k < ja.size(); ++k) worst = std::max(worst, (ja[k] - jb[k]).norm());
+  return worst;
+}
+
+// Noise-free two-camera observations (320 x 240) of the body at a known pose.
+struct RecoveryScene {
+  const BodyModel& body = SharedTestBody();
+  std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  std::unique_ptr<Renderer> renderer = energy_test::MakeBodyRenderer(body);
+  std::vector<PreprocessedFrame> observations{2};
+  BodyPose truth;
+
+  RecoveryScene() {
+    truth = body.skeleton.RestPose();
+    const auto set = [&](const char* name, double value) {
+      const int index = body.skeleton.DofIndex(name);
+      CHECK_GE(index, 0) << name;
+      truth[index] = value;
+    };
+    truth[4] = 0.3;  // turned about the vertical
+    set("left_shoulder_flexion", 0.5);
+    set("right_shoulder_abduction", 0.3);
+    set("left_elbow_flexion", 0.7);
+    set("right_elbow_flexion", 0.4);
+    set("left_hip_flexion", 0.3);
+    set("right_knee_flexion", 0.5);
+    set("waist_flexion", 0.1);
+    body.skeleton.ClampToLimits(&truth);
+  }
+
+  // Renders the observations, camera c seen through `observed_cameras[c]`.
+  void Observe(const std::vector<Camera>& observed_cameras) {
+    for (int c = 0; c < 2; ++c) {
+      energy_test::RenderObservation(body, truth, observed_cameras[c], renderer.get(),
+                                     &observations[c]);
+    }
+  }
+
+  // The start: the truth moved by a few cm and ~10 degrees on several joints.
+  BodyPose Perturbed() const {
+    BodyPose start = truth;
+    start.head<3>() += Eigen::Vector3d(0.03, -0.02, 0.025);
+    start[4] += 0.06;
+    const auto add = [&](const char* name, double value) {
+      start[body.skeleton.DofIndex(name)] += value;
+    };
+    add("left_shoulder_flexion", -0.17);
+    add("right_shoulder_abduction", 0.17);
+    add("left_elbow_flexion", 0.17);
+    add("right_hip_flexion", -0.15);
+    add("left_knee_flexion", 0.17);
+    add("waist_side_bend", 0.1);
+    add("neck_flexion", 0.15);
+    body.skeleton.ClampToLimits(&start);
+    return start;
+  }
+};
+
+struct Terms {
+  std::vector<std::unique_ptr<Term>> owned;
+  std::vector<Term*> pointers;
+  explicit Terms(const std::vector<TermConfig>& configs) {
+    TermRegistry registry;
+    CHECK(RegisterBuiltinTerms(BuiltinTermOptions(), &registry).ok());
+    CHECK(registry.CreateAll(configs, &owned).ok());
+    for (auto& term : owned) pointers.push_back(term.get());
+  }
+};
+
+TEST(SolverTest, RecoversAKnownPoseFromTwoCameras) {
+  RecoveryScene scene;
+  scene.Observe(scene.cameras);
+  const BodyPose start = scene.Perturbed();
+  ASSERT_GT(WorstJointError(scene.body, start, scene.truth), 0.05);
+
+  EnergyContext context;
+  StateLayout layout{2};
+  energy_test::MakeContext(scene.body, scene.cameras, scene.observations,
+                           StateFromBodyPose(layout, start), &context);
+  Terms terms({{"depth", 1.0}, {"extra", 0.08}, {"camera_prior", 1.0}});
+  MeshBodyRenderer renderer(scene.renderer.get(), 0);
+  SolverOptions options;
+  options.max_iterations = 30;
+  SolverSummary summary;
+  ASSERT_TRUE(SolvePose(options, terms.pointers, &renderer, &context, &summary).ok());
+  LOG(INFO) << summary.BriefReport();
+
+  const BodyPose result = context.state.head<36>();
+  EXPECT_LT(WorstJointError(scene.body, result, scene.truth), 0.01);
+  EXPECT_LT(summary.final_cost, 0.01 * summary.initial_cost);
+  EXPECT_LT(context.state.tail<6>().norm(), 0.01);  // the cameras agree: no correction needed
+  EXPECT_TRUE(scene.body.skeleton.WithinLimits(result));
+  EXPECT_EQ(summary.terms.size(), 3u);
+  EXPECT_GT(summary.accepted_steps, 0);
+  // The maps are those of the solution: rendered depth matches the observation.
+  const CameraData& camera = context.cameras[0];
+  int close = 0, both = 0;
+  for (int y = 0; y < camera.maps.depth.height(); y += 2) {
+    for (int x = 0; x < camera.maps.depth.width(); x += 2) {
+      if (!camera.maps.silhouette(x, y) || !scene.observations[0].foreground(x, y)) continue;
+      ++both;
+      close += std::abs(camera.maps.depth(x, y) - scene.observations[0].depth(x, y)) < 0.01;
+    }
+  }
+  EXPECT_GT(close, 0.95 * both);
+}
+
+TEST(SolverTest, GaussNewtonAlsoConverges) {
+  RecoveryScene scene;
+  scene.Observe(scene.cameras);
+  EnergyContext context;
+  StateLayout layout{2};
+  energy_test::MakeContext(scene.body, scene.cameras, scene.observations,
+                           StateFromBodyPose(layout, scene.Perturbed()), &context);
+  Terms terms({{"depth", 1.0}, {"extra", 0.08}, {"camera_prior", 1.0}});
+  MeshBodyRenderer renderer(scene.renderer.get(), 0);
+  SolverOptions options;
+  options.levenberg_marquardt = false;
+  options.max_iterations = 30;
+  SolverSummary summary;
+  ASSERT_TRUE(SolvePose(options, terms.pointers, &renderer, &context, &summary).ok());
+  LOG(INFO) << summary.BriefReport();
+  EXPECT_LT(WorstJointError(scene.body, context.state.head<36>(), scene.truth), 0.01);
+  EXPECT_EQ(summary.rejected_steps, 0);
+}
+
+// Camera 1 is 1.5 degrees and 2 cm off its calibration: its correction takes the error up and
+// the body stays where camera 0 sees it.
+TEST(SolverTest, RecoversACameraCorrection) {
+  RecoveryScene scene;
+  std::vector<Camera> observed = scene.cameras;
+  Eigen::Isometry3d error = Eigen::Isometry3d::Identity();
+  error.linear() = RotationFromVector(Eigen::Vector3d(0.0, 0.026, 0.01));
+  error.translation() = Eigen::Vector3d(0.02, -0.01, 0.01);
+  observed[1].world_from_camera = error * scene.cameras[1].world_from_camera;
+  scene.Observe(observed);
+
+  EnergyContext context;
+  StateLayout layout{2};
+  energy_test::MakeContext(scene.body, scene.cameras, scene.observations,
+                           StateFromBodyPose(layout, scene.truth), &context);
+  context.SetCorrectionPivot(scene.truth.head<3>());
+  context.SetState(context.state);
+  Terms terms({{"depth", 1.0}, {"extra", 0.08}, {"camera_prior", 0.01}});
+  MeshBodyRenderer renderer(scene.renderer.get(), 0);
+  SolverOptions options;
+  options.max_iterations = 30;
+  SolverSummary summary;
+  ASSERT_TRUE(SolvePose(options, terms.pointers, &renderer, &context, &summary).ok());
+  LOG(INFO) << summary.BriefReport();
+
+  EXPECT_LT(WorstJointError(scene.body, context.state.head<36>(), scene.truth), 0.01);
+  // Camera 1 sees x through camera_from_world_1 * C_1; the truth is camera_from_world'_1, so
+  // C_1 should be world_from_camera_1 * camera_from_world'_1 = error^-1 on the body.
+  const Eigen::Isometry3d correction =
+      CameraCorrection(layout, context.state, 1, context.correction_pivot);
+  const Eigen::Isometry3d expected = error.inverse();
+  for (const Eigen::Vector3d& joint : Joints(scene.body, scene.truth)) {
+    EXPECT_LT((correction * joint - expected * joint).norm(), 0.005);
+  }
+}
+
+TEST(SolverTest, InvalidInputsAreErrorsAndEmptyFramesAreNot) {
+  RecoveryScene scene;
+  scene.Observe(scene.cameras);
+  EnergyContext context;
+  StateLayout layout{2};
+  const Eigen::VectorXd start = StateFromBodyPose(layout, scene.truth);
+  energy_test::MakeContext(scene.body, scene.cameras, scene.observations, start, &context);
+  Terms terms({{"depth", 1.0}, {"extra", 0.08}});
+  MeshBodyRenderer renderer(scene.renderer.get(), 0);
+  SolverSummary summary;
+
+  SolverOptions bad;
+  bad.max_iterations = 0;
+  EXPECT_FALSE(SolvePose(bad, terms.pointers, &renderer, &context, &summary).ok());
+  EnergyContext broken = context;
+  broken.cameras[0].observation = nullptr;
+  Status status = SolvePose(SolverOptions(), terms.pointers, &renderer, &broken, &summary);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("observation"), std::string::npos) << status.message();
+  DepthTermOptions odd;
+  odd.stride = 3;  // not a multiple of the render stride 2
+  DepthTerm odd_term(odd);
+  status = SolvePose(SolverOptions(), {&odd_term}, &renderer, &context, &summary);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("stride"), std::string::npos) << status.message();
+
+  // Nobody in view: no residuals, the state stays.
+  std::vector<PreprocessedFrame> empty(2);
+  for (int c = 0; c < 2; ++c) {
+    empty[c].depth.Resize(320, 240, 0.0f);
+    empty[c].foreground.Resize(320, 240, 0);
+    context.cameras[c].observation = &empty[c];
+  }
+  ASSERT_TRUE(SolvePose(SolverOptions(), terms.pointers, &renderer, &context, &summary).ok());
+  EXPECT_EQ(summary.termination, SolverTermination::kNoResiduals);
+  EXPECT_EQ(context.state, start);
+}
+
+}  // namespace
+}  // namespace mocap

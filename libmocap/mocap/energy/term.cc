@@ -1,0 +1,221 @@
+#include "mocap/energy/term.h"
+
+#include <cmath>
+
+#include <glog/logging.h>
+
+#include "mocap/body/skinning.h"
+#include "mocap/core/rotation.h"
+
+namespace mocap {
+
+void NormalEquations::Reset(int size) {
+  if (jtr.size() != size) {
+    jtj.resize(size, size);
+    jtr.resize(size);
+  }
+  jtj.setZero();
+  jtr.setZero();
+  cost = 0.0;
+  residuals = 0;
+}
+
+void NormalEquations::AddResidual(double residual, double weight, const int* indices,
+                                  const double* values, int count) {
+  cost += weight * residual * residual;
+  ++residuals;
+  if (recorder != nullptr) {
+    recorder->residuals.push_back(residual);
+    recorder->weights.push_back(weight);
+    Eigen::VectorXd row = Eigen::VectorXd::Zero(size());
+    for (int a = 0; a < count; ++a) row[indices[a]] = values[a];
+    recorder->rows.push_back(std::move(row));
+  }
+  if (cost_only) return;
+  double* h = jtj.data();
+  const Eigen::Index stride = jtj.rows();  // column-major
+  for (int a = 0; a < count; ++a) {
+    const double wa = weight * values[a];
+    const int ia = indices[a];
+    jtr[ia] += wa * residual;
+    for (int b = 0; b < count; ++b) {
+      const int ib = indices[b];
+      if (ib < ia) continue;  // upper triangle: row <= column
+      h[ib * stride + ia] += wa * values[b];
+    }
+  }
+}
+
+void NormalEquations::AddDenseResidual(double residual, double weight, const double* row,
+                                       int* index_buffer, double* value_buffer) {
+  int count = 0;
+  const int n = size();
+  for (int k = 0; k < n; ++k) {
+    if (row[k] == 0.0) continue;
+    index_buffer[count] = k;
+    value_buffer[count] = row[k];
+    ++count;
+  }
+  AddResidual(residual, weight, index_buffer, value_buffer, count);
+}
+
+void NormalEquations::Add(const NormalEquations& other) {
+  CHECK_EQ(other.size(), size());
+  jtj += other.jtj;
+  jtr += other.jtr;
+  cost += other.cost;
+  residuals += other.residuals;
+}
+
+void NormalEquations::Symmetrize() {
+  jtj.triangularView<Eigen::StrictlyLower>() = jtj.transpose();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+void PoseHistory::Push(double time, const Eigen::VectorXd& state, int max_size) {
+  times.push_back(time);
+  states.push_back(state);
+  while (size() > max_size && !states.empty()) {
+    times.erase(times.begin());
+    states.erase(states.begin());
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+void EnergyContext::SetState(const Eigen::VectorXd& new_state) {
+  CHECK(body != nullptr);
+  CHECK_EQ(new_state.size(), layout.size());
+  CHECK_EQ(static_cast<int>(cameras.size()), layout.num_cameras);
+  state = new_state;
+  pose = new_state.head<kNumBodyDofs>();
+  posed.Compute(body->skeleton, pose);
+  SkinVertices(*body, posed, &vertices);
+  ComputeVertexNormals(vertices, body->triangles, &normals);
+  for (int c = 0; c < layout.num_cameras; ++c) {
+    CameraData& camera = cameras[c];
+    camera.transform = MakeCameraTransform(layout, state, c, camera.camera, correction_pivot);
+    camera.render_camera = RenderCamera(camera.camera, camera.transform);
+  }
+}
+
+void EnergyContext::SetCorrectionPivot(const Eigen::Vector3d& pivot) {
+  if (state.size() == layout.size()) ChangeCorrectionPivot(layout, correction_pivot, pivot, &state);
+  correction_pivot = pivot;
+}
+
+Status EnergyContext::Validate() const {
+  if (body == nullptr) return Status::Error("energy context: no body model");
+  MOCAP_RETURN_IF_ERROR(body->Validate().WithContext("energy context: body"));
+  if (layout.num_cameras < 1) return Status::Error("energy context: no cameras");
+  if (static_cast<int>(cameras.size()) != layout.num_cameras) {
+    return Status::Error("energy context: " + std::to_string(cameras.size()) +
+                         " cameras for a layout of " + std::to_string(layout.num_cameras));
+  }
+  for (int c = 0; c < layout.num_cameras; ++c) {
+    const CameraData& camera = cameras[c];
+    const std::string name = "energy context: camera " + std::to_string(c) +
+                             (camera.camera.name.empty() ? "" : " (" + camera.camera.name + ")");
+    std::string error;
+    if (!camera.camera.intrinsics.IsValid(&error)) return Status::Error(name + ": " + error);
+    if (!IsRigidTransform(camera.camera.world_from_camera.matrix(), 1e-6)) {
+      return Status::Error(name + ": world_from_camera is not a rigid transform");
+    }
+    if (camera.observation == nullptr) return Status::Error(name + ": no observation");
+    const PreprocessedFrame& frame = *camera.observation;
+    const int w = camera.camera.intrinsics.width, h = camera.camera.intrinsics.height;
+    if (frame.depth.width() != w || frame.depth.height() != h ||
+        frame.foreground.width() != w || frame.foreground.height() != h) {
+      return Status::Error(name + ": observation is " + std::to_string(frame.depth.width()) +
+                           "x" + std::to_string(frame.depth.height()) + ", camera is " +
+                           std::to_string(w) + "x" + std::to_string(h));
+    }
+    if (frame.points.size() != frame.point_normals.size() ||
+        frame.points.size() != frame.point_pixels.size()) {
+      return Status::Error(name + ": observation points, normals and pixels differ in number");
+    }
+  }
+  if (state.size() != layout.size()) {
+    return Status::Error("energy context: state has " + std::to_string(state.size()) +
+                         " entries, the layout " + std::to_string(layout.size()));
+  }
+  if (!state.allFinite()) return Status::Error("energy context: state is not finite");
+  if (!correction_pivot.allFinite()) return Status::Error("energy context: pivot is not finite");
+  if (!std::isfinite(time)) return Status::Error("energy context: time is not finite");
+  if (history.times.size() != history.states.size()) {
+    return Status::Error("energy context: history has different numbers of times and states");
+  }
+  for (int k = 0; k < history.size(); ++k) {
+    const std::string name = "energy context: history state " + std::to_string(k);
+    if (history.states[k].size() < kNumBodyDofs) {
+      return Status::Error(name + " has " + std::to_string(history.states[k].size()) +
+                           " entries, fewer than 36");
+    }
+    if (!history.states[k].allFinite()) return Status::Error(name + " is not finite");
+    const double limit = k + 1 < history.size() ? history.times[k + 1] : time;
+    if (!(history.times[k] < limit)) {
+      return Status::Error(name + ": times must increase and precede the current frame's");
+    }
+  }
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+double Term::Cost(const EnergyContext& context) {
+  cost_system_.cost_only = true;
+  cost_system_.recorder = nullptr;
+  cost_system_.Reset(context.layout.size());
+  Accumulate(context, &cost_system_);
+  return cost_system_.cost;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+Status TermRegistry::Register(const std::string& name, Factory factory) {
+  if (name.empty()) return Status::Error("term registry: empty term name");
+  if (!factory) return Status::Error("term registry: no factory for '" + name + "'");
+  if (Contains(name)) return Status::Error("term registry: '" + name + "' is already registered");
+  factories_[name] = std::move(factory);
+  return Status::Ok();
+}
+
+std::vector<std::string> TermRegistry::Names() const {
+  std::vector<std::string> names;
+  for (const auto& entry : factories_) names.push_back(entry.first);
+  return names;
+}
+
+Status TermRegistry::Create(const TermConfig& config, std::unique_ptr<Term>* term) const {
+  const auto it = factories_.find(config.name);
+  if (it == factories_.end()) {
+    std::string known;
+    for (const auto& entry : factories_) known += (known.empty() ? "" : ", ") + entry.first;
+    return Status::Error("unknown energy term '" + config.name + "' (known: " + known + ")");
+  }
+  if (!std::isfinite(config.weight) || config.weight < 0) {
+    return Status::Error("energy term '" + config.name + "': weight must be finite and >= 0");
+  }
+  std::unique_ptr<Term> created = it->second(config);
+  if (created == nullptr) {
+    return Status::Error("energy term '" + config.name + "': its factory returned nothing");
+  }
+  created->set_weight(config.weight);
+  *term = std::move(created);
+  return Status::Ok();
+}
+
+Status TermRegistry::CreateAll(const std::vector<TermConfig>& configs,
+                               std::vector<std::unique_ptr<Term>>* terms) const {
+  std::vector<std::unique_ptr<Term>> created;
+  for (const TermConfig& config : configs) {
+    std::unique_ptr<Term> term;
+    MOCAP_RETURN_IF_ERROR(Create(config, &term));
+    created.push_back(std::move(term));
+  }
+  *terms = std::move(created);
+  return Status::Ok();
+}
+
+}  // namespace mocap

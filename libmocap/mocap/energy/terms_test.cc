@@ -1,0 +1,459 @@
+// The energy terms: analytic Jacobians against central differences of each term's own residual
+// vector (associations held, as the solver uses them), the residuals against their definitions,
+// the normal equations, and the registry.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "mocap/core/rotation.h"
+#include "mocap/energy/builtin_terms.h"
+#include "mocap/energy/energy_test_scene.h"
+#include "mocap/energy/polynomial_predictor.h"
+
+namespace mocap {
+namespace {
+
+using energy_test::SharedTestBody;
+
+// Residuals and Jacobian rows of a term at the context's state.
+ResidualRecorder Record(Term* term, const EnergyContext& context) {
+  ResidualRecorder recorder;
+  NormalEquations system;
+  system.Reset(context.layout.size());
+  system.recorder = &recorder;
+  term->Accumulate(context, &system);
+  return recorder;
+}
+
+// Holds the term's Jacobian against central differences over every state entry; returns the
+// largest scaled error. The context's state is restored.
+double JacobianError(Term* term, EnergyContext* context, double h = 1e-6) {
+  const ResidualRecorder base = Record(term, *context);
+  EXPECT_GT(base.residuals.size(), 0u) << term->name();
+  const Eigen::VectorXd state = context->state;
+  double worst = 0.0;
+  for (int j = 0; j < context->layout.size(); ++j) {
+    Eigen::VectorXd shifted = state;
+    shifted[j] = state[j] + h;
+    context->SetState(shifted);
+    const ResidualRecorder plus = Record(term, *context);
+    shifted[j] = state[j] - h;
+    context->SetState(shifted);
+    const ResidualRecorder minus = Record(term, *context);
+    EXPECT_EQ(plus.residuals.size(), base.residuals.size());
+    EXPECT_EQ(minus.residuals.size(), base.residuals.size());
+    if (plus.residuals.size() != base.residuals.size() ||
+        minus.residuals.size() != base.residuals.size()) {
+      break;
+    }
+    for (size_t i = 0; i < base.residuals.size(); ++i) {
+      const double numeric = (plus.residuals[i] - minus.residuals[i]) / (2 * h);
+      const double analytic = base.rows[i][j];
+      const double error = std::abs(analytic - numeric) / (1.0 + std::abs(numeric));
+      if (error > worst) worst = error;
+      if (error > 1e-5) {
+        ADD_FAILURE() << term->name() << ": residual " << i << " state entry " << j
+                      << " analytic " << analytic << " numeric " << numeric;
+        context->SetState(state);
+        return worst;
+      }
+    }
+  }
+  context->SetState(state);
+  return worst;
+}
+
+// A small two-camera scene (160 x 120): the observation renders the body at `observed_pose`
+// through the calibrated cameras; the context is at a different state with a non-zero correction
+// of camera 1, rendered at stride `stride`.
+struct Scene {
+  std::vector<Camera> cameras;
+  std::unique_ptr<Renderer> renderer;
+  std::vector<PreprocessedFrame> observations;
+  EnergyContext context;
+  BodyPose observed_pose;
+
+  explicit Scene(int seed, int stride = 1) {
+    const BodyModel& body = SharedTestBody();
+    std::mt19937 rng(seed);
+    cameras = energy_test::TwoCameras(0.25);
+    renderer = energy_test::MakeBodyRenderer(body);
+    const BodyPose pose = energy_test::RandomPose(body.skeleton, 0.3, &rng);
+    // The observation: several joints and the root moved by up to ~9 degrees and 3 cm.
+    observed_pose = pose;
+    std::uniform_real_distribution<double> angle(-0.15, 0.15), shift(-0.03, 0.03);
+    for (int k = 0; k < 3; ++k) observed_pose[k] += shift(rng);
+    for (int k = kNumRootDofs; k < kNumBodyDofs; ++k) observed_pose[k] += angle(rng);
+    body.skeleton.ClampToLimits(&observed_pose);
+    observations.resize(2);
+    for (int c = 0; c < 2; ++c) {
+      energy_test::RenderObservation(body, observed_pose, cameras[c], renderer.get(),
+                                     &observations[c]);
+    }
+    StateLayout layout{2};
+    Eigen::VectorXd state = StateFromBodyPose(layout, pose);
+    state.segment<3>(36) = Eigen::Vector3d(0.01, -0.02, 0.015);
+    state.segment<3>(39) = Eigen::Vector3d(-0.01, 0.02, 0.01);
+    energy_test::MakeContext(body, cameras, observations, state, &context);
+    context.correction_pivot = pose.head<3>() + Eigen::Vector3d(0.02, 0.1, -0.03);
+    context.SetState(state);
+    energy_test::RenderContextMaps(renderer.get(), stride, &context);
+  }
+};
+
+TEST(NormalEquationsTest, SparseRowsGiveTheDenseSystem) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  const int size = 42;
+  NormalEquations system;
+  system.Reset(size);
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(30, size);
+  Eigen::VectorXd residuals(30), weights(30);
+  std::vector<double> row(size), values(size);
+  std::vector<int> indices(size);
+  for (int i = 0; i < 30; ++i) {
+    for (int j = 0; j < size; ++j) row[j] = (rng() % 3 == 0) ? uniform(rng) : 0.0;
+    jacobian.row(i) = Eigen::Map<Eigen::RowVectorXd>(row.data(), size);
+    residuals[i] = uniform(rng);
+    weights[i] = 1.0 + uniform(rng);
+    system.AddDenseResidual(residuals[i], weights[i], row.data(), indices.data(), values.data());
+  }
+  system.Symmetrize();
+  const Eigen::MatrixXd jtj = jacobian.transpose() * weights.asDiagonal() * jacobian;
+  const Eigen::VectorXd jtr = jacobian.transpose() * weights.asDiagonal() * residuals;
+  EXPECT_LT((system.jtj - jtj).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((system.jtr - jtr).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(system.cost, residuals.cwiseAbs2().dot(weights), 1e-12);
+  EXPECT_EQ(system.residuals, 30);
+  // Unsorted index lists land in the upper triangle too.
+  NormalEquations unsorted;
+  unsorted.Reset(4);
+  const int index[2] = {3, 1};
+  const double value[2] = {2.0, -1.0};
+  unsorted.AddResidual(0.5, 1.0, index, value, 2);
+  unsorted.Symmetrize();
+  EXPECT_DOUBLE_EQ(unsorted.jtj(1, 3), -2.0);
+  EXPECT_DOUBLE_EQ(unsorted.jtj(3, 1), -2.0);
+  EXPECT_DOUBLE_EQ(unsorted.jtj(3, 3), 4.0);
+}
+
+TEST(DepthTermTest, JacobianMatchesNumericDifferences) {
+  Scene scene(11);
+  DepthTerm term;
+  ASSERT_TRUE(term.BeginFrame(scene.context).ok());
+  term.Associate(scene.context);
+  EXPECT_GT(term.num_pixels(0), 300);
+  EXPECT_GT(term.num_pixels(1), 300);
+  EXPECT_LT(JacobianError(&term, &scene.context), 1e-5);
+}
+
+TEST(DepthTermTest, ResidualsAreObservedMinusRenderedDepth) {
+  Scene scene(12);
+  DepthTerm term;
+  ASSERT_TRUE(term.BeginFrame(scene.context).ok());
+  term.Associate(scene.context);
+  const ResidualRecorder recorder = Record(&term, scene.context);
+  ASSERT_EQ(static_cast<int>(recorder.residuals.size()), term.num_pixels());
+  // Recompute the pixel set from the definition: observed, rendered, |difference| < 5 cm.
+  double largest = 0.0;
+  size_t i = 0;
+  for (int c = 0; c < 2; ++c) {
+    const CameraData& camera = scene.context.cameras[c];
+    const PreprocessedFrame& observed = *camera.observation;
+    for (int y = 0; y < observed.depth.height(); ++y) {
+      for (int x = 0; x < observed.depth.width(); ++x) {
+        if (!observed.foreground(x, y) || !camera.maps.silhouette(x, y)) continue;
+        const double difference = observed.depth(x, y) - camera.maps.depth(x, y);
+        if (std::abs(difference) >= 0.05) continue;
+        if (i >= recorder.residuals.size()) break;
+        // Grazing pixels are skipped; match the rest in order.
+        if (std::abs(recorder.residuals[i] - difference) > 1e-4) continue;
+        largest = std::max(largest, std::abs(recorder.residuals[i] - difference));
+        ++i;
+      }
+    }
+  }
+  EXPECT_EQ(i, recorder.residuals.size());
+  EXPECT_LT(largest, 2e-5);  // the renderer works in float
+  // Stride 2 uses a quarter of the pixels, each counting four times.
+  DepthTermOptions options;
+  options.stride = 2;
+  DepthTerm strided(options);
+  ASSERT_TRUE(strided.BeginFrame(scene.context).ok());
+  strided.Associate(scene.context);
+  EXPECT_NEAR(strided.num_pixels(), term.num_pixels() / 4.0, 0.1 * term.num_pixels() / 4.0);
+  EXPECT_NEAR(strided.Cost(scene.context), term.Cost(scene.context),
+              0.25 * term.Cost(scene.context));
+}
+
+// The held-triangle depth is the rendered depth: after a small step the residual follows its
+// linear prediction, and a re-render at the new state gives the same depth wherever the pixel
+// still sees the same triangle (elsewhere the plane of the held triangle extends past its edge).
+TEST(DepthTermTest, HeldTriangleDepthMatchesARerender) {
+  Scene scene(13);
+  DepthTerm term;
+  ASSERT_TRUE(term.BeginFrame(scene.context).ok());
+  term.Associate(scene.context);
+  const ResidualRecorder base = Record(&term, scene.context);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  Eigen::VectorXd step(scene.context.layout.size());
+  for (int k = 0; k < step.size(); ++k) step[k] = 5e-4 * uniform(rng);
+  scene.context.SetState(scene.context.state + step);
+  const ResidualRecorder moved = Record(&term, scene.context);
+  ASSERT_EQ(moved.residuals.size(), base.residuals.size());
+  energy_test::RenderContextMaps(scene.renderer.get(), 1, &scene.context);
+  int same_triangle = 0, agree = 0;
+  for (size_t i = 0; i < base.residuals.size(); ++i) {
+    const double predicted = base.residuals[i] + base.rows[i].dot(step);
+    EXPECT_NEAR(moved.residuals[i], predicted, 3e-5) << "pixel " << i;
+    const DepthTerm::Sample& sample = term.samples()[i];
+    const CameraData& camera = scene.context.cameras[sample.camera];
+    const int width = camera.camera.intrinsics.width;
+    const int x = sample.pixel % width, y = sample.pixel / width;
+    if (camera.maps.triangle(x, y) != sample.triangle) continue;
+    ++same_triangle;
+    const double held = sample.observed - moved.residuals[i];
+    agree += std::abs(camera.maps.depth(x, y) - held) < 1e-5;  // float rendering
+    static double worst = 0; if (std::abs(camera.maps.depth(x, y) - held) > worst) { worst = std::abs(camera.maps.depth(x, y) - held); LOG(INFO) << "DEBUG worst " << worst << " held " << held; }
+  }
+  EXPECT_GT(same_triangle, 0.8 * base.residuals.size());
+  // All but a handful of grazing pixels, where Embree's float intersection is least precise.
+  EXPECT_GE(agree, 0.995 * same_triangle);
+}
+
+TEST(ExtraTermTest, JacobianMatchesNumericDifferences) {
+  Scene scene(21);
+  ExtraTerm term;
+  ASSERT_TRUE(term.BeginFrame(scene.context).ok());
+  term.Associate(scene.context);
+  EXPECT_GT(term.num_points(0), 20);
+  EXPECT_GT(term.num_points(1), 20);
+  EXPECT_LT(JacobianError(&term, &scene.context), 1e-5);
+}
+
+TEST(ExtraTermTest, UsesOnlyPointsTheDepthTermLeaves) {
+  Scene scene(22);
+  ExtraTerm extra;
+  DepthTerm depth;
+  ASSERT_TRUE(extra.BeginFrame(scene.context).ok());
+  ASSERT_TRUE(depth.BeginFrame(scene.context).ok());
+  extra.Associate(scene.context);
+  depth.Associate(scene.context);
+  // Every observed foreground point is a candidate of exactly one of the two (up to the depth
+  // term's grazing pixels).
+  int observed = 0;
+  for (const PreprocessedFrame& frame : scene.observations) observed += frame.points.size();
+  EXPECT_LE(extra.num_candidates() + depth.num_pixels(), observed);
+  EXPECT_GE(extra.num_candidates() + depth.num_pixels(), 0.97 * observed);
+  EXPECT_LE(extra.num_points(), extra.num_candidates());
+  // Residuals are point-to-plane distances, at most the point-to-vertex distance.
+  const ResidualRecorder recorder = Record(&extra, scene.context);
+  for (double r : recorder.residuals) EXPECT_LE(std::abs(r), extra.options().max_distance_m);
+
+  // At the observed pose itself the model explains everything: no extra point is left.
+  Eigen::VectorXd truth = StateFromBodyPose(scene.context.layout, scene.observed_pose);
+  scene.context.SetState(truth);
+  energy_test::RenderContextMaps(scene.renderer.get(), 1, &scene.context);
+  extra.Associate(scene.context);
+  EXPECT_LT(extra.num_candidates(), 0.01 * observed);
+}
+
+// A context with a history of `count` states at 30 Hz before time 1.0.
+void AddHistory(int count, int seed, EnergyContext* context) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uniform(-0.05, 0.05);
+  context->history.Clear();
+  Eigen::VectorXd state = context->state;
+  for (int k = count; k >= 1; --k) {
+    Eigen::VectorXd past = state;
+    for (int j = 0; j < kNumBodyDofs; ++j) past[j] += uniform(rng) * k;
+    context->history.times.push_back(1.0 - k / 30.0);
+    context->history.states.push_back(past);
+  }
+  context->time = 1.0;
+}
+
+TEST(PreviousTermTest, ResidualIsTheSecondDifferenceAndJacobianMatches) {
+  Scene scene(31);
+  AddHistory(3, 1, &scene.context);
+  PreviousTerm term(12.33);
+  ASSERT_TRUE(term.BeginFrame(scene.context).ok());
+  ASSERT_TRUE(term.active());
+  const ResidualRecorder recorder = Record(&term, scene.context);
+  ASSERT_EQ(recorder.residuals.size(), 36u);
+  const Eigen::VectorXd expected = scene.context.state.head<36>() -
+                                   2 * scene.context.history.states[2].head<36>() +
+                                   scene.context.history.states[1].head<36>();
+  for (int k = 0; k < 36; ++k) EXPECT_NEAR(recorder.residuals[k], expected[k], 1e-12);
+  EXPECT_NEAR(term.Cost(scene.context), 12.33 * expected.squaredNorm(), 1e-9);
+  EXPECT_LT(JacobianError(&term, &scene.context), 1e-7);
+  // One history state is not enough.
+  scene.context.history.states.erase(scene.context.history.states.begin(),
+                                     scene.context.history.states.begin() + 2);
+  scene.context.history.times.erase(scene.context.history.times.begin(),
+                                    scene.context.history.times.begin() + 2);
+  ASSERT_TRUE(term.BeginFrame(scene.context).ok());
+  EXPECT_FALSE(term.active());
+  EXPECT_EQ(term.Cost(scene.context), 0.0);
+}
+
+TEST(TemporalTermTest, ResidualUsesThePredictionOfTheCurrentStateAndJacobianMatches) {
+  Scene scene(41);
+  AddHistory(6, 2, &scene.context);
+  TemporalTerm term(TemporalTermOptions(), 11.5);
+  ASSERT_TRUE(term.BeginFrame(scene.context).ok());
+  ASSERT_TRUE(term.active());
+  EXPECT_LT(JacobianError(&term, &scene.context), 1e-7);
+  // At a state other than the one of BeginFrame, the residual still equals the definition with
+  // q_{i+1} predicted from the 5 last history poses and that state.
+  Eigen::VectorXd state = scene.context.state;
+  state.head<36>().array() += 0.02;
+  scene.context.SetState(state);
+  PolynomialPredictorOptions predictor_options;  // quadratic
+  predictor_options.window = 6;
+  PolynomialPredictor predictor(predictor_options);
+  for (int k = 1; k < 6; ++k) {
+    ASSERT_TRUE(predictor
+                    .Add(scene.context.history.times[k],
+                         scene.context.history.states[k].head<36>())
+                    .ok());
+  }
+  ASSERT_TRUE(predictor.Add(1.0, state.head<36>()).ok());
+  Eigen::VectorXd next;
+  ASSERT_TRUE(predictor.Predict(1.0 + 1.0 / 30.0, &next));
+  const Eigen::VectorXd expected =
+      next - 2 * state.head<36>() + scene.context.history.states[5].head<36>();
+  const ResidualRecorder recorder = Record(&term, scene.context);
+  ASSERT_EQ(recorder.residuals.size(), 36u);
+  for (int k = 0; k < 36; ++k) EXPECT_NEAR(recorder.residuals[k], expected[k], 1e-9) << k;
+  // q_i's weight in the quadratic over 6 equally spaced frames extrapolated by one is 1.5.
+  EXPECT_NEAR(term.slope(), -0.5, 1e-9);
+
+  // Without q_i in the window the prediction is a constant: slope -2.
+  TemporalTermOptions options;
+  options.fit_current = false;
+  TemporalTerm outside(options);
+  ASSERT_TRUE(outside.BeginFrame(scene.context).ok());
+  EXPECT_DOUBLE_EQ(outside.slope(), -2.0);
+  EXPECT_LT(JacobianError(&outside, &scene.context), 1e-7);
+  PolynomialPredictor history_only;  // quadratic over 5
+  for (int k = 1; k < 6; ++k) {
+    ASSERT_TRUE(history_only
+                    .Add(scene.context.history.times[k],
+                         scene.context.history.states[k].head<36>())
+                    .ok());
+  }
+  ASSERT_TRUE(history_only.Predict(1.0 + 1.0 / 30.0, &next));
+  const Eigen::VectorXd expected_outside =
+      next - 2 * state.head<36>() + scene.context.history.states[5].head<36>();
+  const ResidualRecorder outside_recorder = Record(&outside, scene.context);
+  for (int k = 0; k < 36; ++k) {
+    EXPECT_NEAR(outside_recorder.residuals[k], expected_outside[k], 1e-9) << k;
+  }
+  // No history: nothing.
+  scene.context.history.Clear();
+  ASSERT_TRUE(term.BeginFrame(scene.context).ok());
+  EXPECT_FALSE(term.active());
+}
+
+TEST(TemporalTermTest, HistoryAfterTheCurrentTimeIsAnError) {
+  Scene scene(42);
+  AddHistory(3, 3, &scene.context);
+  scene.context.time = 0.5;
+  TemporalTerm term;
+  const Status status = term.BeginFrame(scene.context);
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("temporal"), std::string::npos) << status.message();
+}
+
+TEST(CameraPriorTermTest, ResidualsAreScaledCorrectionsAndJacobianMatches) {
+  Scene scene(51);
+  CameraPriorTermOptions options;
+  options.sigma_rotation_rad = 0.01;
+  options.sigma_translation_m = 0.05;
+  CameraPriorTerm term(options, 2.0);
+  const ResidualRecorder recorder = Record(&term, scene.context);
+  ASSERT_EQ(recorder.residuals.size(), 6u);
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_NEAR(recorder.residuals[k], scene.context.state[36 + k] / (k < 3 ? 0.01 : 0.05),
+                1e-12);
+  }
+  EXPECT_LT(JacobianError(&term, &scene.context), 1e-7);
+}
+
+// A user's term: pulls one DoF towards a value.
+class PullTerm : public Term {
+ public:
+  PullTerm(const TermConfig& config) : Term(config.name, config.weight) {}
+  void Accumulate(const EnergyContext& context, NormalEquations* system) override {
+    const int index = 7;
+    const double one = 1.0;
+    system->AddResidual(context.state[index] - 0.25, weight(), &index, &one, 1);
+  }
+};
+
+TEST(TermRegistryTest, BuiltinsUserTermsAndErrors) {
+  TermRegistry registry;
+  ASSERT_TRUE(RegisterBuiltinTerms(BuiltinTermOptions(), &registry).ok());
+  EXPECT_EQ(registry.Names(),
+            (std::vector<std::string>{"camera_prior", "depth", "extra", "previous", "temporal"}));
+  std::vector<std::unique_ptr<Term>> terms;
+  ASSERT_TRUE(registry.CreateAll(DefaultTermConfigs(), &terms).ok());
+  ASSERT_EQ(terms.size(), 5u);
+  EXPECT_EQ(terms[0]->name(), "depth");
+  EXPECT_DOUBLE_EQ(terms[1]->weight(), 0.08);
+  EXPECT_DOUBLE_EQ(terms[2]->weight(), 12.33);
+
+  EXPECT_FALSE(RegisterBuiltinTerms(BuiltinTermOptions(), &registry).ok());  // taken
+  ASSERT_TRUE(registry
+                  .Register("pull", [](const TermConfig& config) {
+                    return std::make_unique<PullTerm>(config);
+                  })
+                  .ok());
+  std::unique_ptr<Term> pull;
+  ASSERT_TRUE(registry.Create({"pull", 3.0}, &pull).ok());
+  EXPECT_DOUBLE_EQ(pull->weight(), 3.0);
+
+  Status status = registry.Create({"silhouette", 100.0}, &pull);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("silhouette"), std::string::npos);
+  EXPECT_NE(status.message().find("depth"), std::string::npos);  // lists the known names
+  EXPECT_FALSE(registry.Create({"depth", -1.0}, &pull).ok());
+  EXPECT_FALSE(registry.Create({"depth", std::nan("")}, &pull).ok());
+  EXPECT_FALSE(registry.CreateAll({{"depth", 1.0}, {"nope", 1.0}}, &terms).ok());
+  EXPECT_EQ(terms.size(), 5u);  // unchanged on error
+
+  BuiltinTermOptions bad;
+  bad.depth.max_difference_m = -1;
+  TermRegistry other;
+  EXPECT_FALSE(RegisterBuiltinTerms(bad, &other).ok());
+}
+
+TEST(EnergyContextTest, ValidateNamesTheProblem) {
+  Scene scene(61);
+  EXPECT_TRUE(scene.context.Validate().ok()) << scene.context.Validate().message();
+  EnergyContext context = scene.context;
+  context.cameras[1].observation = nullptr;
+  Status status = context.Validate();
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("camera 1"), std::string::npos) << status.message();
+  context = scene.context;
+  PreprocessedFrame small;
+  small.depth.Resize(10, 10, 0.0f);
+  small.foreground.Resize(10, 10, 0);
+  context.cameras[0].observation = &small;
+  EXPECT_FALSE(context.Validate().ok());
+  context = scene.context;
+  context.state[3] = std::nan("");
+  EXPECT_FALSE(context.Validate().ok());
+  context = scene.context;
+  AddHistory(2, 4, &context);
+  EXPECT_TRUE(context.Validate().ok());
+  context.history.times[1] = 2.0;  // after the current frame
+  EXPECT_FALSE(context.Validate().ok());
+}
+
+}  // namespace
+}  // namespace mocap

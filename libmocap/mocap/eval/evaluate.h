@@ -1,0 +1,101 @@
+#pragma once
+
+// Joint-position metrics of DESIGN.md §6 (what `mocap-eval` computes; docs/metrics.md says
+// exactly how, with the decisions taken).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mocap/core/status.h"
+#include "mocap/io/motion_csv.h"
+
+namespace mocap {
+
+enum class Align {
+  kNone,   // compare in the truth's world frame as they are
+  kRigid,  // first fit one rotation + translation (no scale) from result to truth
+};
+const char* AlignName(Align align);                         // "none", "rigid"
+bool AlignFromName(const std::string& name, Align* align);  // false for other names
+
+struct EvalOptions {
+  Align align = Align::kNone;
+  // PCK threshold: a joint estimate counts as correct within this distance (DESIGN: 10 cm).
+  double pck_threshold_m = 0.10;
+};
+
+// What RESULT/summary.json holds (DESIGN.md §5); every part optional.
+struct RunSummary {
+  std::optional<int> frames;
+  std::optional<std::vector<int>> reinit_frames;
+  std::optional<std::vector<double>> effective_ratio;  // per camera, mean over frames
+  struct Timing {
+    double mean = 0, median = 0, p95 = 0;
+  };
+  std::optional<Timing> ms_per_frame;
+};
+
+// Reads RESULT/summary.json. Keys that are absent stay empty; a key of the wrong type, a bad
+// number or a file that is not JSON is an error naming the file and the key.
+Status ReadRunSummary(const std::string& path, RunSummary* summary);
+
+struct EvalReport {
+  int frames = 0;  // frames evaluated (in both result and truth)
+  // Result frames skipped because the truth has no such frame (gaps in optical mocap).
+  int frames_without_truth = 0;
+  std::vector<std::string> joint_names;  // EvaluationJointNames(): the 15, canonical order
+  double mpjpe_mm = 0;                   // mean over frames and the 15 joints
+  double mpjpe13_mm = 0;                 // the same without the ankles
+  std::vector<double> per_joint_mm;      // mean over frames, per joint
+  double mpjpe_offset_corrected_mm = 0;  // after removing each joint's mean offset (pelvis frame)
+  std::vector<double> per_joint_offset_corrected_mm;
+  double pck10 = 0;  // share (0..1) of joint estimates within the threshold
+  std::vector<double> per_joint_pck10;
+  double pck_threshold_m = 0.10;
+  // Each joint's mean offset (result - truth) in the truth pelvis frame (x left, y up,
+  // z forward), metres: what the offset correction removed.
+  std::vector<Eigen::Vector3d> per_joint_offset;
+  Align align = Align::kNone;
+  Eigen::Matrix4d alignment = Eigen::Matrix4d::Identity();  // truth_from_result (kRigid)
+  // From summary.json when present.
+  std::optional<std::vector<double>> effective_ratio;
+  std::optional<double> reinit_fraction;  // len(reinit_frames) / frames
+  std::optional<RunSummary::Timing> ms_per_frame;
+};
+
+// Compares two joint tracks, matching frames by frame number. Both must hold all 15
+// evaluation joints with finite positions. The frames evaluated are the result's frames that the
+// truth has; a truth frame inside the result's span [first, last] that the result lacks is an
+// error (a tracker must report every frame it ran on), as is no overlap at all. Errors say
+// "result" or "truth" and the frame / joint; EvaluateRun adds the file names.
+Status Evaluate(const JointTrack& result, const JointTrack& truth, const EvalOptions& options,
+                EvalReport* report);
+
+// Reads RESULT/joints.csv, the truth (TRUTH/truth/joints.csv when `truth` is a folder, else
+// `truth` itself as a joints.csv) and RESULT/summary.json when present, and evaluates.
+// Every error is one line naming the file.
+Status EvaluateRun(const std::string& result_dir, const std::string& truth,
+                   const EvalOptions& options, EvalReport* report);
+
+// The JSON of DESIGN.md §6: exactly mpjpe_mm, mpjpe13_mm, per_joint_mm, mpjpe_offset_corrected_mm,
+// pck10, effective_ratio, reinit_fraction, ms_per_frame, frames (null where the summary gave
+// nothing), plus alignment (4x4, row by row) with Align::kRigid.
+std::string EvalReportToJson(const EvalReport& report);
+
+// A readable table: per joint error, offset-corrected error and PCK, then the means.
+std::string FormatEvalTable(const EvalReport& report);
+
+// The per-joint error chart (after the paper's Fig. 9): one pair of bars per joint (error and
+// offset-corrected error, mm) and the means as lines, written atomically as PNG.
+Status WriteErrorChart(const EvalReport& report, const std::string& png_path);
+
+// Kabsch / Umeyama without scale: the rotation and translation minimising
+// sum |R source_i + t - target_i|^2 (3 x N each), as truth_from_result style a 4x4. An error
+// when the points are fewer than 3 or (nearly) collinear.
+Status FitRigidTransform(const Eigen::Matrix3Xd& source, const Eigen::Matrix3Xd& target,
+                         Eigen::Matrix4d* target_from_source);
+
+}  // namespace mocap

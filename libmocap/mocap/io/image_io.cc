@@ -1,0 +1,256 @@
+#include "mocap/io/image_io.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "mocap/io/file_util.h"
+
+namespace mocap {
+
+namespace {
+
+constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
+bool HasPngSignature(const std::string& bytes) {
+  return bytes.size() >= 8 && std::memcmp(bytes.data(), kPngSignature, 8) == 0;
+}
+
+std::string DescribeMat(const cv::Mat& mat) {
+  const int depth = mat.depth();
+  const char* bits = depth == CV_8U    ? "8-bit"
+                     : depth == CV_16U ? "16-bit"
+                     : depth == CV_32F ? "32-bit float"
+                                       : "other-depth";
+  return std::string(bits) + " " + std::to_string(mat.channels()) + "-channel";
+}
+
+// Reads and decodes an image with its own bit depth and channels; errors name the file.
+Status DecodeFile(const std::string& path, bool require_png, cv::Mat* mat) {
+  std::string bytes;
+  MOCAP_RETURN_IF_ERROR(ReadFile(path, &bytes));
+  if (require_png && !HasPngSignature(bytes)) {
+    return Status::Error(path + ": not a PNG file");
+  }
+  const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data());
+  // OpenCV keeps the old contents of `mat` when decoding fails, so start from an empty one.
+  mat->release();
+  try {
+    cv::imdecode(buffer, cv::IMREAD_UNCHANGED, mat);
+  } catch (const cv::Exception& e) {
+    return Status::Error(path + ": cannot decode image (" + e.msg + ")");
+  }
+  if (mat->empty()) return Status::Error(path + ": cannot decode image (corrupt or unsupported)");
+  return Status::Ok();
+}
+
+Status EncodeAndWrite(const std::string& path, const cv::Mat& mat) {
+  if (mat.empty()) return Status::Error(path + ": cannot write an empty image");
+  std::vector<uchar> encoded;
+  try {
+    // Level 1: large depth sequences are written often; higher levels gain little on noisy depth.
+    if (!cv::imencode(".png", mat, encoded, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
+      return Status::Error(path + ": PNG encoding failed");
+    }
+  } catch (const cv::Exception& e) {
+    return Status::Error(path + ": PNG encoding failed (" + e.msg + ")");
+  }
+  return WriteFileAtomically(
+      path, std::string(reinterpret_cast<const char*>(encoded.data()), encoded.size()));
+}
+
+uint32_t ReadBigEndian32(const unsigned char* p) {
+  return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]);
+}
+
+// Key colours of a turbo-like map (dark blue -> cyan -> green -> yellow -> red -> dark red).
+constexpr std::array<std::array<float, 3>, 9> kTurboKeys = {{
+    {0.19f, 0.07f, 0.23f},
+    {0.27f, 0.40f, 0.85f},
+    {0.16f, 0.69f, 0.98f},
+    {0.10f, 0.90f, 0.71f},
+    {0.46f, 0.99f, 0.35f},
+    {0.80f, 0.92f, 0.21f},
+    {0.99f, 0.64f, 0.15f},
+    {0.89f, 0.29f, 0.04f},
+    {0.48f, 0.02f, 0.01f},
+}};
+
+const std::array<Rgb8, 256>& TurboTable() {
+  static const std::array<Rgb8, 256> table = [] {
+    std::array<Rgb8, 256> t{};
+    for (int i = 0; i < 256; ++i) {
+      const float x = i / 255.0f * (kTurboKeys.size() - 1);
+      const int k = std::min(static_cast<int>(x), static_cast<int>(kTurboKeys.size()) - 2);
+      const float f = x - k;
+      uint8_t rgb[3];
+      for (int c = 0; c < 3; ++c) {
+        const float v = kTurboKeys[k][c] * (1 - f) + kTurboKeys[k + 1][c] * f;
+        rgb[c] = static_cast<uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+      }
+      t[i] = Rgb8{rgb[0], rgb[1], rgb[2]};
+    }
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace
+
+Status ReadPngInfo(const std::string& path, PngInfo* info) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) {
+    return Status::Error(
+        path + (std::filesystem::exists(path, error) ? ": is not a file" : ": no such file"));
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::Error(path + ": cannot open");
+  unsigned char header[26];
+  in.read(reinterpret_cast<char*>(header), sizeof(header));
+  if (in.gcount() != static_cast<std::streamsize>(sizeof(header)) ||
+      std::memcmp(header, kPngSignature, 8) != 0 || std::memcmp(header + 12, "IHDR", 4) != 0) {
+    return Status::Error(path + ": not a PNG file");
+  }
+  info->width = static_cast<int>(ReadBigEndian32(header + 16));
+  info->height = static_cast<int>(ReadBigEndian32(header + 20));
+  info->bit_depth = header[24];
+  switch (header[25]) {  // PNG colour type
+    case 0:
+      info->channels = 1;
+      break;  // grey
+    case 2:
+      info->channels = 3;
+      break;  // RGB
+    case 3:
+      info->channels = 3;
+      break;  // palette, decoded to RGB
+    case 4:
+      info->channels = 2;
+      break;  // grey + alpha
+    case 6:
+      info->channels = 4;
+      break;  // RGBA
+    default:
+      return Status::Error(path + ": not a PNG file (bad colour type)");
+  }
+  return Status::Ok();
+}
+
+Status ReadDepthPng(const std::string& path, DepthImage* depth) {
+  cv::Mat mat;
+  MOCAP_RETURN_IF_ERROR(DecodeFile(path, /*require_png=*/true, &mat));
+  if (mat.type() != CV_16UC1) {
+    return Status::Error(path + ": expected a 16-bit single-channel PNG (depth in mm), found " +
+                         DescribeMat(mat));
+  }
+  depth->Resize(mat.cols, mat.rows);
+  for (int y = 0; y < mat.rows; ++y) {
+    std::memcpy(depth->row(y), mat.ptr<uint16_t>(y), sizeof(uint16_t) * mat.cols);
+  }
+  return Status::Ok();
+}
+
+Status WriteDepthPng(const std::string& path, const DepthImage& depth) {
+  const cv::Mat mat(depth.height(), depth.width(), CV_16UC1, const_cast<uint16_t*>(depth.data()));
+  return EncodeAndWrite(path, mat);
+}
+
+Status ReadColorImage(const std::string& path, ColorImage* color) {
+  cv::Mat mat;
+  MOCAP_RETURN_IF_ERROR(DecodeFile(path, /*require_png=*/false, &mat));
+  const int channels = mat.channels();
+  if (mat.depth() != CV_8U || (channels != 1 && channels != 3 && channels != 4)) {
+    return Status::Error(path + ": expected an 8-bit grey, RGB or RGBA image, found " +
+                         DescribeMat(mat));
+  }
+  color->Resize(mat.cols, mat.rows);
+  for (int y = 0; y < mat.rows; ++y) {
+    const uint8_t* in = mat.ptr<uint8_t>(y);
+    Rgb8* out = color->row(y);
+    for (int x = 0; x < mat.cols; ++x, in += channels) {
+      // OpenCV stores colour as BGR(A).
+      out[x] = channels == 1 ? Rgb8{in[0], in[0], in[0]} : Rgb8{in[2], in[1], in[0]};
+    }
+  }
+  return Status::Ok();
+}
+
+Status WriteColorPng(const std::string& path, const ColorImage& color) {
+  cv::Mat bgr(color.height(), color.width(), CV_8UC3);
+  for (int y = 0; y < color.height(); ++y) {
+    const Rgb8* in = color.row(y);
+    uint8_t* out = bgr.ptr<uint8_t>(y);
+    for (int x = 0; x < color.width(); ++x, out += 3) {
+      out[0] = in[x].b;
+      out[1] = in[x].g;
+      out[2] = in[x].r;
+    }
+  }
+  return EncodeAndWrite(path, bgr);
+}
+
+Status ReadLabelPng(const std::string& path, LabelImage* labels) {
+  cv::Mat mat;
+  MOCAP_RETURN_IF_ERROR(DecodeFile(path, /*require_png=*/true, &mat));
+  if (mat.type() != CV_8UC1) {
+    return Status::Error(path + ": expected an 8-bit single-channel PNG (labels), found " +
+                         DescribeMat(mat));
+  }
+  labels->Resize(mat.cols, mat.rows);
+  for (int y = 0; y < mat.rows; ++y) std::memcpy(labels->row(y), mat.ptr<uint8_t>(y), mat.cols);
+  return Status::Ok();
+}
+
+Status WriteLabelPng(const std::string& path, const LabelImage& labels) {
+  const cv::Mat mat(labels.height(), labels.width(), CV_8UC1, const_cast<uint8_t*>(labels.data()));
+  return EncodeAndWrite(path, mat);
+}
+
+void ColorizeDepth(const DepthImage& depth, uint16_t near_mm, uint16_t far_mm, ColorImage* color) {
+  const std::array<Rgb8, 256>& table = TurboTable();
+  const int range = std::max(1, static_cast<int>(far_mm) - static_cast<int>(near_mm));
+  color->Resize(depth.width(), depth.height());
+  for (int y = 0; y < depth.height(); ++y) {
+    const uint16_t* in = depth.row(y);
+    Rgb8* out = color->row(y);
+    for (int x = 0; x < depth.width(); ++x) {
+      if (in[x] == 0) {
+        out[x] = Rgb8{0, 0, 0};
+        continue;
+      }
+      const int offset = std::clamp(static_cast<int>(in[x]) - near_mm, 0, range);
+      out[x] = table[offset * 255 / range];
+    }
+  }
+}
+
+Rgb8 PartColor(int label) {
+  // Distinct colours, neighbouring labels far apart in hue.
+  static constexpr Rgb8 kColors[16] = {
+      {230, 25, 75},  {60, 180, 75},   {255, 225, 25}, {0, 130, 200},
+      {245, 130, 48}, {145, 30, 180},  {70, 240, 240}, {240, 50, 230},
+      {210, 245, 60}, {250, 190, 212}, {0, 128, 128},  {220, 190, 255},
+      {170, 110, 40}, {255, 250, 200}, {128, 0, 0},    {170, 255, 195},
+  };
+  if (label >= 0 && label < 16) return kColors[label];
+  if (label == 255) return Rgb8{0, 0, 0};
+  return Rgb8{255, 255, 255};
+}
+
+void ColorizeLabels(const LabelImage& labels, ColorImage* color) {
+  color->Resize(labels.width(), labels.height());
+  for (int y = 0; y < labels.height(); ++y) {
+    const uint8_t* in = labels.row(y);
+    Rgb8* out = color->row(y);
+    for (int x = 0; x < labels.width(); ++x) out[x] = PartColor(in[x]);
+  }
+}
+
+}  // namespace mocap

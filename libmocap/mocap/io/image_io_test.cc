@@ -1,0 +1,140 @@
+#include "mocap/io/image_io.h"
+
+#include <set>
+#include <tuple>
+
+#include <gtest/gtest.h>
+
+#include "mocap/io/file_util.h"
+#include "mocap/testing/testing.h"
+
+namespace mocap {
+namespace {
+
+DepthImage RampDepth(int width, int height) {
+  DepthImage depth(width, height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      depth(x, y) = static_cast<uint16_t>((x * 977 + y * 131) % 65536);
+  return depth;
+}
+
+TEST(ImageIo, DepthRoundTripIsExact) {
+  const std::string dir = testing::MakeTempDir("image_io");
+  const DepthImage depth = RampDepth(64, 48);
+  const std::string path = JoinPath(dir, "d.png");
+  ASSERT_TRUE(WriteDepthPng(path, depth).ok());
+  DepthImage back(7, 7);  // a buffer of another size is resized
+  ASSERT_TRUE(ReadDepthPng(path, &back).ok());
+  ASSERT_EQ(back.width(), 64);
+  ASSERT_EQ(back.height(), 48);
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x) ASSERT_EQ(back(x, y), depth(x, y));
+  PngInfo info;
+  ASSERT_TRUE(ReadPngInfo(path, &info).ok());
+  EXPECT_EQ(std::make_tuple(info.width, info.height, info.bit_depth, info.channels),
+            std::make_tuple(64, 48, 16, 1));
+}
+
+TEST(ImageIo, ColorAndLabelRoundTrips) {
+  const std::string dir = testing::MakeTempDir("image_io");
+  ColorImage color(5, 3);
+  LabelImage labels(5, 3);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 5; ++x) {
+      color(x, y) = Rgb8{static_cast<uint8_t>(10 * x), static_cast<uint8_t>(50 * y), 200};
+      labels(x, y) = static_cast<uint8_t>(x == 4 ? 255 : x + 5 * y);
+    }
+  ASSERT_TRUE(WriteColorPng(JoinPath(dir, "c.png"), color).ok());
+  ASSERT_TRUE(WriteLabelPng(JoinPath(dir, "l.png"), labels).ok());
+  ColorImage color_back;
+  LabelImage labels_back;
+  ASSERT_TRUE(ReadColorImage(JoinPath(dir, "c.png"), &color_back).ok());
+  ASSERT_TRUE(ReadLabelPng(JoinPath(dir, "l.png"), &labels_back).ok());
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 5; ++x) {
+      EXPECT_EQ(color_back(x, y).r, color(x, y).r);  // RGB order survives OpenCV's BGR
+      EXPECT_EQ(color_back(x, y).g, color(x, y).g);
+      EXPECT_EQ(color_back(x, y).b, color(x, y).b);
+      EXPECT_EQ(labels_back(x, y), labels(x, y));
+    }
+  // A grey (label) PNG reads as a colour image with r = g = b.
+  ASSERT_TRUE(ReadColorImage(JoinPath(dir, "l.png"), &color_back).ok());
+  EXPECT_EQ(color_back(1, 0).r, 1);
+  EXPECT_EQ(color_back(1, 0).b, 1);
+}
+
+TEST(ImageIo, WrongTypeMissingAndCorruptFilesAreNamedErrors) {
+  const std::string dir = testing::MakeTempDir("image_io");
+  ColorImage color(4, 4);
+  LabelImage labels(4, 4, 3);
+  ASSERT_TRUE(WriteColorPng(JoinPath(dir, "c.png"), color).ok());
+  ASSERT_TRUE(WriteLabelPng(JoinPath(dir, "l.png"), labels).ok());
+  ASSERT_TRUE(WriteDepthPng(JoinPath(dir, "d.png"), RampDepth(4, 4)).ok());
+  ASSERT_TRUE(WriteFileAtomically(JoinPath(dir, "bad.png"), "\x89PNG\r\n\x1a\ngarbage").ok());
+  ASSERT_TRUE(WriteFileAtomically(JoinPath(dir, "text.png"), "hello").ok());
+
+  DepthImage depth;
+  Status s = ReadDepthPng(JoinPath(dir, "c.png"), &depth);
+  EXPECT_EQ(s.message(), JoinPath(dir, "c.png") +
+                             ": expected a 16-bit single-channel PNG (depth in mm), found 8-bit "
+                             "3-channel");
+  s = ReadDepthPng(JoinPath(dir, "l.png"), &depth);
+  EXPECT_NE(s.message().find("found 8-bit 1-channel"), std::string::npos) << s.message();
+  s = ReadDepthPng(JoinPath(dir, "missing.png"), &depth);
+  EXPECT_EQ(s.message(), JoinPath(dir, "missing.png") + ": no such file");
+  s = ReadDepthPng(JoinPath(dir, "bad.png"), &depth);
+  EXPECT_NE(s.message().find("cannot decode"), std::string::npos) << s.message();
+  s = ReadDepthPng(JoinPath(dir, "text.png"), &depth);
+  EXPECT_NE(s.message().find("not a PNG"), std::string::npos) << s.message();
+
+  ColorImage color_back;
+  s = ReadColorImage(JoinPath(dir, "d.png"), &color_back);
+  EXPECT_NE(s.message().find("found 16-bit 1-channel"), std::string::npos) << s.message();
+  LabelImage labels_back;
+  s = ReadLabelPng(JoinPath(dir, "c.png"), &labels_back);
+  EXPECT_NE(s.message().find("found 8-bit 3-channel"), std::string::npos) << s.message();
+  PngInfo info;
+  EXPECT_FALSE(ReadPngInfo(JoinPath(dir, "text.png"), &info).ok());
+  EXPECT_FALSE(ReadPngInfo(JoinPath(dir, "missing.png"), &info).ok());
+
+  EXPECT_FALSE(WriteDepthPng(JoinPath(dir, "no/such/dir.png"), RampDepth(4, 4)).ok());
+  EXPECT_FALSE(WriteDepthPng(JoinPath(dir, "empty.png"), DepthImage()).ok());
+}
+
+TEST(ImageIo, ColorizeDepthMapsNearToFarAndHolesToBlack) {
+  DepthImage depth(4, 1);
+  depth(0, 0) = 0;
+  depth(1, 0) = 500;
+  depth(2, 0) = 4500;
+  depth(3, 0) = 9000;  // clamped to far
+  ColorImage color;
+  ColorizeDepth(depth, 500, 4500, &color);
+  EXPECT_EQ(color(0, 0).r + color(0, 0).g + color(0, 0).b, 0);
+  EXPECT_GT(color(1, 0).b, color(1, 0).r);  // near is blue
+  EXPECT_GT(color(2, 0).r, color(2, 0).b);  // far is red
+  EXPECT_EQ(color(3, 0).r, color(2, 0).r);
+  EXPECT_GT(color(1, 0).r + color(1, 0).g + color(1, 0).b, 0);  // a measurement is never black
+}
+
+TEST(ImageIo, PartColorsAreDistinct) {
+  std::set<std::tuple<int, int, int>> colors;
+  for (int label = 0; label < 16; ++label) {
+    const Rgb8 c = PartColor(label);
+    colors.insert({c.r, c.g, c.b});
+  }
+  EXPECT_EQ(colors.size(), 16u);
+  EXPECT_EQ(colors.count({0, 0, 0}), 0u);
+  const Rgb8 background = PartColor(255);
+  EXPECT_EQ(background.r + background.g + background.b, 0);
+  LabelImage labels(2, 1);
+  labels(0, 0) = 3;
+  labels(1, 0) = 255;
+  ColorImage color;
+  ColorizeLabels(labels, &color);
+  EXPECT_EQ(color(0, 0).b, PartColor(3).b);
+  EXPECT_EQ(color(1, 0).r, 0);
+}
+
+}  // namespace
+}  // namespace mocap

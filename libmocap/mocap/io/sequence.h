@@ -1,0 +1,122 @@
+#pragma once
+
+// Sequence folders (DESIGN.md §5; the exact form is in docs/sequence_format.md):
+//   SEQ/rig.yaml, SEQ/<cam>/frames.csv (index,timestamp_us,depth,color),
+//   SEQ/<cam>/depth/000000.png (uint16 mm), SEQ/<cam>/color/000000.png (optional),
+//   SEQ/truth/joints.csv (optional).
+// (Issue 3, ready for the simulator.)
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mocap/core/image.h"
+#include "mocap/core/status.h"
+#include "mocap/io/motion_csv.h"
+#include "mocap/io/rig_io.h"
+
+namespace mocap {
+
+// One row of SEQ/<cam>/frames.csv. Paths are relative to SEQ/<cam>; color is "" when the frame
+// has no colour image.
+struct SequenceFrame {
+  int index = 0;
+  int64_t timestamp_us = 0;
+  std::string depth;
+  std::string color;
+};
+
+struct SequenceWriterOptions {
+  // When the output folder already holds a sequence (it has rig.yaml), replace it: rig.yaml,
+  // truth/ and every sub-folder with a frames.csv or depth/ are removed; other files stay. A
+  // non-empty folder without rig.yaml is never touched (an error).
+  bool overwrite = true;
+};
+
+// Writes a sequence folder. Open() creates SEQ/ and writes rig.yaml; AddFrame() writes PNGs
+// right away; Close() writes every frames.csv and truth/joints.csv (atomically). Not
+// thread-safe: call from one thread.
+class SequenceWriter {
+ public:
+  SequenceWriter() = default;
+  SequenceWriter(const SequenceWriter&) = delete;
+  SequenceWriter& operator=(const SequenceWriter&) = delete;
+  // Closes the sequence if still open (errors are logged).
+  ~SequenceWriter();
+
+  Status Open(const std::string& dir, const CameraRig& rig,
+              const SequenceWriterOptions& options = {});
+
+  // Writes SEQ/<cam>/depth/<frame_index, 6 digits>.png and, when `color` is given and the rig's
+  // camera has colour, SEQ/<cam>/color/<...>.png. Frame indices and timestamps must increase per
+  // camera; image sizes must match the rig's intrinsics.
+  Status AddFrame(int camera_index, int frame_index, int64_t timestamp_us, const DepthImage& depth,
+                  const ColorImage* color = nullptr);
+
+  // Ground truth for SEQ/truth/joints.csv, written by Close().
+  void SetTruth(const JointTrack& truth);
+
+  // Writes the frames.csv files and the truth; the writer can then be opened again.
+  Status Close();
+
+  bool is_open() const { return open_; }
+  const std::string& dir() const { return dir_; }
+  const CameraRig& rig() const { return rig_; }
+
+ private:
+  bool open_ = false;
+  std::string dir_;
+  CameraRig rig_;
+  std::vector<std::vector<SequenceFrame>> frames_;
+  bool has_truth_ = false;
+  JointTrack truth_;
+};
+
+struct SequenceReaderOptions {
+  // Passed to ReadRig: false lets an uncalibrated rig (no world_from_camera) through.
+  bool require_extrinsics = true;
+  // Check at Open() that every listed PNG exists and that each camera's first depth (and colour)
+  // image has the rig's size and the right type. Every read checks its own image again.
+  bool check_files = true;
+};
+
+// Reads a sequence folder. Open() validates rig.yaml, every frames.csv (well-formed rows,
+// increasing indices and timestamps, safe relative paths), that every rig camera has a folder
+// and no folder with a frames.csv is missing from the rig; images are checked on reading (size
+// against the rig, type). Const methods are safe to call from several threads.
+class SequenceReader {
+ public:
+  Status Open(const std::string& dir, const SequenceReaderOptions& options = {});
+
+  const std::string& dir() const { return dir_; }
+  const CameraRig& rig() const { return rig_; }
+  int num_cameras() const { return static_cast<int>(rig_.cameras.size()); }
+  int num_frames(int camera) const;
+  const std::vector<SequenceFrame>& frames(int camera) const;
+  // Position (row) of the frame with this index in the camera's list, or -1.
+  int FindFrame(int camera, int frame_index) const;
+
+  // By frame index (the `index` column); an error when the camera has no such frame.
+  Status ReadDepth(int camera, int frame_index, DepthImage* depth) const;
+  Status ReadColor(int camera, int frame_index, ColorImage* color) const;
+  // By position in frames(camera). Depth comes back in millimetres whatever the rig's scale.
+  Status ReadDepthAt(int camera, int position, DepthImage* depth) const;
+  Status ReadColorAt(int camera, int position, ColorImage* color) const;
+
+  // SEQ/<cam>/<relative> for a frame's file.
+  std::string CameraPath(int camera, const std::string& relative) const;
+
+  bool has_truth() const;
+  Status ReadTruth(JointTrack* truth) const;  // SEQ/truth/joints.csv
+
+ private:
+  std::string dir_;
+  CameraRig rig_;
+  std::vector<std::vector<SequenceFrame>> frames_;
+};
+
+// The standard file names: "depth/000042.png", "color/000042.png", "frames.csv".
+std::string DepthFrameName(int frame_index);
+std::string ColorFrameName(int frame_index);
+
+}  // namespace mocap

@@ -1,0 +1,138 @@
+#include "mocap/preprocess/floor_plane.h"
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+
+namespace mocap {
+
+Plane FloorPlaneFromExtrinsics(const Eigen::Isometry3d& world_from_camera) {
+  // y_world = e_y . (R p + t) = (R' e_y) . p + t_y.
+  Plane plane;
+  plane.head<3>() = world_from_camera.linear().row(1).transpose();
+  plane(3) = world_from_camera.translation().y();
+  return plane;
+}
+
+bool FloorFitOptions::IsValid(std::string* error) const {
+  if (iterations < 1 || stride < 1) {
+    *error = "floor fit: iterations and stride must be >= 1";
+    return false;
+  }
+  if (!(inlier_distance_m > 0.0)) {
+    *error = "floor fit: inlier_distance_m must be > 0";
+    return false;
+  }
+  if (!(max_tilt_deg >= 0.0 && max_tilt_deg <= 90.0)) {
+    *error = "floor fit: max_tilt_deg must be in [0, 90]";
+    return false;
+  }
+  if (!(up_in_camera.norm() > 0.0) || !up_in_camera.allFinite()) {
+    *error = "floor fit: up_in_camera must be a non-zero vector";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+int CountInliers(const std::vector<Eigen::Vector3d>& points, const Plane& plane, double distance) {
+  int count = 0;
+  for (const Eigen::Vector3d& p : points) count += std::abs(SignedDistance(plane, p)) < distance;
+  return count;
+}
+
+// Least-squares plane through points: the centroid and the smallest principal axis.
+Plane FitPlane(const std::vector<Eigen::Vector3d>& points, const Plane& reference,
+               double distance) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const Eigen::Vector3d& p : points) {
+    if (std::abs(SignedDistance(reference, p)) < distance) {
+      centroid += p;
+      ++n;
+    }
+  }
+  if (n < 3) return reference;
+  centroid /= n;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points) {
+    if (std::abs(SignedDistance(reference, p)) < distance) {
+      const Eigen::Vector3d q = p - centroid;
+      scatter += q * q.transpose();
+    }
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);
+  Eigen::Vector3d normal = solver.eigenvectors().col(0);
+  if (normal.dot(reference.head<3>()) < 0) normal = -normal;
+  Plane plane;
+  plane << normal, -normal.dot(centroid);
+  return plane;
+}
+
+}  // namespace
+
+Status FitFloorPlane(const FloatImage& depth_m, const CameraIntrinsics& intrinsics,
+                     const FloorFitOptions& options, Plane* plane, int* num_inliers) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error(error);
+  if (depth_m.width() != intrinsics.width || depth_m.height() != intrinsics.height) {
+    return Status::Error("floor fit: depth image is " + std::to_string(depth_m.width()) + "x" +
+                         std::to_string(depth_m.height()) + ", the camera " +
+                         std::to_string(intrinsics.width) + "x" +
+                         std::to_string(intrinsics.height));
+  }
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(depth_m.size() / (options.stride * options.stride) + 1);
+  for (int y = 0; y < depth_m.height(); y += options.stride) {
+    for (int x = 0; x < depth_m.width(); x += options.stride) {
+      const float z = depth_m(x, y);
+      if (z > 0.0f && std::isfinite(z)) points.push_back(intrinsics.Unproject({x, y}, z));
+    }
+  }
+  if (points.size() < 3) return Status::Error("floor fit: fewer than 3 depth points");
+
+  const Eigen::Vector3d up = options.up_in_camera.normalized();
+  const double min_cos = std::cos(options.max_tilt_deg * M_PI / 180.0);
+  std::mt19937 rng(options.seed);
+  std::uniform_int_distribution<size_t> pick(0, points.size() - 1);
+  Plane best = Plane::Zero();
+  int best_count = 0;
+  for (int it = 0; it < options.iterations; ++it) {
+    const Eigen::Vector3d& a = points[pick(rng)];
+    const Eigen::Vector3d& b = points[pick(rng)];
+    const Eigen::Vector3d& c = points[pick(rng)];
+    Eigen::Vector3d normal = (b - a).cross(c - a);
+    const double norm = normal.norm();
+    if (norm < 1e-9) continue;
+    normal /= norm;
+    if (normal.dot(up) < 0) normal = -normal;
+    if (normal.dot(up) < min_cos) continue;
+    Plane candidate;
+    candidate << normal, -normal.dot(a);
+    if (candidate(3) <= 0.0) continue;  // the camera must be above its floor (not a ceiling)
+    const int count = CountInliers(points, candidate, options.inlier_distance_m);
+    if (count > best_count) {
+      best_count = count;
+      best = candidate;
+    }
+  }
+  const int min_count =
+      std::max(3, static_cast<int>(std::ceil(options.min_inlier_fraction * points.size())));
+  if (best_count < min_count) {
+    return Status::Error("floor fit: no up-facing plane with enough support (best " +
+                         std::to_string(best_count) + " of " + std::to_string(points.size()) +
+                         " points)");
+  }
+  // Two refinement rounds: the inliers of the refined plane are a little different.
+  for (int round = 0; round < 2; ++round) {
+    best = FitPlane(points, best, options.inlier_distance_m);
+  }
+  *plane = best;
+  if (num_inliers) *num_inliers = CountInliers(points, best, options.inlier_distance_m);
+  return Status::Ok();
+}
+
+}  // namespace mocap

@@ -1,0 +1,348 @@
+#include "mocap/preprocess/preprocessor.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glog/logging.h>
+
+namespace mocap {
+
+bool PreprocessOptions::IsValid(std::string* error) const {
+  if (!(min_depth_m >= 0.0 && max_depth_m > min_depth_m)) {
+    *error = "preprocess: need 0 <= min_depth_m < max_depth_m";
+    return false;
+  }
+  if (!temporal.IsValid(error)) return false;
+  if (!(background_margin_m >= 0.0) || !(background_margin_sigmas >= 0.0)) {
+    *error = "preprocess: background margins must be >= 0";
+    return false;
+  }
+  if (!(floor_margin_m >= 0.0)) {
+    *error = "preprocess: floor_margin_m must be >= 0";
+    return false;
+  }
+  if (floor == FloorSource::kFit && !floor_fit.IsValid(error)) return false;
+  if (!(max_depth_jump_m > 0.0) || !(max_depth_jump_relative >= 0.0)) {
+    *error = "preprocess: max_depth_jump_m must be > 0";
+    return false;
+  }
+  if (min_component_pixels < 1 ||
+      !(min_component_fraction >= 0.0 && min_component_fraction <= 1.0) ||
+      !(max_component_distance_m >= 0.0)) {
+    *error = "preprocess: bad component options";
+    return false;
+  }
+  if (normal_smoothing_radius < 0 || normal_radius < 1 || !(normal_max_depth_jump_m > 0.0)) {
+    *error = "preprocess: need normal_smoothing_radius >= 0, normal_radius >= 1, jump > 0";
+    return false;
+  }
+  if (!(max_normal_angle_deg >= 0.0 && max_normal_angle_deg <= 180.0)) {
+    *error = "preprocess: max_normal_angle_deg must be in [0, 180]";
+    return false;
+  }
+  return true;
+}
+
+int DropFacingAway(double max_angle_deg, std::vector<Eigen::Vector3f>* points,
+                   std::vector<Eigen::Vector3f>* normals, std::vector<int32_t>* pixels) {
+  CHECK_EQ(points->size(), normals->size());
+  if (pixels) CHECK_EQ(points->size(), pixels->size());
+  const double min_cos = std::cos(max_angle_deg * M_PI / 180.0);
+  size_t kept = 0;
+  for (size_t i = 0; i < points->size(); ++i) {
+    const Eigen::Vector3f& p = (*points)[i];
+    const Eigen::Vector3f& n = (*normals)[i];
+    const double distance = p.norm();
+    // cos of the angle between n and the direction to the camera, -p / |p|.
+    const double cos_angle = distance > 0 ? -n.dot(p) / (distance * n.norm()) : 1.0;
+    if (!(cos_angle >= min_cos - 1e-12)) continue;
+    (*points)[kept] = p;
+    (*normals)[kept] = n;
+    if (pixels) (*pixels)[kept] = (*pixels)[i];
+    ++kept;
+  }
+  const int dropped = static_cast<int>(points->size() - kept);
+  points->resize(kept);
+  normals->resize(kept);
+  if (pixels) pixels->resize(kept);
+  return dropped;
+}
+
+Preprocessor::Preprocessor(const Camera& camera, PreprocessOptions options)
+    : camera_(camera), options_(std::move(options)), temporal_filter_(options_.temporal) {
+  std::string error;
+  CHECK(options_.IsValid(&error)) << error;
+  CHECK(camera_.intrinsics.IsValid(&error)) << error;
+  const int width = camera_.intrinsics.width;
+  const int height = camera_.intrinsics.height;
+  rays_.Resize(width, height, Eigen::Vector2f::Zero());
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const Eigen::Vector3d p = camera_.intrinsics.Unproject(Eigen::Vector2d(x, y), 1.0);
+      rays_(x, y) = Eigen::Vector2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
+    }
+  }
+  if (options_.floor == FloorSource::kExtrinsics) {
+    SetFloorPlane(FloorPlaneFromExtrinsics(camera_.world_from_camera));
+  }
+  stack_.reserve(static_cast<size_t>(width) * height);
+  components_.reserve(1024);
+}
+
+Status Preprocessor::SetBackground(const FloatImage& background_m) {
+  if (background_m.width() != camera_.intrinsics.width ||
+      background_m.height() != camera_.intrinsics.height) {
+    return Status::Error("preprocess: background is " + std::to_string(background_m.width()) + "x" +
+                         std::to_string(background_m.height()) + ", camera " + camera_.name +
+                         " is " + std::to_string(camera_.intrinsics.width) + "x" +
+                         std::to_string(camera_.intrinsics.height));
+  }
+  background_ = background_m;
+  if (options_.floor == FloorSource::kFit) {
+    floor_state_ = FloorState::kUnknown;
+    TryFitFloor(background_);
+  }
+  return Status::Ok();
+}
+
+void Preprocessor::ClearBackground() { background_ = FloatImage(); }
+
+void Preprocessor::SetFloorPlane(const Plane& plane_in_camera) {
+  const double norm = plane_in_camera.head<3>().norm();
+  CHECK_GT(norm, 0.0);
+  floor_plane_ = plane_in_camera / norm;
+  floor_state_ = FloorState::kKnown;
+}
+
+void Preprocessor::SetExpectedRegion(const Eigen::Vector3d& centre_in_camera, double radius_m) {
+  CHECK_GT(radius_m, 0.0);
+  has_expected_region_ = true;
+  expected_centre_ = centre_in_camera;
+  expected_radius_ = radius_m;
+}
+
+void Preprocessor::TryFitFloor(const FloatImage& depth_m) {
+  Plane plane;
+  const Status status = FitFloorPlane(depth_m, camera_.intrinsics, options_.floor_fit, &plane);
+  if (status.ok()) {
+    SetFloorPlane(plane);
+  } else {
+    LOG(WARNING) << "camera " << camera_.name << ": " << status.message() << "; no floor removal";
+    floor_state_ = FloorState::kUnavailable;
+  }
+}
+
+Status Preprocessor::Process(const DepthImage& depth_mm, PreprocessedFrame* frame) {
+  const int width = camera_.intrinsics.width;
+  const int height = camera_.intrinsics.height;
+  if (depth_mm.width() != width || depth_mm.height() != height) {
+    return Status::Error("preprocess: depth image is " + std::to_string(depth_mm.width()) + "x" +
+                         std::to_string(depth_mm.height()) + ", camera " + camera_.name + " is " +
+                         std::to_string(width) + "x" + std::to_string(height));
+  }
+  metres_.Resize(width, height);
+  const float min_z = static_cast<float>(options_.min_depth_m);
+  const float max_z = static_cast<float>(options_.max_depth_m);
+  for (size_t i = 0; i < depth_mm.size(); ++i) {
+    const float z = 0.001f * depth_mm.data()[i];
+    metres_.data()[i] = (z >= min_z && z <= max_z) ? z : 0.0f;
+  }
+  if (options_.temporal_denoise) {
+    temporal_filter_.Apply(metres_, &frame->depth);
+  } else {
+    frame->depth = metres_;
+  }
+  if (options_.floor == FloorSource::kFit && floor_state_ == FloorState::kUnknown) {
+    TryFitFloor(frame->depth);
+  }
+
+  frame->points.clear();
+  frame->point_normals.clear();
+  frame->point_pixels.clear();
+  frame->num_valid = frame->num_candidates = frame->num_foreground = 0;
+  frame->num_components = frame->num_kept_components = 0;
+  frame->num_without_normal = frame->num_facing_away = 0;
+
+  FindCandidates(frame->depth, frame);
+  SelectComponents(frame->depth, frame);
+  ComputeNormals(frame->depth, frame);
+  return Status::Ok();
+}
+
+void Preprocessor::FindCandidates(const FloatImage& depth, PreprocessedFrame* frame) {
+  const int width = depth.width();
+  const int height = depth.height();
+  labels_.Resize(width, height, -1);
+  const bool use_background = !background_.empty();
+  const bool use_floor = options_.floor != FloorSource::kNone && floor_state_ == FloorState::kKnown;
+  const Eigen::Vector3f floor_normal = floor_plane_.head<3>().cast<float>();
+  const float floor_offset = static_cast<float>(floor_plane_(3));
+  const float floor_margin = static_cast<float>(options_.floor_margin_m);
+  int valid = 0;
+  int candidates = 0;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const float z = depth(x, y);
+      if (!(z > 0.0f)) continue;
+      ++valid;
+      if (use_background) {
+        const float background = background_(x, y);
+        if (background > 0.0f) {
+          const double margin =
+              std::max(options_.background_margin_m,
+                       options_.background_margin_sigmas * KinectAxialNoiseSigma(background));
+          if (z >= background - margin) continue;
+        }
+      }
+      if (use_floor && floor_normal.dot(PointAt(x, y, z)) + floor_offset < floor_margin) continue;
+      labels_(x, y) = -2;  // a candidate not yet in a component
+      ++candidates;
+    }
+  }
+  frame->num_valid = valid;
+  frame->num_candidates = candidates;
+}
+
+void Preprocessor::SelectComponents(const FloatImage& depth, PreprocessedFrame* frame) {
+  const int width = depth.width();
+  const int height = depth.height();
+  components_.clear();
+  const float jump = static_cast<float>(options_.max_depth_jump_m);
+  const float jump_relative = static_cast<float>(options_.max_depth_jump_relative);
+  for (int start = 0; start < width * height; ++start) {
+    if (labels_.data()[start] != -2) continue;
+    const int id = static_cast<int>(components_.size());
+    components_.emplace_back();
+    Component& component = components_.back();
+    stack_.clear();
+    stack_.push_back(start);
+    labels_.data()[start] = id;
+    while (!stack_.empty()) {
+      const int index = stack_.back();
+      stack_.pop_back();
+      const int x = index % width;
+      const int y = index / width;
+      const float z = depth.data()[index];
+      ++component.pixels;
+      component.sum += PointAt(x, y, z).cast<double>();
+      const float max_step = jump + jump_relative * z;
+      const int neighbours[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
+      for (const auto& n : neighbours) {
+        if (n[0] < 0 || n[1] < 0 || n[0] >= width || n[1] >= height) continue;
+        const int j = n[1] * width + n[0];
+        if (labels_.data()[j] != -2 || std::abs(depth.data()[j] - z) >= max_step) continue;
+        labels_.data()[j] = id;
+        stack_.push_back(j);
+      }
+    }
+  }
+  frame->num_components = static_cast<int>(components_.size());
+
+  const double area_scale = static_cast<double>(width) * height / (640.0 * 480.0);
+  const int min_pixels =
+      std::max(1, static_cast<int>(std::lround(options_.min_component_pixels * area_scale)));
+  int main = -1;
+  for (int i = 0; i < static_cast<int>(components_.size()); ++i) {
+    const Component& c = components_[i];
+    if (c.pixels < min_pixels) continue;
+    if (has_expected_region_ && (c.sum / c.pixels - expected_centre_).norm() > expected_radius_) {
+      continue;
+    }
+    if (main < 0 || c.pixels > components_[main].pixels) main = i;
+  }
+  frame->foreground.Resize(width, height, 0);
+  if (main < 0) return;
+  const Eigen::Vector3d main_centre = components_[main].sum / components_[main].pixels;
+  const double min_secondary =
+      std::max<double>(min_pixels, options_.min_component_fraction * components_[main].pixels);
+  int kept = 0;
+  for (int i = 0; i < static_cast<int>(components_.size()); ++i) {
+    Component& c = components_[i];
+    c.keep = i == main || (c.pixels >= min_secondary && (c.sum / c.pixels - main_centre).norm() <=
+                                                            options_.max_component_distance_m);
+    kept += c.keep;
+  }
+  frame->num_kept_components = kept;
+  int foreground = 0;
+  for (size_t i = 0; i < labels_.size(); ++i) {
+    const int label = labels_.data()[i];
+    if (label >= 0 && components_[label].keep) {
+      frame->foreground.data()[i] = 1;
+      ++foreground;
+    }
+  }
+  frame->num_foreground = foreground;
+}
+
+void Preprocessor::ComputeNormals(const FloatImage& depth, PreprocessedFrame* frame) {
+  const int width = depth.width();
+  const int height = depth.height();
+  const LabelImage& mask = frame->foreground;
+  frame->normals.Resize(width, height, Eigen::Vector3f::Zero());
+  if (frame->num_foreground == 0) return;
+
+  // Smoothed points: the mean of the foreground points of the window that lie at a similar
+  // depth. A mean of coplanar points stays on their plane, so planes keep exact normals.
+  smoothed_.Resize(width, height, Eigen::Vector3f::Zero());
+  const int s = options_.normal_smoothing_radius;
+  const float jump = static_cast<float>(options_.normal_max_depth_jump_m);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      if (!mask(x, y)) continue;
+      const float z = depth(x, y);
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+      int count = 0;
+      for (int v = std::max(0, y - s); v <= std::min(height - 1, y + s); ++v) {
+        for (int u = std::max(0, x - s); u <= std::min(width - 1, x + s); ++u) {
+          if (!mask(u, v)) continue;
+          const float zn = depth(u, v);
+          const int steps = std::max(std::abs(u - x), std::abs(v - y));
+          if (std::abs(zn - z) >= jump * std::max(1, steps)) continue;
+          sum += PointAt(u, v, zn);
+          ++count;
+        }
+      }
+      smoothed_(x, y) = sum / static_cast<float>(count);  // count >= 1: the pixel itself
+    }
+  }
+
+  const int r = options_.normal_radius;
+  // The neighbour at offset (dx, dy) * r if usable, else the centre itself.
+  auto usable = [&](int x, int y, int u, int v) {
+    if (u < 0 || v < 0 || u >= width || v >= height || !mask(u, v)) return false;
+    return std::abs(depth(u, v) - depth(x, y)) < jump * r;
+  };
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      if (!mask(x, y)) continue;
+      const bool right = usable(x, y, x + r, y);
+      const bool left = usable(x, y, x - r, y);
+      const bool down = usable(x, y, x, y + r);
+      const bool up = usable(x, y, x, y - r);
+      if (!(right || left) || !(down || up)) {
+        ++frame->num_without_normal;
+        continue;
+      }
+      const Eigen::Vector3f tangent_u = (right ? smoothed_(x + r, y) : smoothed_(x, y)) -
+                                        (left ? smoothed_(x - r, y) : smoothed_(x, y));
+      const Eigen::Vector3f tangent_v = (down ? smoothed_(x, y + r) : smoothed_(x, y)) -
+                                        (up ? smoothed_(x, y - r) : smoothed_(x, y));
+      // Image y runs down and x right, so v x u points towards the camera for a visible surface.
+      Eigen::Vector3f normal = tangent_v.cross(tangent_u);
+      const float norm = normal.norm();
+      if (!(norm > 1e-12f)) {
+        ++frame->num_without_normal;
+        continue;
+      }
+      normal /= norm;
+      frame->normals(x, y) = normal;
+      frame->points.push_back(PointAt(x, y, depth(x, y)));
+      frame->point_normals.push_back(normal);
+      frame->point_pixels.push_back(y * width + x);
+    }
+  }
+  frame->num_facing_away = DropFacingAway(options_.max_normal_angle_deg, &frame->points,
+                                          &frame->point_normals, &frame->point_pixels);
+}
+
+}  // namespace mocap

@@ -1,0 +1,78 @@
+#include "mocap/preprocess/temporal_filter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace mocap {
+
+double KinectAxialNoiseSigma(double z) {
+  const double d = z - 0.4;
+  return 0.0012 + 0.0019 * d * d;
+}
+
+bool TemporalFilterOptions::IsValid(std::string* error) const {
+  if (!(min_threshold_m >= 0.0) || !(sigma_factor >= 0.0)) {
+    *error = "temporal filter thresholds must be >= 0";
+    return false;
+  }
+  if (max_frames < 1 || max_frames > 65535) {
+    *error = "temporal filter max_frames must be in 1..65535, got " + std::to_string(max_frames);
+    return false;
+  }
+  return true;
+}
+
+TemporalFilter::TemporalFilter(TemporalFilterOptions options) : options_(options) {
+  std::string error;
+  CHECK(options_.IsValid(&error)) << error;
+}
+
+void TemporalFilter::Reset() {
+  mean_ = FloatImage();
+  count_ = Image<uint16_t>();
+}
+
+void TemporalFilter::Apply(const FloatImage& depth, FloatImage* filtered) {
+  CHECK(filtered != &depth);
+  const int width = depth.width();
+  const int height = depth.height();
+  if (filtered->width() != width || filtered->height() != height) filtered->Resize(width, height);
+  const bool fresh = mean_.width() != width || mean_.height() != height;
+  if (fresh) {
+    mean_.Resize(width, height, 0.0f);
+    count_.Resize(width, height, 0);
+  }
+  const uint16_t max_frames = static_cast<uint16_t>(options_.max_frames);
+  const size_t n = depth.size();
+  const float* in = depth.data();
+  float* mean = mean_.data();
+  uint16_t* count = count_.data();
+  float* out = filtered->data();
+  for (size_t i = 0; i < n; ++i) {
+    const float z = in[i];
+    if (!(z > 0.0f)) {
+      mean[i] = 0.0f;
+      count[i] = 0;
+      out[i] = 0.0f;
+      continue;
+    }
+    if (count[i] > 0) {
+      const double threshold =
+          std::max(options_.min_threshold_m, options_.sigma_factor * KinectAxialNoiseSigma(z));
+      if (std::abs(z - mean[i]) < threshold) {
+        const uint16_t c = std::min<uint16_t>(count[i] + 1, max_frames);
+        mean[i] += (z - mean[i]) / c;
+        count[i] = c;
+        out[i] = mean[i];
+        continue;
+      }
+    }
+    // First sight, or the surface moved: start again from this measurement.
+    mean[i] = z;
+    count[i] = 1;
+    out[i] = z;
+  }
+}
+
+}  // namespace mocap

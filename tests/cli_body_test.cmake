@@ -1,0 +1,111 @@
+# mocap-body's command line (DESIGN.md §7): export then info, import-makehuman (when
+# ../shared/data is there), exit code 1 with one line naming the file on bad input, 2 on bad usage.
+# The formats themselves are tested in body/body_io_test and body/makehuman_import_test.
+set(tool ${BINARY_DIR}/bin/mocap-body)
+if(NOT EXISTS ${tool})
+  message(FATAL_ERROR "mocap-body is not built (${tool})")
+endif()
+set(work ${BINARY_DIR}/tests/cli_body_test)
+file(REMOVE_RECURSE ${work})
+file(MAKE_DIRECTORY ${work})
+
+# run(<expected exit code> args...): runs the tool, fails unless it exits with that code; leaves
+# its output in `out` and `err` (in the caller's scope).
+function(run expected)
+  execute_process(COMMAND ${tool} ${ARGN} RESULT_VARIABLE code OUTPUT_VARIABLE stdout
+                  ERROR_VARIABLE stderr)
+  if(NOT code STREQUAL "${expected}")
+    message(FATAL_ERROR "mocap-body ${ARGN}: exit code ${code}, expected ${expected}\n"
+                        "stdout:\n${stdout}\nstderr:\n${stderr}")
+  endif()
+  set(out "${stdout}" PARENT_SCOPE)
+  set(err "${stderr}" PARENT_SCOPE)
+endfunction()
+
+# expect_one_line(text needle): the text is exactly one line and contains the needle.
+function(expect_one_line text needle)
+  string(REGEX MATCHALL "\n" newlines "${text}")
+  list(LENGTH newlines lines)
+  if(NOT lines EQUAL 1)
+    message(FATAL_ERROR "expected one line of error, got ${lines}:\n${text}")
+  endif()
+  string(FIND "${text}" "${needle}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "the error does not mention '${needle}':\n${text}")
+  endif()
+endfunction()
+
+function(expect_contains text needle)
+  string(FIND "${text}" "${needle}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "expected '${needle}' in:\n${text}")
+  endif()
+endfunction()
+
+# Export the generated body, then describe the folder.
+run(0 export builtin:default --out ${work}/body --shape height=1.7)
+foreach(file skeleton.yaml mesh.ply skinning.csv)
+  if(NOT EXISTS ${work}/body/${file})
+    message(FATAL_ERROR "export wrote no ${file}")
+  endif()
+endforeach()
+run(0 info ${work}/body)
+expect_contains("${out}" "watertight: yes")
+expect_contains("${out}" "height: 1.700 m")
+expect_contains("${out}" "left_forearm")
+string(REGEX MATCH "vertices: ([0-9]+)" match "${out}")
+if(NOT match OR CMAKE_MATCH_1 LESS 5000)
+  message(FATAL_ERROR "info printed no plausible vertex count:\n${out}")
+endif()
+
+# Bad input: exit 1 with one line naming the folder or file.
+run(1 info ${work}/missing)
+expect_one_line("${err}" "${work}/missing")
+file(COPY ${work}/body/ DESTINATION ${work}/corrupt)
+file(WRITE ${work}/corrupt/skeleton.yaml "format: libmocap-body\nversion: 1\nparts: [\n")
+run(1 info ${work}/corrupt)
+expect_one_line("${err}" "${work}/corrupt/skeleton.yaml")
+file(COPY ${work}/body/ DESTINATION ${work}/truncated)
+file(WRITE ${work}/truncated/mesh.ply "ply\nformat binary_little_endian 1.0\nelement vertex 9\n")
+run(1 info ${work}/truncated)
+expect_one_line("${err}" "${work}/truncated/mesh.ply")
+run(1 info builtin:default --shape height=9)
+expect_one_line("${err}" "height")
+run(1 info ${work}/body --shape height=1.8)
+expect_one_line("${err}" "builtin:default")
+file(MAKE_DIRECTORY ${work}/precious)
+file(WRITE ${work}/precious/thesis.tex "do not delete")
+run(1 export ${work}/body --out ${work}/precious)
+expect_one_line("${err}" "${work}/precious")
+if(NOT EXISTS ${work}/precious/thesis.tex)
+  message(FATAL_ERROR "export overwrote a folder that is not a body folder")
+endif()
+run(1 import-makehuman ${work}/nowhere --out ${work}/hm)
+expect_one_line("${err}" "${work}/nowhere/base.obj")
+
+# Bad usage: exit 2.
+run(2)
+run(2 info)
+run(2 export builtin:default)
+run(2 frobnicate ${work}/body)
+run(2 info ${work}/body --colour blue)
+
+# A body folder exports as itself (read, checked, written elsewhere).
+run(0 export ${work}/body --out ${work}/copy)
+file(READ ${work}/body/skeleton.yaml a)
+file(READ ${work}/copy/skeleton.yaml b)
+if(NOT a STREQUAL b)
+  message(FATAL_ERROR "re-exporting a body folder changed skeleton.yaml")
+endif()
+
+# MakeHuman, when the shared data is there.
+set(makehuman ${SOURCE_DIR}/../shared/data/makehuman)
+if(EXISTS ${makehuman}/base.obj)
+  run(0 import-makehuman ${makehuman} --out ${work}/hm08)
+  run(0 info ${work}/hm08)
+  expect_contains("${out}" "vertices: 13380")
+  expect_contains("${out}" "watertight: yes")
+else()
+  message(STATUS "../shared/data is absent: import-makehuman not tested")
+endif()
+message(STATUS "mocap-body command line ok")
