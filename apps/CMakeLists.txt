@@ -5,7 +5,8 @@ target_compile_options(mocap_app_util PRIVATE ${MOCAP_WARNING_FLAGS})
 target_link_libraries(mocap_app_util PUBLIC mocap::mocap CLI11::CLI11)
 
 # Each tool is listed here once its source exists.
-foreach(app mocap_body mocap_synth mocap_convert mocap_track mocap_eval mocap_calibrate mocap_scan)
+foreach(app mocap_body mocap_synth mocap_convert mocap_track mocap_eval mocap_calibrate mocap_scan
+    mocap_train_detector)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${app}.cc)
     string(REPLACE "_" "-" app_name ${app})
     mocap_add_app(NAME ${app_name} SRCS ${app}.cc)

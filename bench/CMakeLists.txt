@@ -11,5 +11,5 @@ if(TARGET body_pictures)
 endif()
 if(TARGET energy_bench)
   # The energy tests' scene (generated body, two-Kinect rig, rendered observations).
-  target_sources(energy_bench PRIVATE ${PROJECT_SOURCE_DIR}/libmocap/mocap/energy/energy_test_scene.cc)
+  target_sources(energy_bench PRIVATE ${PROJECT_SOURCE_DIR}/libmocap/mocap/energy/testing/energy_test_scene.cc)
 endif()

@@ -16,7 +16,7 @@
 #include <glog/logging.h>
 
 #include "mocap/energy/builtin_terms.h"
-#include "mocap/energy/energy_test_scene.h"
+#include "mocap/energy/testing/energy_test_scene.h"
 #include "mocap/energy/solver.h"
 
 namespace {

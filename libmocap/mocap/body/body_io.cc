@@ -527,7 +527,14 @@ std::vector<std::string> SplitWords(const std::string& line) {
   return words;
 }
 
-// Reads the data section value by value, in either encoding.
+bool HostIsLittleEndian() {
+  const uint16_t probe = 1;
+  unsigned char first_byte;
+  std::memcpy(&first_byte, &probe, 1);
+  return first_byte == 1;
+}
+
+// Reads the data section value by value, in any of the three encodings.
 class PlyValueReader {
  public:
   PlyValueReader(const std::string& data, size_t position, PlyFormat format)
@@ -541,8 +548,9 @@ class PlyValueReader {
     unsigned char bytes[8];
     std::memcpy(bytes, data_.data() + position_, size);
     position_ += size;
-    // This machine is little-endian (checked in WritePlyMesh's CHECK), so big-endian swaps.
-    if (format_ == PlyFormat::kBinaryBig) std::reverse(bytes, bytes + size);
+    if ((format_ == PlyFormat::kBinaryBig) == HostIsLittleEndian()) {
+      std::reverse(bytes, bytes + size);
+    }
     switch (type) {
       case PlyType::kInt8:
         *value = static_cast<int8_t>(bytes[0]);
@@ -888,10 +896,7 @@ Status MoveIntoPlace(const fs::path& temporary, const fs::path& dir, bool exists
 
 Status WritePlyMesh(const std::string& path, const Eigen::Matrix3Xd& vertices,
                     const Eigen::Matrix3Xi& triangles) {
-  const uint16_t probe = 1;
-  unsigned char first_byte;
-  std::memcpy(&first_byte, &probe, 1);
-  CHECK_EQ(first_byte, 1) << "the PLY writer assumes a little-endian machine";
+  CHECK(HostIsLittleEndian()) << "the PLY writer copies native doubles into a little-endian file";
   const int num_vertices = static_cast<int>(vertices.cols());
   for (int f = 0; f < triangles.cols(); ++f) {
     for (int k = 0; k < 3; ++k) {
@@ -944,9 +949,9 @@ Status ReadPlyMesh(const std::string& path, Eigen::Matrix3Xd* vertices,
 Status WriteBodyFolder(const std::string& dir, const BodyModel& body) {
   if (dir.empty()) return Status::Error("no body folder name given");
   const fs::path target = NormalisedFolder(dir);
-  MOCAP_RETURN_IF_ERROR(body.Validate().WithContext("cannot write " + target.string()));
+  MOCAP_RETURN_IF_ERROR(body.Validate().WithContext("cannot write " + dir));
   std::string skeleton_text;
-  MOCAP_RETURN_IF_ERROR(SkeletonYaml(body.skeleton, &skeleton_text).WithContext(target.string()));
+  MOCAP_RETURN_IF_ERROR(SkeletonYaml(body.skeleton, &skeleton_text).WithContext(dir));
   bool exists = false;
   MOCAP_RETURN_IF_ERROR(CheckReplaceable(target, dir, &exists));
   if (!target.has_parent_path() || target.filename().empty()) {

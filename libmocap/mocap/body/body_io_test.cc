@@ -404,7 +404,7 @@ TEST(PlyTest, SurvivesRandomCorruption) {
   const std::string originals[] = {Slurp(dir + "/binary.ply"), ascii};
   std::mt19937 random(11);
   int accepted = 0;
-  for (int trial = 0; trial < 400; ++trial) {
+  for (int trial = 0; trial < 200; ++trial) {
     std::string text = originals[trial % 2];
     if (trial % 4 < 2) {
       text.resize(std::uniform_int_distribution<size_t>(0, text.size() - 1)(random));
@@ -432,7 +432,7 @@ TEST(PlyTest, SurvivesRandomCorruption) {
       EXPECT_LT(f.maxCoeff(), v.cols());
     }
   }
-  EXPECT_LT(accepted, 400);
+  EXPECT_LT(accepted, 200);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -7,8 +7,8 @@ mocap_add_module(NAME energy
 mocap_add_test(MODULE energy NAME polynomial_predictor_test SRCS polynomial_predictor_test.cc
   LINK mocap_energy)
 mocap_add_test(MODULE energy NAME tracking_state_test
-  SRCS tracking_state_test.cc energy_test_scene.cc LINK mocap_energy)
+  SRCS tracking_state_test.cc testing/energy_test_scene.cc LINK mocap_energy)
 mocap_add_test(MODULE energy NAME terms_test
-  SRCS terms_test.cc energy_test_scene.cc LINK mocap_energy)
+  SRCS terms_test.cc testing/energy_test_scene.cc LINK mocap_energy)
 mocap_add_test(MODULE energy NAME solver_test
-  SRCS solver_test.cc energy_test_scene.cc LINK mocap_energy)
+  SRCS solver_test.cc testing/energy_test_scene.cc LINK mocap_energy)

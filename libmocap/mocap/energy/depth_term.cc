@@ -1,5 +1,6 @@
 #include "mocap/energy/depth_term.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <glog/logging.h>

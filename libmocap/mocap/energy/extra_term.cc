@@ -1,5 +1,6 @@
 #include "mocap/energy/extra_term.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <flann/flann.hpp>

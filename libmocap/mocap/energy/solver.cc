@@ -1,5 +1,6 @@
 #include "mocap/energy/solver.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>

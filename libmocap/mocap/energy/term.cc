@@ -96,7 +96,10 @@ void EnergyContext::SetState(const Eigen::VectorXd& new_state) {
   for (int c = 0; c < layout.num_cameras; ++c) {
     CameraData& camera = cameras[c];
     camera.transform = MakeCameraTransform(layout, state, c, camera.camera, correction_pivot);
-    camera.render_camera = RenderCamera(camera.camera, camera.transform);
+    // Field by field, so that the name's string keeps its buffer (no allocation per step).
+    camera.render_camera.name = camera.camera.name;
+    camera.render_camera.intrinsics = camera.camera.intrinsics;
+    camera.render_camera.world_from_camera = camera.transform.camera_from_body_world.inverse();
   }
 }
 

@@ -8,7 +8,7 @@
 
 #include "mocap/core/rotation.h"
 #include "mocap/energy/builtin_terms.h"
-#include "mocap/energy/energy_test_scene.h"
+#include "mocap/energy/testing/energy_test_scene.h"
 #include "mocap/energy/polynomial_predictor.h"
 
 namespace mocap {
@@ -216,10 +216,10 @@ TEST(DepthTermTest, HeldTriangleDepthMatchesARerender) {
     ++same_triangle;
     const double held = sample.observed - moved.residuals[i];
     agree += std::abs(camera.maps.depth(x, y) - held) < 1e-5;  // float rendering
-    static double worst = 0; if (std::abs(camera.maps.depth(x, y) - held) > worst) { worst = std::abs(camera.maps.depth(x, y) - held); LOG(INFO) << "DEBUG worst " << worst << " held " << held; }
   }
   EXPECT_GT(same_triangle, 0.8 * base.residuals.size());
-  // All but a handful of grazing pixels, where Embree's float intersection is least precise.
+  // Float rendering agrees to ~1e-6 m; a handful of pixels beyond 1e-5 were seen with another
+  // build of the generated mesh (cause not pinned down), hence 99.5 %.
   EXPECT_GE(agree, 0.995 * same_triangle);
 }
 

@@ -6,7 +6,7 @@
 
 #include "mocap/body/skinning.h"
 #include "mocap/core/rotation.h"
-#include "mocap/energy/energy_test_scene.h"
+#include "mocap/energy/testing/energy_test_scene.h"
 #include "mocap/energy/term.h"
 
 namespace mocap {

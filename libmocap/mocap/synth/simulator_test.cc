@@ -419,6 +419,39 @@ TEST(SimulatorTest, SameSeedSameFramesOtherSeedOtherNoise) {
   }
 }
 
+// Views reused from frame to frame (only the body's old rectangle is restored) equal fresh ones.
+TEST(SimulatorTest, ReusedViewsEqualFreshViews) {
+  const Motion motion = TestMotion(5);
+  const CameraRig rig = TwoKinectRig();
+  std::shared_ptr<const FrameSimulator::Shared> shared;
+  ASSERT_TRUE(FrameSimulator::MakeShared(Subject(), rig, {motion.poses[0].head<3>()}, FastOptions(),
+                                         &shared)
+                  .ok());
+  FrameSimulator reused(shared), fresh(shared);
+  std::vector<SimulatedView> a, b;
+  BodyPose moved = motion.poses[4];
+  moved[0] += 0.7;  // far from where it was: every old body pixel must be restored
+  reused.Simulate(motion.poses[0], 0, &a);
+  reused.Simulate(moved, 1, &a);
+  fresh.Simulate(moved, 1, &b);
+  for (int c = 0; c < 2; ++c) {
+    const auto same = [](const auto& x, const auto& y) {
+      return x.size() == y.size() && std::equal(x.data(), x.data() + x.size(), y.data());
+    };
+    EXPECT_TRUE(same(a[c].maps.depth, b[c].maps.depth));
+    EXPECT_TRUE(same(a[c].maps.silhouette, b[c].maps.silhouette));
+    EXPECT_TRUE(same(a[c].maps.mesh, b[c].maps.mesh));
+    EXPECT_TRUE(same(a[c].maps.triangle, b[c].maps.triangle));
+    EXPECT_TRUE(same(a[c].depth, b[c].depth));
+    int color_differ = 0;
+    for (size_t i = 0; i < a[c].color.size(); ++i) {
+      const Rgb8 p = a[c].color.data()[i], q = b[c].color.data()[i];
+      color_differ += p.r != q.r || p.g != q.g || p.b != q.b;
+    }
+    EXPECT_EQ(color_differ, 0);
+  }
+}
+
 // A colour camera with its own intrinsics and pose is rendered from there.
 TEST(SimulatorTest, UnregisteredColourIsRenderedFromTheColourCamera) {
   CameraRig rig = TwoKinectRig();

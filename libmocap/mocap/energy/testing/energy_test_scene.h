@@ -1,7 +1,8 @@
 #pragma once
 
-// Test fixture of the energy tests (not part of the library): the generated body, a two-camera
-// rig like builtin:two-kinect, and noise-free "observations" made by rendering the body.
+// Test fixture of the energy tests and of bench/energy_bench (not part of the library, not
+// installed): the generated body, a two-camera rig like builtin:two-kinect, and noise-free
+// "observations" made by rendering the body.
 
 #include <memory>
 #include <random>

@@ -1,4 +1,4 @@
-#include "mocap/energy/energy_test_scene.h"
+#include "mocap/energy/testing/energy_test_scene.h"
 
 #include <cmath>
 

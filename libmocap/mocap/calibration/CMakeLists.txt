@@ -1,0 +1,10 @@
+mocap_add_module(NAME calibration
+  SRCS absolute_orientation.cc icp.cc world_frame.cc
+  PUBLIC_LINK mocap_core mocap_preprocess
+  PRIVATE_LINK flann::flann_cpp PkgConfig::LZ4)
+
+mocap_add_test(MODULE calibration NAME absolute_orientation_test
+  SRCS absolute_orientation_test.cc LINK mocap_calibration)
+mocap_add_test(MODULE calibration NAME icp_test SRCS icp_test.cc LINK mocap_calibration mocap_io)
+mocap_add_test(MODULE calibration NAME world_frame_test SRCS world_frame_test.cc
+  LINK mocap_calibration mocap_io)

@@ -1,0 +1,57 @@
+#pragma once
+
+// The world frame of a rig calibrated without a checkerboard (DESIGN.md §3, §6): +Y up with the
+// floor at y = 0 from the reference camera's floor plane, the heading from the person's first
+// pose: the subject faces +Z with its left along +X, as in the skeleton's rest frame.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "mocap/core/camera.h"
+#include "mocap/core/image.h"
+#include "mocap/core/status.h"
+#include "mocap/preprocess/floor_plane.h"
+
+namespace mocap {
+
+enum class WorldOrigin {
+  kBelowPerson,           // on the floor below the midpoint of the left and right joints
+  kBelowReferenceCamera,  // on the floor below the reference camera's centre
+};
+
+struct WorldFrameOptions {
+  WorldOrigin origin = WorldOrigin::kBelowPerson;
+  // The left-to-right joint vector (hips or shoulders), projected on the floor, must be at least
+  // this long: a person seen side-on or lying down gives no heading. Hips are ~20 cm apart.
+  double min_side_length_m = 0.08;
+  // ... and tilted from the floor by at most this, else the joints or the floor are wrong.
+  double max_side_tilt_deg = 40.0;
+
+  bool IsValid(std::string* error) const;
+};
+
+// world_from_reference from the floor in the reference camera (normal up, as FitFloorPlane gives
+// it) and the person's left and right joints (e.g. left_hip / right_hip at the first frame) in the
+// same camera. Errors for a non-unit or non-finite plane, non-finite joints, or joints that give
+// no heading (see the options).
+Status WorldFromReference(const Plane& floor_in_reference, const Eigen::Vector3d& left_in_reference,
+                          const Eigen::Vector3d& right_in_reference,
+                          const WorldFrameOptions& options, Eigen::Isometry3d* world_from_reference);
+
+// As above, with the floor fitted to the reference camera's depth image (metres, 0 = none), then
+// every camera placed through its reference_from_camera (the identity for the reference itself)
+// from the absolute orientation / ICP: world_from_camera[i] = world_from_reference *
+// reference_from_camera[i].
+Status WorldFromCameras(const FloatImage& reference_depth_m,
+                        const CameraIntrinsics& reference_intrinsics,
+                        const FloorFitOptions& floor_options,
+                        const Eigen::Vector3d& left_in_reference,
+                        const Eigen::Vector3d& right_in_reference,
+                        const std::vector<Eigen::Isometry3d>& reference_from_camera,
+                        const WorldFrameOptions& options,
+                        std::vector<Eigen::Isometry3d>* world_from_camera);
+
+}  // namespace mocap

@@ -1,0 +1,252 @@
+#include "mocap/tracking/tracker.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <utility>
+
+#include <glog/logging.h>
+
+#include "mocap/energy/tracking_state.h"
+#include "mocap/io/motion_csv.h"
+#include "mocap/io/sequence.h"
+
+namespace mocap {
+namespace {
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+}  // namespace
+
+TrackerOptions::TrackerOptions() : terms(DefaultTermConfigs()) {
+  // The world floor (y = 0) through the calibrated extrinsics: exact for a calibrated rig, and
+  // no RANSAC fit that a large person in view could mislead.
+  preprocess.floor = FloorSource::kExtrinsics;
+}
+
+Status TrackerOptions::Validate() const {
+  std::string error;
+  if (!term_options.IsValid(&error)) return Status::Error("term options: " + error);
+  if (!solver.IsValid(&error)) return Status::Error("solver options: " + error);
+  if (!preprocess.IsValid(&error)) return Status::Error("preprocess options: " + error);
+  if (!background.IsValid(&error)) return Status::Error("background options: " + error);
+  if (!failure.IsValid(&error)) return Status::Error("failure options: " + error);
+  if (prediction_window < 1) return Status::Error("prediction_window must be at least 1");
+  if (!(expected_region_radius_m > 0.0)) {
+    return Status::Error("expected_region_radius_m must be positive");
+  }
+  if (terms.empty()) return Status::Error("no energy terms");
+  TermRegistry registry;
+  MOCAP_RETURN_IF_ERROR(RegisterBuiltinTerms(term_options, &registry));
+  for (const TermConfig& config : terms) {
+    std::unique_ptr<Term> term;
+    MOCAP_RETURN_IF_ERROR(registry.Create(config, &term));
+  }
+  return Status::Ok();
+}
+
+Tracker::Tracker(const BodyModel& body, std::vector<Camera> cameras, TrackerOptions options)
+    : body_(body),
+      cameras_(std::move(cameras)),
+      options_(std::move(options)),
+      detector_(options_.failure) {
+  CHECK(!cameras_.empty());
+  layout_.num_cameras = num_cameras();
+}
+
+Tracker::~Tracker() = default;
+
+Status Tracker::Init() {
+  MOCAP_RETURN_IF_ERROR(options_.Validate());
+  site_of_joint_.clear();
+  for (const std::string& name : EvaluationJointNames()) {
+    const int site = body_.skeleton.SiteIndex(name);
+    if (site < 0) return Status::Error("the body has no site for evaluation joint " + name);
+    site_of_joint_.push_back(site);
+  }
+
+  BuiltinTermOptions term_options = options_.term_options;
+  const bool temporal = options_.temporal != TemporalModel::kNone;
+  if (temporal) {
+    term_options.temporal.order = TemporalModelOrder(options_.temporal);
+    term_options.temporal.window = options_.prediction_window;
+  }
+  TermRegistry registry;
+  MOCAP_RETURN_IF_ERROR(RegisterBuiltinTerms(term_options, &registry));
+  std::vector<TermConfig> configs;
+  for (const TermConfig& config : options_.terms) {
+    if (config.name == "temporal" && !temporal) continue;
+    // The camera prior has nothing to act on with one camera.
+    if (config.name == "camera_prior" && num_cameras() == 1) continue;
+    configs.push_back(config);
+  }
+  terms_.clear();
+  MOCAP_RETURN_IF_ERROR(registry.CreateAll(configs, &terms_));
+  term_pointers_.clear();
+  for (const auto& term : terms_) term_pointers_.push_back(term.get());
+
+  preprocessors_.clear();
+  for (const Camera& camera : cameras_) {
+    preprocessors_.push_back(std::make_unique<Preprocessor>(camera, options_.preprocess));
+  }
+  observations_.assign(cameras_.size(), PreprocessedFrame());
+
+  renderer_ = std::make_unique<Renderer>();
+  const int mesh = renderer_->AddMesh(body_.rest_vertices, body_.triangles, MeshKind::kDynamic,
+                                      &body_.labels);
+  renderer_->Commit();
+  body_renderer_ = std::make_unique<MeshBodyRenderer>(renderer_.get(), mesh);
+
+  // Rotation blocks of the predicted state: the root and every camera correction's r_c.
+  PolynomialPredictorOptions predictor_options;
+  predictor_options.order = std::max(0, TemporalModelOrder(options_.temporal));
+  predictor_options.window = options_.prediction_window;
+  predictor_options.rotation_vector_offsets = {3};
+  for (int c = 1; c < num_cameras(); ++c) {
+    predictor_options.rotation_vector_offsets.push_back(layout_.CameraOffset(c));
+  }
+  predictor_ = PolynomialPredictor(predictor_options);
+
+  context_ = EnergyContext();
+  context_.body = &body_;
+  context_.layout = layout_;
+  context_.cameras.resize(cameras_.size());
+  for (size_t c = 0; c < cameras_.size(); ++c) {
+    context_.cameras[c].camera = cameras_[c];
+    context_.cameras[c].observation = &observations_[c];
+  }
+  ready_ = true;
+  initialised_ = false;
+  return Status::Ok();
+}
+
+Status Tracker::SetBackground(int camera, const FloatImage& background_m) {
+  CHECK(ready_) << "Tracker::Init first";
+  CHECK(camera >= 0 && camera < num_cameras());
+  return preprocessors_[camera]->SetBackground(background_m);
+}
+
+void Tracker::Initialise(const BodyPose& pose) {
+  CHECK(ready_) << "Tracker::Init first";
+  start_state_ = StateFromBodyPose(layout_, pose);
+  predictor_.Reset();
+  context_.history.Clear();
+  for (auto& preprocessor : preprocessors_) preprocessor->ResetTemporalFilter();
+  initialised_ = true;
+}
+
+Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
+                      TrackerFrameResult* result) {
+  CHECK(ready_) << "Tracker::Init first";
+  if (!initialised_) return Status::Error("the tracker is not initialised");
+  if (static_cast<int>(depths.size()) != num_cameras()) {
+    return Status::Error("expected " + std::to_string(num_cameras()) + " depth images, got " +
+                         std::to_string(depths.size()));
+  }
+  if (context_.history.size() > 0 && !(time > last_time_)) {
+    return Status::Error("frame time " + std::to_string(time) + " s is not after the previous");
+  }
+  const auto frame_start = std::chrono::steady_clock::now();
+  *result = TrackerFrameResult();
+
+  // Prediction of the frame's state: the polynomial over the previous states, or the previous
+  // state itself (order 0 over one state) with kNone.
+  Eigen::VectorXd start = start_state_;
+  if (predictor_.history_size() > 0) {
+    if (options_.temporal == TemporalModel::kNone) {
+      start = context_.history.states.back();
+    } else {
+      predictor_.Predict(time, &start);
+    }
+  }
+  {
+    BodyPose pose = BodyPoseOfState(start);
+    body_.skeleton.ClampToLimits(&pose);
+    start.head<kNumBodyDofs>() = pose;
+  }
+
+  // Preprocess every camera, looking for the person near the predicted pelvis.
+  const auto preprocess_start = std::chrono::steady_clock::now();
+  context_.SetState(start);
+  const Eigen::Vector3d pelvis = start.head<3>();
+  for (int c = 0; c < num_cameras(); ++c) {
+    CHECK(depths[c] != nullptr);
+    const Eigen::Vector3d in_camera = context_.cameras[c].transform.Apply(pelvis);
+    preprocessors_[c]->SetExpectedRegion(in_camera, options_.expected_region_radius_m);
+    Status status = preprocessors_[c]->Process(*depths[c], &observations_[c]);
+    if (!status.ok()) return status.WithContext("camera " + cameras_[c].name);
+  }
+  result->times.preprocess = MillisecondsSince(preprocess_start);
+
+  // The corrections pivot about the body's predicted position (nearly decoupled r_c and t_c).
+  context_.SetCorrectionPivot(pelvis);
+  context_.time = time;
+  context_.SetState(context_.state);
+  context_.predicted_state = context_.state;
+
+  MOCAP_RETURN_IF_ERROR(SolvePose(options_.solver, term_pointers_, body_renderer_.get(),
+                                  &context_, &result->solver));
+  result->times.render = result->solver.render_ms;
+  result->times.terms = result->solver.terms_ms;
+  result->times.solve = result->solver.solve_ms + result->solver.skin_ms;
+
+  // Failure check on a full-resolution render of the final state (the solver's maps are strided).
+  const auto check_start = std::chrono::steady_clock::now();
+  body_renderer_->UpdateBody(context_.vertices);
+  std::vector<RegionCounts> counts(cameras_.size());
+  for (int c = 0; c < num_cameras(); ++c) {
+    body_renderer_->Render(context_.cameras[c].render_camera, 1, &check_maps_);
+    MOCAP_RETURN_IF_ERROR(CountRegions(observations_[c].foreground, observations_[c].depth,
+                                       check_maps_.depth, check_maps_.silhouette,
+                                       options_.failure.depth_tolerance_m, &counts[c]));
+    result->effective_ratio.push_back(counts[c].effective_ratio());
+  }
+  result->times.render += MillisecondsSince(check_start);
+  result->failure = detector_.Decide(counts, body_.skeleton, context_.pose);
+
+  result->state = context_.state;
+  result->joints.clear();
+  for (int site : site_of_joint_) {
+    result->joints.push_back(context_.posed.SitePosition(body_.skeleton.sites()[site]));
+  }
+
+  // History for the next frame's prediction and the temporal terms.
+  Status added = predictor_.Add(time, context_.state);
+  if (!added.ok()) return added.WithContext("prediction");
+  context_.history.Push(time, context_.state, options_.prediction_window + 1);
+  last_time_ = time;
+  result->times.total = MillisecondsSince(frame_start);
+  return Status::Ok();
+}
+
+Status LearnBackgrounds(const SequenceReader& reader, const std::vector<int>& cameras,
+                        const BackgroundModelOptions& options,
+                        std::vector<FloatImage>* backgrounds) {
+  backgrounds->clear();
+  for (int camera : cameras) {
+    if (camera < 0 || camera >= reader.num_cameras()) {
+      return Status::Error("no camera " + std::to_string(camera) + " in the sequence");
+    }
+    BackgroundModel model(options);
+    const int count = reader.num_frames(camera);
+    const int samples = std::min(count, options.max_frames);
+    DepthImage depth;
+    for (int k = 0; k < samples; ++k) {
+      // Evenly over the whole sequence, so that the person has moved between samples.
+      const int position = samples > 1 ? static_cast<int>(
+                                             std::lround(static_cast<double>(k) * (count - 1) /
+                                                         (samples - 1)))
+                                       : 0;
+      MOCAP_RETURN_IF_ERROR(reader.ReadDepthAt(camera, position, &depth));
+      MOCAP_RETURN_IF_ERROR(model.AddFrame(depth));
+    }
+    backgrounds->emplace_back();
+    model.Build(&backgrounds->back());
+  }
+  return Status::Ok();
+}
+
+}  // namespace mocap

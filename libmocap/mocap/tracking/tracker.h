@@ -1,0 +1,132 @@
+#pragma once
+
+// The per-frame tracker (DESIGN.md §1.3-1.4, docs/tracking.md): preprocess every camera ->
+// predict the state (PolynomialPredictor) -> SolvePose from the prediction -> failure check
+// (effective ratio per camera of the final render against the observed foreground).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mocap/body/body_model.h"
+#include "mocap/core/camera.h"
+#include "mocap/core/image.h"
+#include "mocap/core/status.h"
+#include "mocap/energy/builtin_terms.h"
+#include "mocap/energy/polynomial_predictor.h"
+#include "mocap/energy/solver.h"
+#include "mocap/energy/term.h"
+#include "mocap/preprocess/background_model.h"
+#include "mocap/preprocess/preprocessor.h"
+#include "mocap/tracking/failure_detector.h"
+
+namespace mocap {
+
+class SequenceReader;
+
+struct TrackerOptions {
+  TrackerOptions();
+
+  // The energy terms and their weights (DefaultTermConfigs: the paper's). A "temporal" entry is
+  // dropped when `temporal` is kNone.
+  std::vector<TermConfig> terms;
+  // Options of the built-in terms; temporal.order is set from `temporal`.
+  BuiltinTermOptions term_options;
+  // The per-frame solve (its render_stride is the render stride of the data terms).
+  SolverOptions solver;
+  // Per-camera preprocessing; the floor comes from the calibrated extrinsics (y = 0).
+  PreprocessOptions preprocess;
+  // Background learning (LearnBackgrounds): frames sampled evenly over the sequence.
+  BackgroundModelOptions background;
+  // Prediction of the frame's starting state: quadratic over the last 5 states (the paper's);
+  // kNone starts from the previous state and drops the temporal term.
+  TemporalModel temporal = TemporalModel::kQuadratic;
+  int prediction_window = 5;
+  // Failure detection (effective ratio below 15 % in any camera, joint limits).
+  FailureDetectorOptions failure;
+  // Radius around the predicted pelvis in which the person's foreground component is looked for.
+  double expected_region_radius_m = 1.2;
+
+  // The options and the term list (known names, weights >= 0); the message names the problem.
+  Status Validate() const;
+};
+
+// Milliseconds of one frame per stage.
+struct StageTimes {
+  double preprocess = 0.0;  // denoise, foreground, points, normals of every camera
+  double render = 0.0;      // the solver's renders plus the failure check's full render
+  double terms = 0.0;       // associations and normal equations of every term
+  double solve = 0.0;       // damping, LDLT and skinning
+  double total = 0.0;       // the whole frame
+};
+
+struct TrackerFrameResult {
+  Eigen::VectorXd state;  // the tracked state (36 body DoFs + 6 per extra camera)
+  // World positions of the 15 evaluation joints (EvaluationJointNames order).
+  std::vector<Eigen::Vector3d> joints;
+  FailureReport failure;               // per-camera region counts and the verdict
+  std::vector<double> effective_ratio;  // per camera
+  SolverSummary solver;
+  StageTimes times;
+};
+
+class Tracker {
+ public:
+  // `body` must outlive the tracker. `cameras` are the tracked cameras in order (camera 0 fixes
+  // the world; the others get a 6-DoF correction). CHECKs a non-empty camera list.
+  Tracker(const BodyModel& body, std::vector<Camera> cameras, TrackerOptions options);
+  ~Tracker();
+
+  // Creates the terms from the options (call once, before tracking). Errors: invalid options,
+  // unknown term names, a body without the 15 evaluation sites.
+  Status Init();
+
+  int num_cameras() const { return static_cast<int>(cameras_.size()); }
+  const StateLayout& layout() const { return layout_; }
+  const TrackerOptions& options() const { return options_; }
+
+  // The learned background of camera c (metres, 0 = unknown): errors for a wrong size.
+  Status SetBackground(int camera, const FloatImage& background_m);
+
+  // Starts (or restarts) tracking from `pose`: the next frame's solve starts there, the history
+  // is cleared.
+  void Initialise(const BodyPose& pose);
+  bool initialised() const { return initialised_; }
+
+  // Tracks one frame: one depth image per camera (uint16 mm, the camera's size) at `time`
+  // seconds (increasing). Errors: not initialised, wrong sizes, a solver error.
+  Status Track(double time, const std::vector<const DepthImage*>& depths,
+               TrackerFrameResult* result);
+
+ private:
+  const BodyModel& body_;
+  std::vector<Camera> cameras_;
+  TrackerOptions options_;
+  StateLayout layout_;
+  bool ready_ = false;
+  bool initialised_ = false;
+  Eigen::VectorXd start_state_;  // after Initialise: the first frame's starting state
+  std::vector<int> site_of_joint_;
+
+  std::vector<std::unique_ptr<Preprocessor>> preprocessors_;
+  std::vector<PreprocessedFrame> observations_;
+  std::vector<std::unique_ptr<Term>> terms_;
+  std::vector<Term*> term_pointers_;
+  std::unique_ptr<Renderer> renderer_;
+  std::unique_ptr<MeshBodyRenderer> body_renderer_;
+  RenderMaps check_maps_;  // full-resolution render of the final state for the failure check
+  PolynomialPredictor predictor_;
+  FailureDetector detector_;
+  EnergyContext context_;
+  double last_time_ = 0.0;
+};
+
+// Learns each camera's background from the sequence itself (docs/tracking.md): up to
+// options.max_frames depth frames sampled evenly over all the camera's frames, "the farthest
+// stable depth" per pixel (BackgroundModel). `cameras` are rig camera indices. Errors: unreadable frames.
+Status LearnBackgrounds(const SequenceReader& reader, const std::vector<int>& cameras,
+                        const BackgroundModelOptions& options, std::vector<FloatImage>* backgrounds);
+
+}  // namespace mocap
