@@ -1,6 +1,7 @@
 // mocap-train-detector: trains the per-pixel body-part forest of detection/part_forest.h on
 // synthetic Kinect v1 images of the generated body (docs/detection.md) and reports its accuracy on
 // held-out images.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -26,6 +27,7 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 int main(int argc, char** argv) {
   using namespace mocap;
   InitTool(argv[0]);
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines show up at once, also in a log
   const std::string tool = "mocap-train-detector";
   CLI::App app{
       "Trains the body-part decision forest on synthetic depth images (random body shapes, "
@@ -37,7 +39,8 @@ int main(int argc, char** argv) {
   PartForestOptions forest_options;
   PartTrainingDataOptions data_options;
   app.add_option("--out", out, "output forest file")->required();
-  app.add_option("--images", images, "training images")->check(CLI::PositiveNumber)
+  app.add_option("--images", images, "training images")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--test-images", test_images, "held-out images (0 = images / 10, at least 10)")
       ->check(CLI::NonNegativeNumber);
@@ -46,7 +49,8 @@ int main(int argc, char** argv) {
   app.add_option("--features", forest_options.candidate_features, "candidate features per node")
       ->capture_default_str();
   app.add_option("--thresholds", forest_options.candidate_thresholds,
-                 "candidate thresholds per feature")->capture_default_str();
+                 "candidate thresholds per feature")
+      ->capture_default_str();
   app.add_option("--pixels", forest_options.pixels_per_image, "training pixels per image")
       ->capture_default_str();
   app.add_option("--min-leaf", forest_options.min_samples_leaf, "minimum samples per leaf")
@@ -57,7 +61,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--motion-dir", motion_dir,
                  "folder of .bvh clips to add to the built-in motions ('auto' = "
-                 "../shared/data/motion/cmu when present, 'none')")->capture_default_str();
+                 "../shared/data/motion/cmu when present, 'none')")
+      ->capture_default_str();
   app.add_flag("--no-noise", no_noise, "train on the ideal depth (no Kinect noise)");
   app.add_option("--seed", forest_options.seed, "random seed (images and forest)")
       ->capture_default_str();
@@ -69,6 +74,10 @@ int main(int argc, char** argv) {
   forest_options.threads = threads;
   Status status = forest_options.Validate();
   if (!status.ok()) return ReportStatus(tool, status);
+  // Fail now rather than after the training.
+  const std::filesystem::path out_folder = std::filesystem::path(out).parent_path();
+  if (!out_folder.empty() && !std::filesystem::is_directory(out_folder))
+    return ReportStatus(tool, Status::Error(out + ": no such folder " + out_folder.string()));
   std::unique_ptr<tbb::global_control> parallelism;
   if (threads > 0)
     parallelism = std::make_unique<tbb::global_control>(
@@ -89,8 +98,8 @@ int main(int argc, char** argv) {
   status = PartTrainingData::Create(data_options, &data);
   if (!status.ok()) return ReportStatus(tool, status);
   std::printf("%d body shapes, %zu motions (%s), %.1f s\n", data->num_shapes(),
-              data->motion_names().size(), motion_dir.empty() ? "built-in only" : motion_dir.c_str(),
-              Seconds(start));
+              data->motion_names().size(),
+              motion_dir.empty() ? "built-in only" : motion_dir.c_str(), Seconds(start));
 
   PartForestTrainer trainer(forest_options);
   FloatImage depth;
@@ -112,7 +121,6 @@ int main(int argc, char** argv) {
   PartForest forest;
   status = trainer.Train(&forest, [&](int done, int total) {
     std::printf("tree %d/%d trained, %.1f s\n", done, total, Seconds(training));
-    std::fflush(stdout);
   });
   if (!status.ok()) return ReportStatus(tool, status);
   for (int t = 0; t < forest.num_trees(); ++t)
@@ -125,33 +133,37 @@ int main(int argc, char** argv) {
   constexpr uint64_t kTestBase = uint64_t{1} << 40;
   std::vector<int64_t> confusion;
   LabelImage foreground, predicted;
+  PartClassifier classifier(&forest);
   double classify_seconds = 0;
   int64_t classified = 0;
   for (int i = 0; i < test_images; ++i) {
     data->Generate(kTestBase + i, &depth, &labels);
     foreground.Resize(labels.width(), labels.height());
-    for (size_t p = 0; p < labels.size(); ++p)
-      foreground.data()[p] = labels.data()[p] != kNoPart;
+    for (size_t p = 0; p < labels.size(); ++p) foreground.data()[p] = labels.data()[p] != kNoPart;
     const auto t0 = std::chrono::steady_clock::now();
-    forest.ClassifyPixels(depth, foreground, 1, &predicted);
+    classifier.ClassifyPixels(depth, foreground, 1, &predicted);
     classify_seconds += Seconds(t0);
     PartAccuracy(labels, predicted, &confusion);
   }
-  int64_t right = 0;
+  int64_t right = 0, largest = 0;
   std::printf("held-out per part (recall):");
   for (int t = 0; t < kNumParts; ++t) {
     int64_t row = 0;
     for (int p = 0; p < kNumParts; ++p) row += confusion[t * kNumParts + p];
     right += confusion[t * kNumParts + t];
     classified += row;
+    largest = std::max(largest, row);
     std::printf(" %s %.2f", PartName(PartFromIndex(t)),
                 row > 0 ? static_cast<double>(confusion[t * kNumParts + t]) / row : 0.0);
   }
-  std::printf("\nheld-out accuracy %.4f over %d images (%lld pixels); classification %.2f ms per "
-              "image (%.0f foreground pixels), one thread\n",
-              classified > 0 ? static_cast<double>(right) / classified : 0.0, test_images,
-              static_cast<long long>(classified), 1000.0 * classify_seconds / test_images,
-              static_cast<double>(classified) / test_images);
+  std::printf(
+      "\nheld-out accuracy %.4f over %d images (%lld pixels); classification %.2f ms per "
+      "image (%.0f foreground pixels), one thread\n",
+      classified > 0 ? static_cast<double>(right) / classified : 0.0, test_images,
+      static_cast<long long>(classified), 1000.0 * classify_seconds / test_images,
+      static_cast<double>(classified) / test_images);
+  std::printf("(always answering the most frequent part would score %.4f)\n",
+              classified > 0 ? static_cast<double>(largest) / classified : 0.0);
   std::printf("wrote %s (%lld nodes), %.1f s in all\n", out.c_str(),
               static_cast<long long>(forest.num_nodes()), Seconds(start));
   return kExitOk;

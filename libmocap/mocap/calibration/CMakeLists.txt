@@ -1,6 +1,6 @@
 mocap_add_module(NAME calibration
-  SRCS absolute_orientation.cc icp.cc world_frame.cc
-  PUBLIC_LINK mocap_core mocap_preprocess
+  SRCS absolute_orientation.cc icp.cc world_frame.cc joint_pairs.cc
+  PUBLIC_LINK mocap_core mocap_io mocap_preprocess
   PRIVATE_LINK flann::flann_cpp PkgConfig::LZ4)
 
 mocap_add_test(MODULE calibration NAME absolute_orientation_test
@@ -8,3 +8,9 @@ mocap_add_test(MODULE calibration NAME absolute_orientation_test
 mocap_add_test(MODULE calibration NAME icp_test SRCS icp_test.cc LINK mocap_calibration mocap_io)
 mocap_add_test(MODULE calibration NAME world_frame_test SRCS world_frame_test.cc
   LINK mocap_calibration mocap_io)
+mocap_add_test(MODULE calibration NAME icp_render_test SRCS icp_render_test.cc
+  LINK mocap_calibration mocap_io mocap_body mocap_render)
+mocap_add_test(MODULE calibration NAME pipeline_test SRCS pipeline_test.cc
+  LINK mocap_calibration mocap_io mocap_body mocap_render)
+mocap_add_test(MODULE calibration NAME joint_pairs_test SRCS joint_pairs_test.cc
+  LINK mocap_calibration)

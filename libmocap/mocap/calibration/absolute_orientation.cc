@@ -5,9 +5,9 @@
 #include <random>
 #include <sstream>
 
+#include <glog/logging.h>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
-#include <glog/logging.h>
 
 namespace mocap {
 namespace {
@@ -62,8 +62,7 @@ bool FitFromMoments(const Moments& m, const AbsoluteOrientationOptions& options,
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov_ts, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Vector3d signs(1.0, 1.0, 1.0);
   if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0) signs(2) = -1.0;
-  const Eigen::Matrix3d rotation =
-      svd.matrixU() * signs.asDiagonal() * svd.matrixV().transpose();
+  const Eigen::Matrix3d rotation = svd.matrixU() * signs.asDiagonal() * svd.matrixV().transpose();
   double s = 1.0;
   if (options.estimate_scale) {
     const double variance = cov_ss.trace();
@@ -230,10 +229,8 @@ Status RansacAbsoluteOrientation(const Eigen::Matrix3Xd& source, const Eigen::Ma
     const int b = used[pick(rng)];
     const int c = used[pick(rng)];
     if (a == b || b == c || a == c) continue;
-    if (SmallestHeight(source.col(a), source.col(b), source.col(c)) <
-            options.min_sample_height_m ||
-        SmallestHeight(target.col(a), target.col(b), target.col(c)) <
-            options.min_sample_height_m) {
+    if (SmallestHeight(source.col(a), source.col(b), source.col(c)) < options.min_sample_height_m ||
+        SmallestHeight(target.col(a), target.col(b), target.col(c)) < options.min_sample_height_m) {
       ++degenerate_samples;
       continue;
     }
@@ -347,9 +344,8 @@ Status AbsoluteOrientationFromJoints(const std::vector<std::vector<Eigen::Vector
   const size_t num_frames = source.size();
   if (target.size() != num_frames || (!confidence.empty() && confidence.size() != num_frames)) {
     return Status::Error("joint correspondences: frame counts differ (" +
-                         std::to_string(num_frames) + " source, " +
-                         std::to_string(target.size()) + " target, " +
-                         std::to_string(confidence.size()) + " confidence)");
+                         std::to_string(num_frames) + " source, " + std::to_string(target.size()) +
+                         " target, " + std::to_string(confidence.size()) + " confidence)");
   }
   if (num_frames == 0) return Status::Error("joint correspondences: no frames");
   const size_t num_joints = source[0].size();
@@ -392,8 +388,8 @@ Status AbsoluteOrientationFromJoints(const std::vector<std::vector<Eigen::Vector
   }
   if (motion < options.min_motion_m) {
     std::ostringstream out;
-    out << "joint correspondences: the person does not move enough (largest joint spread "
-        << motion << " m over " << num_frames << " frames < " << options.min_motion_m
+    out << "joint correspondences: the person does not move enough (largest joint spread " << motion
+        << " m over " << num_frames << " frames < " << options.min_motion_m
         << " m): walk about during calibration";
     return Status::Error(out.str());
   }

@@ -2,7 +2,8 @@
 
 // Absolute orientation: the rigid transform (optionally with scale) that best maps one set of 3-D
 // points onto another, in closed form (weighted Umeyama / Kabsch), and a RANSAC wrapper for
-// correspondences with outliers, e.g. the same skeleton joints seen by two cameras over many frames.
+// correspondences with outliers, e.g. the same skeleton joints seen by two cameras over many
+// frames.
 
 #include <cstdint>
 #include <string>
@@ -63,13 +64,13 @@ struct RansacOrientationOptions {
 };
 
 struct RansacOrientationSummary {
-  int iterations = 0;           // hypotheses drawn
-  int num_used = 0;             // correspondences with weight >= min_weight
+  int iterations = 0;  // hypotheses drawn
+  int num_used = 0;    // correspondences with weight >= min_weight
   int num_inliers = 0;
   double inlier_fraction = 0.0;  // num_inliers / num_used
   double inlier_rmse_m = 0.0;    // weighted RMS residual of the inliers after the refit
   double scale = 1.0;
-  std::vector<bool> inliers;     // per correspondence
+  std::vector<bool> inliers;  // per correspondence
 
   std::string BriefReport() const;
 };

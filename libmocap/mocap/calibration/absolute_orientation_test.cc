@@ -83,7 +83,8 @@ TEST(FitAbsoluteOrientation, RejectsBadAndDegenerateInput) {
   std::mt19937 rng(6);
   const Eigen::Matrix3Xd points = RandomPoints(5, &rng);
   EXPECT_FALSE(FitAbsoluteOrientation(points, points.leftCols(4), {}, {}, &fitted).ok());
-  EXPECT_FALSE(FitAbsoluteOrientation(points.leftCols(2), points.leftCols(2), {}, {}, &fitted).ok());
+  EXPECT_FALSE(
+      FitAbsoluteOrientation(points.leftCols(2), points.leftCols(2), {}, {}, &fitted).ok());
   Eigen::Matrix3Xd with_nan = points;
   with_nan(1, 2) = std::nan("");
   status = FitAbsoluteOrientation(with_nan, points, {}, {}, &fitted);

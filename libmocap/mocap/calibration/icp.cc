@@ -5,10 +5,10 @@
 #include <memory>
 #include <sstream>
 
+#include <glog/logging.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <flann/flann.hpp>
-#include <glog/logging.h>
 
 #include "mocap/core/rotation.h"
 
@@ -88,10 +88,9 @@ bool IcpOptions::IsValid(std::string* error) const {
 
 std::string IcpSummary::BriefReport() const {
   std::ostringstream out;
-  out << "ICP: " << iterations << " iterations" << (converged ? " (converged)" : "")
-      << ", rmse " << 1000.0 * rmse_before_m << " -> " << 1000.0 * rmse_after_m << " mm, "
-      << num_correspondences << " / " << num_source_points << " correspondences ("
-      << 100.0 * inlier_fraction << " %)";
+  out << "ICP: " << iterations << " iterations" << (converged ? " (converged)" : "") << ", rmse "
+      << 1000.0 * rmse_before_m << " -> " << 1000.0 * rmse_after_m << " mm, " << num_correspondences
+      << " / " << num_source_points << " correspondences (" << 100.0 * inlier_fraction << " %)";
   return out.str();
 }
 
@@ -115,7 +114,8 @@ Status AlignPointToPlane(const std::vector<IcpFrame>& frames, const IcpOptions& 
     if (n_source == 0) continue;
     fi.target.resize(3 * static_cast<size_t>(n_target));
     for (int i = 0; i < n_target; ++i) {
-      for (int k = 0; k < 3; ++k) fi.target[3 * i + k] = static_cast<float>(frame.target_points(k, i));
+      for (int k = 0; k < 3; ++k)
+        fi.target[3 * i + k] = static_cast<float>(frame.target_points(k, i));
     }
     fi.tree = std::make_unique<KdTree>(flann::Matrix<float>(fi.target.data(), n_target, 3),
                                        flann::KDTreeSingleIndexParams(10));
@@ -126,7 +126,8 @@ Status AlignPointToPlane(const std::vector<IcpFrame>& frames, const IcpOptions& 
   matches.reserve(num_source);
   const float max_distance_sq = static_cast<float>(options.max_distance_m * options.max_distance_m);
   const double min_normal_cos = std::cos(options.max_normal_angle_deg * M_PI / 180.0);
-  const int trim_count = std::max(1, static_cast<int>(std::floor(options.trim_fraction * num_source)));
+  const int trim_count =
+      std::max(1, static_cast<int>(std::floor(options.trim_fraction * num_source)));
 
   // Nearest target point of every transformed source point; keeps the closest trim_count within
   // max_distance_m.
@@ -155,9 +156,7 @@ Status AlignPointToPlane(const std::vector<IcpFrame>& frames, const IcpOptions& 
                     .dot(frames[f].target_normals.col(fi.nearest[i])) < min_normal_cos) {
           continue;
         }
-        {
-          matches.push_back({fi.distances_sq[i], static_cast<int>(f), i, fi.nearest[i]});
-        }
+        matches.push_back({fi.distances_sq[i], static_cast<int>(f), i, fi.nearest[i]});
       }
     }
     if (static_cast<int>(matches.size()) > trim_count) {

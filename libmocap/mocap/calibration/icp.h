@@ -19,8 +19,8 @@ namespace mocap {
 // person moves between frames. Source normals are optional (empty = none); with them, pairs whose
 // normals disagree are dropped: where only the source camera sees a surface (the side of the body
 // facing it), its nearest target points lie on a neighbouring surface and would pull sideways.
-// Normals of both clouds must point the same way (e.g. towards their cameras, as the
-// preprocessor's do: the test compares them after the rotation).
+// Normals of both clouds must be oriented alike, e.g. towards their cameras as the preprocessor's
+// are (the rotated source normal is compared with the target normal, sign included).
 struct IcpFrame {
   Eigen::Matrix3Xd source_points;
   Eigen::Matrix3Xd source_normals;
@@ -31,12 +31,15 @@ struct IcpFrame {
 struct IcpOptions {
   // Gauss-Newton iterations at most (each one re-finds the correspondences).
   int max_iterations = 40;
-  // Correspondences farther apart than this are never used: 5 cm covers the start error of the
-  // joint-based rig (a couple of degrees and centimetres) and rejects surfaces only one camera sees.
-  double max_distance_m = 0.05;
+  // Correspondences farther apart than this are never used. It must cover the start error at the
+  // farthest points: 3 degrees and 5 cm off (a joint-based rig) move a wall 4 m away by 0.2 m;
+  // 5 cm there leaves only the near points and fails. The trimming rejects the rest.
+  double max_distance_m = 0.15;
   // Trimmed ICP: of all source points, keep at most this share, the closest ones (among those
-  // within max_distance_m). Set it to the expected overlap; 1 = no trimming.
-  double trim_fraction = 0.6;
+  // within max_distance_m). Keep it below the true overlap: 0.3 for the default rig (two Kinects
+  // 90 degrees apart; at 0.5 the edge of the overlap biases the result, docs/calibration.md);
+  // 1 = no trimming.
+  double trim_fraction = 0.3;
   // Pairs whose normals (when the source has them) differ by more than this are dropped. 30
   // degrees: above the normal noise of a depth camera, small enough that matches slipping over
   // the edge of the overlap on a curved surface (the body) are mostly refused.

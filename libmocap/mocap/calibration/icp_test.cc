@@ -38,11 +38,11 @@ void SampleBox(const Eigen::Vector3d& centre, const Eigen::Vector3d& size, doubl
   const Eigen::Vector3d h = size / 2;
   const Eigen::Vector3d x(size.x(), 0, 0), y(0, size.y(), 0), z(0, 0, size.z());
   const Eigen::Vector3d lo = centre - h, hi = centre + h;
-  SampleRectangle(lo, y, x, density, rng, cloud);  // -z face (normal -z)
+  SampleRectangle(lo, y, x, density, rng, cloud);    // -z face (normal -z)
   SampleRectangle(hi, -x, -y, density, rng, cloud);  // +z
-  SampleRectangle(lo, z, y, density, rng, cloud);  // -x
+  SampleRectangle(lo, z, y, density, rng, cloud);    // -x
   SampleRectangle(hi, -y, -z, density, rng, cloud);  // +x
-  SampleRectangle(lo, x, z, density, rng, cloud);  // -y
+  SampleRectangle(lo, x, z, density, rng, cloud);    // -y
   SampleRectangle(hi, -z, -x, density, rng, cloud);  // +y
 }
 
@@ -59,8 +59,8 @@ void SampleCylinder(const Eigen::Vector3d& base, double radius, double height, d
   }
 }
 
-void SampleSphere(const Eigen::Vector3d& centre, double radius, double density,
-                  std::mt19937* rng, Cloud* cloud) {
+void SampleSphere(const Eigen::Vector3d& centre, double radius, double density, std::mt19937* rng,
+                  Cloud* cloud) {
   std::normal_distribution<double> gauss(0.0, 1.0);
   const int n = static_cast<int>(density * 4 * M_PI * radius * radius);
   for (int i = 0; i < n; ++i) {
@@ -92,8 +92,8 @@ Cloud SampleScene(const Eigen::Vector3d& person, uint32_t seed) {
       cloud.normals.push_back(turn * cabinet.normals[i]);
     }
   }
-  SampleBox(person + Eigen::Vector3d(0, 1.0, 0), Eigen::Vector3d(0.4, 0.6, 0.25), 4 * density,
-            &rng, &cloud);
+  SampleBox(person + Eigen::Vector3d(0, 1.0, 0), Eigen::Vector3d(0.4, 0.6, 0.25), 4 * density, &rng,
+            &cloud);
   SampleBox(person + Eigen::Vector3d(0.1, 0.35, 0), Eigen::Vector3d(0.14, 0.7, 0.14), 4 * density,
             &rng, &cloud);  // a leg
   SampleSphere(person + Eigen::Vector3d(0, 1.55, 0), 0.11, 4 * density, &rng, &cloud);
@@ -139,17 +139,18 @@ TwoCameras MakeCameras() {
   const CameraRig rig = TwoKinectRig();
   cams.a.intrinsics = CameraIntrinsics::KinectV1();
   cams.b.intrinsics = CameraIntrinsics::KinectV1();
-  cams.a.world_from_camera = MakeLookAtCamera(Eigen::Vector3d(1.768, 1.0, 1.768),
-                                              Eigen::Vector3d(0, 1.0, 0));
-  cams.b.world_from_camera = MakeLookAtCamera(Eigen::Vector3d(-1.768, 1.0, 1.768),
-                                              Eigen::Vector3d(0, 1.0, 0));
+  cams.a.world_from_camera =
+      MakeLookAtCamera(Eigen::Vector3d(1.768, 1.0, 1.768), Eigen::Vector3d(0, 1.0, 0));
+  cams.b.world_from_camera =
+      MakeLookAtCamera(Eigen::Vector3d(-1.768, 1.0, 1.768), Eigen::Vector3d(0, 1.0, 0));
   cams.b_from_a = cams.b.camera_from_world() * cams.a.world_from_camera;
   return cams;
 }
 
 Eigen::Isometry3d Perturb(const Eigen::Isometry3d& truth, double degrees, double metres) {
   Eigen::Isometry3d off = Eigen::Isometry3d::Identity();
-  off.linear() = RotationFromVector(Eigen::Vector3d(1, -2, 1.5).normalized() * degrees * M_PI / 180);
+  off.linear() =
+      RotationFromVector(Eigen::Vector3d(1, -2, 1.5).normalized() * degrees * M_PI / 180);
   off.translation() = Eigen::Vector3d(-1, 1, 2).normalized() * metres;
   return off * truth;
 }
@@ -223,8 +224,8 @@ TEST(AlignPointToPlane, TrimmedToleratesFortyPercentNonOverlapOverSeveralFrames)
   ASSERT_TRUE(status.ok()) << status.message();
   const double angle = AngleDeg(trimmed.linear(), cams.b_from_a.linear());
   const double offset = (trimmed.translation() - cams.b_from_a.translation()).norm();
-  std::printf("40%% cut, trimmed to %.0f%%: %.4f deg, %.2f mm; %s\n",
-              100 * options.trim_fraction, angle, 1000 * offset, summary.BriefReport().c_str());
+  std::printf("40%% cut, trimmed to %.0f%%: %.4f deg, %.2f mm; %s\n", 100 * options.trim_fraction,
+              angle, 1000 * offset, summary.BriefReport().c_str());
   EXPECT_LT(angle, 0.2);
   EXPECT_LT(offset, 0.003);
   EXPECT_NEAR(summary.inlier_fraction, options.trim_fraction, 0.001);

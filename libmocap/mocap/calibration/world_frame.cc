@@ -35,13 +35,13 @@ Status WorldFromReference(const Plane& floor_in_reference, const Eigen::Vector3d
   const Eigen::Vector3d up = floor_in_reference.head<3>();
   const Eigen::Vector3d side = left_in_reference - right_in_reference;
   const Eigen::Vector3d side_flat = side - side.dot(up) * up;
-  const double tilt_deg =
-      std::atan2(std::abs(side.dot(up)), side_flat.norm()) * 180.0 / M_PI;
+  const double tilt_deg = std::atan2(std::abs(side.dot(up)), side_flat.norm()) * 180.0 / M_PI;
   if (side_flat.norm() < options.min_side_length_m || tilt_deg > options.max_side_tilt_deg) {
     std::ostringstream out;
     out << "world frame: the left and right joints give no heading (" << side_flat.norm()
-        << " m apart along the floor, tilted " << tilt_deg << " deg from it; need >= "
-        << options.min_side_length_m << " m and <= " << options.max_side_tilt_deg
+        << " m apart along the floor, tilted " << tilt_deg
+        << " deg from it; need >= " << options.min_side_length_m
+        << " m and <= " << options.max_side_tilt_deg
         << " deg): the person should stand upright facing the cameras at the start";
     return Status::Error(out.str());
   }
@@ -79,9 +79,9 @@ Status WorldFromCameras(const FloatImage& reference_depth_m,
     }
   }
   Plane floor;
-  MOCAP_RETURN_IF_ERROR(FitFloorPlane(reference_depth_m, reference_intrinsics, floor_options,
-                                      &floor)
-                            .WithContext("world frame: reference camera floor"));
+  MOCAP_RETURN_IF_ERROR(
+      FitFloorPlane(reference_depth_m, reference_intrinsics, floor_options, &floor)
+          .WithContext("world frame: reference camera floor"));
   Eigen::Isometry3d world_from_reference;
   MOCAP_RETURN_IF_ERROR(WorldFromReference(floor, left_in_reference, right_in_reference, options,
                                            &world_from_reference));

@@ -39,7 +39,8 @@ struct WorldFrameOptions {
 // no heading (see the options).
 Status WorldFromReference(const Plane& floor_in_reference, const Eigen::Vector3d& left_in_reference,
                           const Eigen::Vector3d& right_in_reference,
-                          const WorldFrameOptions& options, Eigen::Isometry3d* world_from_reference);
+                          const WorldFrameOptions& options,
+                          Eigen::Isometry3d* world_from_reference);
 
 // As above, with the floor fitted to the reference camera's depth image (metres, 0 = none), then
 // every camera placed through its reference_from_camera (the identity for the reference itself)

@@ -49,15 +49,14 @@ TEST(WorldFrame, RecoversTheRigWorldFromFloorAndHips) {
         Eigen::AngleAxisd(heading_deg * M_PI / 180, Eigen::Vector3d::UnitY()).matrix();
     if (heading_deg != 0.0) world_from_person.translation() = Eigen::Vector3d(0.4, 0.0, -0.3);
     // Hips uneven in height (weight on one leg): only their floor projection gives the heading.
-    const Eigen::Vector3d left = reference.camera_from_world() * world_from_person *
-                                 Eigen::Vector3d(0.1, 0.97, 0.0);
-    const Eigen::Vector3d right = reference.camera_from_world() * world_from_person *
-                                  Eigen::Vector3d(-0.1, 0.93, 0.0);
+    const Eigen::Vector3d left =
+        reference.camera_from_world() * world_from_person * Eigen::Vector3d(0.1, 0.97, 0.0);
+    const Eigen::Vector3d right =
+        reference.camera_from_world() * world_from_person * Eigen::Vector3d(-0.1, 0.93, 0.0);
     std::vector<Eigen::Isometry3d> world_from_camera;
-    const Status status =
-        WorldFromCameras(FloorDepth(reference), reference.intrinsics, {}, left, right,
-                         {Eigen::Isometry3d::Identity(), reference_from_other}, {},
-                         &world_from_camera);
+    const Status status = WorldFromCameras(
+        FloorDepth(reference), reference.intrinsics, {}, left, right,
+        {Eigen::Isometry3d::Identity(), reference_from_other}, {}, &world_from_camera);
     ASSERT_TRUE(status.ok()) << status.message();
     ASSERT_EQ(world_from_camera.size(), 2u);
     const Eigen::Isometry3d person_from_world = world_from_person.inverse();

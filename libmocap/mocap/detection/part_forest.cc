@@ -127,12 +127,11 @@ bool Finite(float v) { return std::isfinite(v); }
 
 }  // namespace
 
-// ----- options -------------------------------------------------------------------------------------
+// ----- options
+// -------------------------------------------------------------------------------------
 
 Status PartForestOptions::Validate() const {
-  auto bad = [](const std::string& what) {
-    return Status::Error("PartForestOptions: " + what);
-  };
+  auto bad = [](const std::string& what) { return Status::Error("PartForestOptions: " + what); };
   if (num_trees < 1 || num_trees > 256) return bad("num_trees must be in 1..256");
   if (max_depth < 1 || max_depth > 30) return bad("max_depth must be in 1..30");
   if (candidate_features < 1 || candidate_features > 100000)
@@ -194,37 +193,106 @@ void PartForest::Classify(const FloatImage& depth, const LabelImage& foreground,
 
 void PartForest::ClassifyPixels(const FloatImage& depth, const LabelImage& foreground, int stride,
                                 LabelImage* labels, PartProbabilityImage* probabilities) const {
-  CHECK(!trees_.empty());
+  PartClassifier(this).ClassifyPixels(depth, foreground, stride, labels, probabilities);
+}
+
+PartClassifier::PartClassifier(const PartForest* forest) : forest_(forest) {
+  CHECK(forest != nullptr);
+}
+
+void PartClassifier::ClassifyPixels(const FloatImage& depth, const LabelImage& foreground,
+                                    int stride, LabelImage* labels,
+                                    PartProbabilityImage* probabilities) {
+  const std::vector<PartForestTree>& trees = forest_->trees_;
+  CHECK(!trees.empty());
   CHECK_GE(stride, 1);
   CHECK_EQ(depth.width(), foreground.width());
   CHECK_EQ(depth.height(), foreground.height());
   const int width = depth.width(), height = depth.height();
   labels->Resize(width, height, kNoPart);
-  if (probabilities != nullptr && (probabilities->width() != width ||
-                                   probabilities->height() != height))
+  if (probabilities != nullptr &&
+      (probabilities->width() != width || probabilities->height() != height))
     probabilities->Resize(width, height);
-  const float background = static_cast<float>(options_.background_depth);
-  const float scale = 1.0f / static_cast<float>(trees_.size());
-  const float* d = depth.data();
-  const uint8_t* fg = foreground.data();
-  for (int y = 0; y < height; y += stride) {
-    const float* depth_row = depth.row(y);
-    const uint8_t* fg_row = foreground.row(y);
-    uint8_t* label_row = labels->row(y);
-    for (int x = 0; x < width; x += stride) {
-      if (fg_row[x] == 0 || !(depth_row[x] > 0.0f)) continue;
-      float sum[kNumParts] = {0};
-      AccumulateTrees(trees_, d, fg, width, height, x, y, background, sum);
+  const float background = static_cast<float>(forest_->options_.background_depth);
+  const size_t n = depth.size();
+  masked_.resize(n + 1);
+  for (size_t i = 0; i < n; ++i) {
+    const float d = depth.data()[i];
+    masked_[i] = (foreground.data()[i] != 0 && d > 0.0f) ? d : background;
+  }
+  masked_[n] = background;
+  const float* masked = masked_.data();
+  const size_t outside = n;
+  // Out-of-image probes read the extra entry: a select instead of a branch that mispredicts
+  // wherever the offsets leave the image.
+  auto probe = [&](int px, int py) {
+    const bool inside = (static_cast<unsigned>(px) < static_cast<unsigned>(width)) &
+                        (static_cast<unsigned>(py) < static_cast<unsigned>(height));
+    return masked[inside ? static_cast<size_t>(py) * width + px : outside];
+  };
+  const float scale = 1.0f / static_cast<float>(trees.size());
+  // Pixels go through the trees in batches of kBatch in lockstep: one pixel's walk is a chain of
+  // dependent loads, and interleaving independent chains lets the processor overlap their
+  // latencies (about 3x faster than one pixel at a time).
+  constexpr int kBatch = 8;
+  int bx[kBatch], by[kBatch];
+  float inv[kBatch];
+  float sums[kBatch][kNumParts];
+  const PartForestNode* at[kBatch];
+  auto flush = [&](int count) {
+    for (int j = 0; j < count; ++j) std::fill(sums[j], sums[j] + kNumParts, 0.0f);
+    for (const PartForestTree& tree : trees) {
+      const PartForestNode* nodes = tree.nodes.data();
+      for (int j = 0; j < count; ++j) at[j] = nodes;
+      bool active = true;
+      while (active) {
+        active = false;
+        for (int j = 0; j < count; ++j) {
+          const PartForestNode* node = at[j];
+          if (node->left < 0) continue;
+          const int x = bx[j], y = by[j];
+          const float inv_d = inv[j];
+          const float f = probe(x + FastRound(node->ux * inv_d), y + FastRound(node->uy * inv_d)) -
+                          probe(x + FastRound(node->vx * inv_d), y + FastRound(node->vy * inv_d));
+          at[j] = nodes + node->left + (f < node->threshold ? 0 : 1);
+          active = true;
+        }
+      }
+      for (int j = 0; j < count; ++j) {
+        const float* p =
+            tree.leaf_probabilities.data() + static_cast<size_t>(at[j]->leaf) * kNumParts;
+        for (int k = 0; k < kNumParts; ++k) sums[j][k] += p[k];
+      }
+    }
+    for (int j = 0; j < count; ++j) {
+      const float* sum = sums[j];
       int best = 0;
       for (int k = 1; k < kNumParts; ++k)
         if (sum[k] > sum[best]) best = k;
-      label_row[x] = static_cast<uint8_t>(best);
+      (*labels)(bx[j], by[j]) = static_cast<uint8_t>(best);
       if (probabilities != nullptr) {
-        std::array<float, kNumParts>& p = (*probabilities)(x, y);
+        std::array<float, kNumParts>& p = (*probabilities)(bx[j], by[j]);
         for (int k = 0; k < kNumParts; ++k) p[k] = sum[k] * scale;
       }
     }
+  };
+  int count = 0;
+  for (int y = 0; y < height; y += stride) {
+    const float* depth_row = depth.row(y);
+    const uint8_t* fg_row = foreground.row(y);
+    for (int x = 0; x < width; x += stride) {
+      const float d = depth_row[x];
+      if (fg_row[x] == 0 || !(d > 0.0f)) continue;
+      bx[count] = x;
+      by[count] = y;
+      inv[count] = 1.0f / std::max(d, kMinDepth);
+      if (++count == kBatch) {
+        flush(count);
+        count = 0;
+      }
+    }
   }
+  if (count > 0) flush(count);
 }
 
 double PartAccuracy(const LabelImage& truth, const LabelImage& predicted,
@@ -244,7 +312,8 @@ double PartAccuracy(const LabelImage& truth, const LabelImage& predicted,
   return total > 0 ? static_cast<double>(right) / static_cast<double>(total) : -1.0;
 }
 
-// ----- file format ------------------------------------------------------------------------------------
+// ----- file format
+// ------------------------------------------------------------------------------------
 
 std::string PartForest::Serialize() const {
   ByteWriter w;
@@ -334,7 +403,8 @@ Status PartForest::Parse(const std::string& bytes, const std::string& name) {
   for (uint32_t t = 0; t < num_trees; ++t) {
     const std::string where = "tree " + std::to_string(t) + ": ";
     uint32_t num_nodes = 0, num_leaves = 0;
-    if (!r.Get(&num_nodes) || !r.Get(&num_leaves)) return error("truncated in tree " + std::to_string(t));
+    if (!r.Get(&num_nodes) || !r.Get(&num_leaves))
+      return error("truncated in tree " + std::to_string(t));
     // Check the sizes against the bytes left before allocating anything.
     const uint64_t need = static_cast<uint64_t>(num_nodes) * kNodeBytes +
                           static_cast<uint64_t>(num_leaves) * kNumParts * 4;
@@ -372,7 +442,8 @@ Status PartForest::Parse(const std::string& bytes, const std::string& name) {
       for (int k = 0; k < kNumParts; ++k) {
         float& p = tree.leaf_probabilities[static_cast<size_t>(l) * kNumParts + k];
         r.Get(&p);
-        if (!Finite(p) || p < 0) return error(where + "leaf " + std::to_string(l) + ": bad probability");
+        if (!Finite(p) || p < 0)
+          return error(where + "leaf " + std::to_string(l) + ": bad probability");
         sum += p;
       }
       if (std::abs(sum - 1.0) > 1e-3)
@@ -386,7 +457,8 @@ Status PartForest::Parse(const std::string& bytes, const std::string& name) {
   return Status::Ok();
 }
 
-// ----- training ----------------------------------------------------------------------------------------
+// ----- training
+// ----------------------------------------------------------------------------------------
 
 namespace {
 
@@ -506,7 +578,8 @@ Status PartForestTrainer::AddImage(const FloatImage& depth, const LabelImage& la
     s.image = index;
     s.x = static_cast<uint16_t>(x);
     s.y = static_cast<uint16_t>(y);
-    const float d = static_cast<float>(im.mm[static_cast<size_t>(y - y0) * im.width + (x - x0)]) * 0.001f;
+    const float d =
+        static_cast<float>(im.mm[static_cast<size_t>(y - y0) * im.width + (x - x0)]) * 0.001f;
     s.inv_depth = 1.0f / std::max(d, kMinDepth);
     s.label = labels(x, y);
     impl_->samples.push_back(s);
@@ -649,8 +722,8 @@ class TreeGrower {
     PartForestNode split = candidates_[best];
     split.threshold = results_[best].threshold;
     split.leaf = -1;
-    const auto mid_it = std::stable_partition(
-        order_.begin() + begin, order_.begin() + end, [&](int s) {
+    const auto mid_it =
+        std::stable_partition(order_.begin() + begin, order_.begin() + end, [&](int s) {
           return StoredFeature(images_, samples_[s], split, background_) < split.threshold;
         });
     const size_t mid = static_cast<size_t>(mid_it - order_.begin());

@@ -69,7 +69,7 @@ struct PartForestNode {
 };
 
 struct PartForestTree {
-  std::vector<PartForestNode> nodes;       // nodes[0] is the root; children follow their parent
+  std::vector<PartForestNode> nodes;      // nodes[0] is the root; children follow their parent
   std::vector<float> leaf_probabilities;  // num_leaves x kNumParts, each row sums to 1
   int num_leaves() const { return static_cast<int>(leaf_probabilities.size() / kNumParts); }
   int Depth() const;  // depth of the deepest leaf (a lone root leaf is depth 0)
@@ -91,7 +91,8 @@ class PartForest {
   // `stride` with its most probable part (PartIndex); every other pixel gets kNoPart (255, from
   // render/renderer.h). `probabilities`, if given, receives the distribution of the labelled
   // pixels (others are left as they are). depth and foreground must have the same size (CHECKed);
-  // the forest must not be empty. Allocates only when the outputs change size. Thread-safe.
+  // the forest must not be empty. Thread-safe; allocates a scratch image per call (PartClassifier
+  // keeps it instead, for per-frame use).
   void ClassifyPixels(const FloatImage& depth, const LabelImage& foreground, int stride,
                       LabelImage* labels, PartProbabilityImage* probabilities = nullptr) const;
 
@@ -117,8 +118,24 @@ class PartForest {
 
  private:
   friend class PartForestTrainer;
+  friend class PartClassifier;
   PartForestOptions options_;
   std::vector<PartForestTree> trees_;
+};
+
+// PartForest::ClassifyPixels with its buffer kept between calls (one object per thread): the
+// depth is first copied into an image where background, holes and (one extra entry) the outside
+// of the image all read background_depth, so every probe is one branch-free load. Allocates only
+// when the image size changes. The forest must outlive the classifier.
+class PartClassifier {
+ public:
+  explicit PartClassifier(const PartForest* forest);
+  void ClassifyPixels(const FloatImage& depth, const LabelImage& foreground, int stride,
+                      LabelImage* labels, PartProbabilityImage* probabilities = nullptr);
+
+ private:
+  const PartForest* forest_;
+  std::vector<float> masked_;  // width * height + 1 (the last entry stands for "outside")
 };
 
 // Accumulates training images and grows a forest. Images are reduced on the way in to their

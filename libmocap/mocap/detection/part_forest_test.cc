@@ -39,7 +39,8 @@ class PartForestTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     TemplateBodyOptions body_options;
-    body_options.target_vertices = 6000;  // quicker than the default 12000; coarser meshes may not close
+    body_options.target_vertices =
+        6000;  // quicker than the default 12000; coarser meshes may not close
     ASSERT_TRUE(MakeTemplateBody(BodyShape(), body_options, &body_).ok());
     renderer_ = new Renderer;
     renderer_->AddMesh(body_.rest_vertices, body_.triangles, MeshKind::kDynamic, &body_.labels);
@@ -64,9 +65,9 @@ class PartForestTest : public ::testing::Test {
     renderer_ = nullptr;
   }
 
-  static View RenderView(const BodyPose& pose, const Eigen::Vector3d& eye,
-                         const Eigen::Vector3d& target,
-                         const CameraIntrinsics& intrinsics = CameraIntrinsics::KinectV1().Scaled(0.5)) {
+  static View RenderView(
+      const BodyPose& pose, const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+      const CameraIntrinsics& intrinsics = CameraIntrinsics::KinectV1().Scaled(0.5)) {
     PosedSkeleton posed;
     posed.Compute(body_.skeleton, pose);
     Eigen::Matrix3Xd vertices;
@@ -202,10 +203,11 @@ TEST_F(PartForestTest, TrainingIsReproducibleAndIndependentOfThreads) {
   one.threads = 1;
   PartForestOptions two = one;
   two.threads = 2;
-  EXPECT_EQ(Train(one).Serialize(), Train(two).Serialize());
+  const std::string first = Train(one).Serialize();
+  EXPECT_EQ(first, Train(two).Serialize());
   PartForestOptions other = one;
   other.seed = 4;
-  EXPECT_NE(Train(one).Serialize(), Train(other).Serialize());
+  EXPECT_NE(first, Train(other).Serialize());
 }
 
 TEST_F(PartForestTest, FileRoundTripGivesIdenticalPredictions) {
@@ -373,8 +375,7 @@ TEST_F(PartForestTest, FeaturesAreDepthInvariant) {
   for (double t : {0.01, 0.02, 0.05})
     std::printf("features within %.2f m: invariant %.3f, fixed pixel offsets %.3f\n", t,
                 share_close(invariant, t), share_close(fixed_pixels, t));
-  const double close = share_close(invariant, 0.05),
-               close_pixels = share_close(fixed_pixels, 0.05);
+  const double close = share_close(invariant, 0.05), close_pixels = share_close(fixed_pixels, 0.05);
   EXPECT_GT(close, 0.9);
   EXPECT_LT(close_pixels, close - 0.15);
 }

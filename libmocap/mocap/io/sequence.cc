@@ -2,9 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
+#include <mutex>
 #include <set>
+#include <system_error>
+#include <thread>
 
 #include <glog/logging.h>
 
@@ -65,6 +70,108 @@ std::string ColorFrameName(int frame_index) { return FrameName("color", frame_in
 // ---------------------------------------------------------------------------------------------
 // SequenceWriter
 
+// The PNGs of a frame are encoded and written by a few worker threads while the caller goes on
+// (encoding costs about as much as simulating a frame). Jobs are recycled, so the image copies
+// reuse their memory; at most max_pending jobs exist, which bounds the memory.
+struct SequenceWriter::Background {
+  struct Job {
+    std::string depth_path;
+    DepthImage depth;
+    std::string color_path;  // "" when the frame has no colour image
+    ColorImage color;
+  };
+
+  Background(int num_threads, int max_pending_jobs) : max_pending(std::max(1, max_pending_jobs)) {
+    try {
+      for (int i = 0; i < num_threads; ++i) threads.emplace_back([this] { Run(); });
+    } catch (const std::system_error& e) {
+      // Fewer threads (or none: then the caller writes itself) rather than no sequence.
+      LOG(WARNING) << "SequenceWriter: could only start " << threads.size() << " writing threads ("
+                   << e.what() << ")";
+    }
+  }
+  ~Background() { Finish(); }
+
+  // Waits until fewer than max_pending jobs are in flight; then returns a job to fill, or null
+  // (and *status) after a failed write.
+  std::unique_ptr<Job> Acquire(Status* status) {
+    std::unique_lock<std::mutex> lock(mutex);
+    space.wait(lock, [&] { return in_flight < max_pending || !error.ok(); });
+    if (!error.ok()) {
+      *status = error;
+      return nullptr;
+    }
+    ++in_flight;
+    if (free_jobs.empty()) return std::make_unique<Job>();
+    std::unique_ptr<Job> job = std::move(free_jobs.back());
+    free_jobs.pop_back();
+    return job;
+  }
+
+  void Submit(std::unique_ptr<Job> job) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      queue.push_back(std::move(job));
+    }
+    work.notify_one();
+  }
+
+  Status FirstError() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return error;
+  }
+
+  // Waits for every queued job, stops the threads; returns the first failure.
+  Status Finish() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stopping = true;
+    }
+    work.notify_all();
+    for (std::thread& thread : threads) thread.join();
+    threads.clear();
+    return error;
+  }
+
+  void Run() {
+    std::unique_lock<std::mutex> lock(mutex);
+    while (true) {
+      work.wait(lock, [&] { return stopping || !queue.empty(); });
+      if (queue.empty()) return;  // stopping, and everything is written
+      std::unique_ptr<Job> job = std::move(queue.front());
+      queue.pop_front();
+      // After a failure the sequence is broken anyway: drop the rest instead of writing it.
+      const bool write = error.ok();
+      lock.unlock();
+      Status status;
+      if (write) {
+        status = WriteDepthPng(job->depth_path, job->depth);
+        if (status.ok() && !job->color_path.empty()) {
+          status = WriteColorPng(job->color_path, job->color);
+        }
+      }
+      lock.lock();
+      if (!status.ok() && error.ok()) error = status;
+      free_jobs.push_back(std::move(job));
+      --in_flight;
+      space.notify_one();
+    }
+  }
+
+  const int max_pending;
+  std::mutex mutex;
+  std::condition_variable work;   // workers wait for a job
+  std::condition_variable space;  // Acquire waits for a free place
+  std::deque<std::unique_ptr<Job>> queue;
+  std::vector<std::unique_ptr<Job>> free_jobs;
+  int in_flight = 0;  // jobs handed out and not yet written
+  bool stopping = false;
+  Status error;  // the first failed write
+  std::vector<std::thread> threads;
+};
+
+SequenceWriter::SequenceWriter() = default;
+
 SequenceWriter::~SequenceWriter() {
   if (open_) {
     const Status status = Close();
@@ -101,6 +208,11 @@ Status SequenceWriter::Open(const std::string& dir, const CameraRig& rig,
   frames_.assign(rig.cameras.size(), {});
   has_truth_ = false;
   truth_ = JointTrack();
+  background_.reset();
+  if (options.write_threads > 0) {
+    background_ = std::make_unique<Background>(options.write_threads, options.max_pending_frames);
+    if (background_->threads.empty()) background_.reset();
+  }
   open_ = true;
   return Status::Ok();
 }
@@ -110,6 +222,7 @@ Status SequenceWriter::AddFrame(int camera_index, int frame_index, int64_t times
   CHECK(open_) << "SequenceWriter::AddFrame before Open";
   CHECK_GE(camera_index, 0);
   CHECK_LT(camera_index, static_cast<int>(rig_.cameras.size()));
+  if (background_ != nullptr) MOCAP_RETURN_IF_ERROR(background_->FirstError());
   const RigCamera& camera = rig_.cameras[camera_index];
   const std::string camera_dir = JoinPath(dir_, camera.camera.name);
   const std::string context = camera_dir + ": frame " + std::to_string(frame_index);
@@ -126,20 +239,32 @@ Status SequenceWriter::AddFrame(int camera_index, int frame_index, int64_t times
     return Status::Error(context + ": depth image is " + SizeText(depth.width(), depth.height()) +
                          ", the rig says " + SizeText(k.width, k.height));
   }
-  SequenceFrame frame;
-  frame.index = frame_index;
-  frame.timestamp_us = timestamp_us;
-  frame.depth = DepthFrameName(frame_index);
-  MOCAP_RETURN_IF_ERROR(WriteDepthPng(JoinPath(camera_dir, frame.depth), depth));
-  if (color != nullptr && camera.has_color) {
+  const bool with_color = color != nullptr && camera.has_color;
+  if (with_color) {
     const CameraIntrinsics& kc = camera.color_registered ? k : camera.color;
     if (color->width() != kc.width || color->height() != kc.height) {
       return Status::Error(context + ": colour image is " +
                            SizeText(color->width(), color->height()) + ", the rig says " +
                            SizeText(kc.width, kc.height));
     }
-    frame.color = ColorFrameName(frame_index);
-    MOCAP_RETURN_IF_ERROR(WriteColorPng(JoinPath(camera_dir, frame.color), *color));
+  }
+  SequenceFrame frame;
+  frame.index = frame_index;
+  frame.timestamp_us = timestamp_us;
+  frame.depth = DepthFrameName(frame_index);
+  if (with_color) frame.color = ColorFrameName(frame_index);
+  if (background_ != nullptr) {
+    Status status;
+    std::unique_ptr<Background::Job> job = background_->Acquire(&status);
+    if (job == nullptr) return status;
+    job->depth_path = JoinPath(camera_dir, frame.depth);
+    job->depth = depth;
+    job->color_path = with_color ? JoinPath(camera_dir, frame.color) : std::string();
+    if (with_color) job->color = *color;
+    background_->Submit(std::move(job));
+  } else {
+    MOCAP_RETURN_IF_ERROR(WriteDepthPng(JoinPath(camera_dir, frame.depth), depth));
+    if (with_color) MOCAP_RETURN_IF_ERROR(WriteColorPng(JoinPath(camera_dir, frame.color), *color));
   }
   frames.push_back(std::move(frame));
   return Status::Ok();
@@ -153,6 +278,12 @@ void SequenceWriter::SetTruth(const JointTrack& truth) {
 Status SequenceWriter::Close() {
   CHECK(open_) << "SequenceWriter::Close before Open";
   open_ = false;
+  if (background_ != nullptr) {
+    // Every listed image must be on disk before frames.csv names it.
+    const Status status = background_->Finish();
+    background_.reset();
+    MOCAP_RETURN_IF_ERROR(status);
+  }
   for (size_t c = 0; c < rig_.cameras.size(); ++c) {
     CsvWriter csv({"index", "timestamp_us", "depth", "color"});
     for (const SequenceFrame& frame : frames_[c]) {

@@ -7,6 +7,7 @@
 // (Issue 3, ready for the simulator.)
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,17 +32,27 @@ struct SequenceWriterOptions {
   // truth/ and every sub-folder with a frames.csv or depth/ are removed; other files stay. A
   // non-empty folder without rig.yaml is never touched (an error).
   bool overwrite = true;
+  // Threads that encode and write the PNGs in the background, so that AddFrame returns while
+  // its images are still being written (PNG encoding is the slow part); 0 writes them inside
+  // AddFrame.
+  int write_threads = 2;
+  // At most this many AddFrame calls may have images still waiting to be written (each holds a
+  // copy of its images); AddFrame waits for a free place, which bounds the memory.
+  int max_pending_frames = 8;
 };
 
-// Writes a sequence folder. Open() creates SEQ/ and writes rig.yaml; AddFrame() writes PNGs
-// right away; Close() writes every frames.csv and truth/joints.csv (atomically). Not
+// Writes a sequence folder. Open() creates SEQ/ and writes rig.yaml; AddFrame() checks its input
+// and has the PNGs written (in the background by default, see SequenceWriterOptions); Close()
+// waits for them and writes every frames.csv and truth/joints.csv. Every file is written
+// atomically. A background write that fails is reported, naming the file, by the next AddFrame
+// and by Close (no frames.csv is written then); nothing more is written after it. Not
 // thread-safe: call from one thread.
 class SequenceWriter {
  public:
-  SequenceWriter() = default;
+  SequenceWriter();
   SequenceWriter(const SequenceWriter&) = delete;
   SequenceWriter& operator=(const SequenceWriter&) = delete;
-  // Closes the sequence if still open (errors are logged).
+  // Closes the sequence if still open (waits for the background writes; errors are logged).
   ~SequenceWriter();
 
   Status Open(const std::string& dir, const CameraRig& rig,
@@ -56,7 +67,8 @@ class SequenceWriter {
   // Ground truth for SEQ/truth/joints.csv, written by Close().
   void SetTruth(const JointTrack& truth);
 
-  // Writes the frames.csv files and the truth; the writer can then be opened again.
+  // Waits for every image, then writes the frames.csv files and the truth; the writer can then
+  // be opened again.
   Status Close();
 
   bool is_open() const { return open_; }
@@ -64,12 +76,15 @@ class SequenceWriter {
   const CameraRig& rig() const { return rig_; }
 
  private:
+  struct Background;  // the worker threads and their queue (sequence.cc)
+
   bool open_ = false;
   std::string dir_;
   CameraRig rig_;
   std::vector<std::vector<SequenceFrame>> frames_;
   bool has_truth_ = false;
   JointTrack truth_;
+  std::unique_ptr<Background> background_;  // null when writing inside AddFrame
 };
 
 struct SequenceReaderOptions {

@@ -1,6 +1,8 @@
 #include "mocap/io/sequence.h"
 
+#include <algorithm>
 #include <filesystem>
+#include <utility>
 
 #include <glog/logging.h>
 #include <gtest/gtest.h>
@@ -278,6 +280,117 @@ TEST(Sequence, WriterChecksItsInputAndOverwritesOnlySequences) {
   bad.cameras[1].camera.name = "cam0";
   EXPECT_NE(writer.Open(JoinPath(root, "seq2"), bad).message().find("duplicate camera name"),
             std::string::npos);
+}
+
+// Writes `frames` frames of SmallRig() (colour on cam0) with the given writer options.
+void WriteFrames(SequenceWriter* writer, int frames) {
+  for (int f = 0; f < frames; ++f) {
+    const ColorImage color = MakeColor(f);
+    for (int c = 0; c < 2; ++c) {
+      const Status status = writer->AddFrame(c, f, f * 33333 + c * 1000, MakeDepth(f, c), &color);
+      CHECK(status.ok()) << status.message();
+    }
+  }
+}
+
+TEST(Sequence, BackgroundWritingGivesTheSameSequence) {
+  const std::string root = testing::MakeTempDir("sequence");
+  const int kFrames = 12;
+  // Few places in flight and two threads: AddFrame has to wait, and files finish out of order.
+  SequenceWriterOptions background;
+  background.write_threads = 2;
+  background.max_pending_frames = 2;
+  SequenceWriterOptions inline_writes;
+  inline_writes.write_threads = 0;
+  const std::string dir = JoinPath(root, "background");
+  const std::string reference = JoinPath(root, "inline");
+  for (const auto& [path, options] :
+       {std::make_pair(dir, background), std::make_pair(reference, inline_writes)}) {
+    SequenceWriter writer;
+    ASSERT_TRUE(writer.Open(path, SmallRig(), options).ok());
+    WriteFrames(&writer, kFrames);
+    ASSERT_TRUE(writer.Close().ok());
+  }
+  for (const char* camera : {"cam0", "cam1"}) {
+    std::string text, reference_text;
+    ASSERT_TRUE(ReadFile(JoinPath(JoinPath(dir, camera), "frames.csv"), &text).ok());
+    ASSERT_TRUE(
+        ReadFile(JoinPath(JoinPath(reference, camera), "frames.csv"), &reference_text).ok());
+    EXPECT_EQ(text, reference_text) << camera;
+  }
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(dir).ok());
+  ASSERT_EQ(reader.num_frames(0), kFrames);
+  ASSERT_EQ(reader.num_frames(1), kFrames);
+  for (int f = 0; f < kFrames; ++f) {
+    for (int c = 0; c < 2; ++c) {
+      DepthImage depth;
+      ASSERT_TRUE(reader.ReadDepth(c, f, &depth).ok());
+      const DepthImage expected = MakeDepth(f, c);
+      ASSERT_TRUE(std::equal(depth.data(), depth.data() + depth.size(), expected.data()))
+          << "camera " << c << " frame " << f;
+    }
+    ColorImage color;
+    ASSERT_TRUE(reader.ReadColor(0, f, &color).ok());
+    const ColorImage expected = MakeColor(f);
+    for (int y = 0; y < 60; ++y)
+      for (int x = 0; x < 80; ++x) {
+        ASSERT_EQ(color(x, y).r, expected(x, y).r);
+        ASSERT_EQ(color(x, y).g, expected(x, y).g);
+        ASSERT_EQ(color(x, y).b, expected(x, y).b);
+      }
+  }
+  // No temporary is left beside the images.
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+  }
+
+  // Without Close(), the destructor waits for every image and writes frames.csv.
+  const std::string unclosed = JoinPath(root, "unclosed");
+  {
+    SequenceWriter writer;
+    ASSERT_TRUE(writer.Open(unclosed, SmallRig(), background).ok());
+    WriteFrames(&writer, kFrames);
+  }
+  EXPECT_EQ(OpenError(unclosed), "ok");
+  SequenceReader unclosed_reader;
+  ASSERT_TRUE(unclosed_reader.Open(unclosed).ok());
+  EXPECT_EQ(unclosed_reader.num_frames(1), kFrames);
+  DepthImage last;
+  ASSERT_TRUE(unclosed_reader.ReadDepth(1, kFrames - 1, &last).ok());
+  EXPECT_EQ(last(5, 5), MakeDepth(kFrames - 1, 1)(5, 5));
+}
+
+TEST(Sequence, FailedBackgroundWriteIsReportedNamingTheFile) {
+  const std::string dir = JoinPath(testing::MakeTempDir("sequence"), "seq");
+  SequenceWriter writer;
+  ASSERT_TRUE(writer.Open(dir, SmallRig()).ok());  // background writing by default
+  // cam1/depth becomes a regular file (root ignores permissions, not this): its PNGs cannot be
+  // written.
+  const std::string depth_dir = JoinPath(JoinPath(dir, "cam1"), "depth");
+  fs::remove_all(depth_dir);
+  ASSERT_TRUE(WriteFileAtomically(depth_dir, "not a folder").ok());
+  Status add_status;
+  int frame = 0;
+  for (; frame < 40 && add_status.ok(); ++frame) {
+    const ColorImage color = MakeColor(frame);
+    for (int c = 0; c < 2 && add_status.ok(); ++c) {
+      add_status = writer.AddFrame(c, frame, frame * 33333, MakeDepth(frame, c), &color);
+    }
+  }
+  const std::string prefix = depth_dir + "/0000";
+  if (!add_status.ok()) {
+    // Reported by a later AddFrame, naming the image that failed.
+    EXPECT_EQ(add_status.message().rfind(prefix, 0), 0u) << add_status.message();
+    EXPECT_NE(add_status.message().find(".png: "), std::string::npos) << add_status.message();
+  }
+  const Status close_status = writer.Close();
+  ASSERT_FALSE(close_status.ok());
+  EXPECT_EQ(close_status.message().rfind(prefix, 0), 0u) << close_status.message();
+  EXPECT_NE(close_status.message().find(".png: "), std::string::npos) << close_status.message();
+  // No frames.csv names images that are not there.
+  EXPECT_FALSE(fs::exists(JoinPath(JoinPath(dir, "cam1"), "frames.csv")));
+  EXPECT_NE(OpenError(dir), "ok");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <random>
+#include <system_error>
 
 #include "mocap/body/builtin_motions.h"
 #include "mocap/body/retarget.h"
@@ -39,11 +40,11 @@ struct ShapeRange {
   double lower, upper;
 };
 constexpr ShapeRange kShapeRanges[] = {
-    {&BodyShape::height, 1.2, 2.2},       {&BodyShape::shoulder_width, 0.75, 1.3},
-    {&BodyShape::hip_width, 0.75, 1.35},  {&BodyShape::arm_length, 0.8, 1.2},
-    {&BodyShape::leg_length, 0.8, 1.2},   {&BodyShape::torso_girth, 0.75, 1.4},
-    {&BodyShape::belly, 0.5, 2.0},        {&BodyShape::arm_girth, 0.7, 1.4},
-    {&BodyShape::leg_girth, 0.7, 1.4},    {&BodyShape::head_size, 0.8, 1.2},
+    {&BodyShape::height, 1.2, 2.2},      {&BodyShape::shoulder_width, 0.75, 1.3},
+    {&BodyShape::hip_width, 0.75, 1.35}, {&BodyShape::arm_length, 0.8, 1.2},
+    {&BodyShape::leg_length, 0.8, 1.2},  {&BodyShape::torso_girth, 0.75, 1.4},
+    {&BodyShape::belly, 0.5, 2.0},       {&BodyShape::arm_girth, 0.7, 1.4},
+    {&BodyShape::leg_girth, 0.7, 1.4},   {&BodyShape::head_size, 0.8, 1.2},
 };
 
 }  // namespace
@@ -56,8 +57,7 @@ Status PartTrainingDataOptions::Validate() const {
   if (!(shape_spread >= 0 && shape_spread <= 1)) return bad("shape_spread must be in [0, 1]");
   if (!(min_distance > 0.3 && min_distance <= max_distance && max_distance < 20))
     return bad("need 0.3 < min_distance <= max_distance < 20");
-  if (!(min_camera_height >= 0 && min_camera_height <= max_camera_height &&
-        max_camera_height < 10))
+  if (!(min_camera_height >= 0 && min_camera_height <= max_camera_height && max_camera_height < 10))
     return bad("need 0 <= min_camera_height <= max_camera_height < 10");
   if (!(aim_jitter >= 0 && aim_jitter < 2)) return bad("aim_jitter must be in [0, 2)");
   std::string error;
@@ -93,6 +93,34 @@ const std::vector<std::string>& PartTrainingData::motion_names() const {
 }
 const PartTrainingDataOptions& PartTrainingData::options() const { return impl_->options; }
 
+Status PartTrainingData::LoadMotions() {
+  Impl& m = *impl_;
+  const PartTrainingDataOptions& options = m.options;
+  std::vector<std::string> specs = options.motions;
+  if (specs.empty())
+    for (const std::string& name : BuiltinMotionNames()) specs.push_back("builtin:" + name);
+  if (!options.motion_dir.empty()) {
+    std::vector<std::string> clips;
+    std::error_code error;
+    for (std::filesystem::directory_iterator it(options.motion_dir, error), end;
+         !error && it != end; it.increment(error))
+      if (it->path().extension() == ".bvh") clips.push_back(it->path().string());
+    if (error) return Status::Error(options.motion_dir + ": " + error.message());
+    std::sort(clips.begin(), clips.end());  // directory order is not reproducible
+    specs.insert(specs.end(), clips.begin(), clips.end());
+  }
+  LoadMotionOptions load;
+  load.retarget.fps = 10;  // neighbouring frames at 30 Hz add little variety, and cost retargeting
+  for (const std::string& spec : specs) {
+    Motion motion;
+    MOCAP_RETURN_IF_ERROR(LoadMotion(spec, m.bodies[0].skeleton, load, &motion));
+    MOCAP_RETURN_IF_ERROR(ValidateMotion(motion).WithContext(spec));
+    m.motion_names.push_back(spec);
+    m.motions.push_back(std::move(motion));
+  }
+  return Status::Ok();
+}
+
 Status PartTrainingData::Create(const PartTrainingDataOptions& options,
                                 std::unique_ptr<PartTrainingData>* data) {
   MOCAP_RETURN_IF_ERROR(options.Validate());
@@ -127,28 +155,10 @@ Status PartTrainingData::Create(const PartTrainingDataOptions& options,
     m.shapes.push_back(shape);
     m.bodies.push_back(std::move(body));
     m.renderers.push_back(std::move(renderer));
+    // The motions right after body 0 (they are loaded on its skeleton): a bad one fails early.
+    if (s == 0) MOCAP_RETURN_IF_ERROR(d->LoadMotions());
   }
 
-  std::vector<std::string> specs = options.motions;
-  if (specs.empty())
-    for (const std::string& name : BuiltinMotionNames()) specs.push_back("builtin:" + name);
-  if (!options.motion_dir.empty()) {
-    std::vector<std::string> clips;
-    for (const auto& entry : std::filesystem::directory_iterator(options.motion_dir))
-      if (entry.is_regular_file() && entry.path().extension() == ".bvh")
-        clips.push_back(entry.path().string());
-    std::sort(clips.begin(), clips.end());  // directory order is not reproducible
-    specs.insert(specs.end(), clips.begin(), clips.end());
-  }
-  LoadMotionOptions load;
-  load.retarget.fps = 10;  // neighbouring frames at 30 Hz add little variety, and cost retargeting
-  for (const std::string& spec : specs) {
-    Motion motion;
-    MOCAP_RETURN_IF_ERROR(LoadMotion(spec, m.bodies[0].skeleton, load, &motion));
-    MOCAP_RETURN_IF_ERROR(ValidateMotion(motion).WithContext(spec));
-    m.motion_names.push_back(spec);
-    m.motions.push_back(std::move(motion));
-  }
   if (options.kinect_noise) m.noise = std::make_unique<KinectNoise>(options.kinect);
   *data = std::move(d);
   return Status::Ok();
@@ -180,8 +190,9 @@ void PartTrainingData::Generate(uint64_t index, FloatImage* depth, LabelImage* l
   const double height = Uniform(rng, o.min_camera_height, o.max_camera_height);
   const Eigen::Vector3d eye(pelvis.x() + distance * std::sin(azimuth), height,
                             pelvis.z() + distance * std::cos(azimuth));
-  const Eigen::Vector3d aim = pelvis + Eigen::Vector3d(Uniform(rng, -1, 1), Uniform(rng, -1, 1),
-                                                       Uniform(rng, -1, 1)) * o.aim_jitter;
+  const Eigen::Vector3d aim =
+      pelvis +
+      Eigen::Vector3d(Uniform(rng, -1, 1), Uniform(rng, -1, 1), Uniform(rng, -1, 1)) * o.aim_jitter;
   sample.camera.name = "training";
   sample.camera.intrinsics = o.intrinsics;
   sample.camera.world_from_camera = MakeLookAtCamera(eye, aim);
@@ -196,9 +207,10 @@ void PartTrainingData::Generate(uint64_t index, FloatImage* depth, LabelImage* l
   labels->Resize(k.width, k.height);
   if (o.kinect_noise) {
     ComputeProjectorShadows(k, m.maps.depth, o.kinect.baseline, &m.lit);
-    m.noise->Apply(k, m.maps.depth, m.maps.normal, &m.lit, nullptr,
-                   NoiseSeed(o.seed, static_cast<int>(index >> 31),
-                             static_cast<int>(index & 0x7fffffff)), &m.depth_mm);
+    m.noise->Apply(
+        k, m.maps.depth, m.maps.normal, &m.lit, nullptr,
+        NoiseSeed(o.seed, static_cast<int>(index >> 31), static_cast<int>(index & 0x7fffffff)),
+        &m.depth_mm);
     for (size_t i = 0; i < depth->size(); ++i) {
       const uint16_t mm = m.depth_mm.data()[i];
       depth->data()[i] = static_cast<float>(mm) * 0.001f;

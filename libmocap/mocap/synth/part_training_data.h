@@ -80,6 +80,7 @@ class PartTrainingData {
 
  private:
   PartTrainingData();
+  Status LoadMotions();
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

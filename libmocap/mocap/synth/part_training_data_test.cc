@@ -1,7 +1,9 @@
 #include "mocap/synth/part_training_data.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <memory>
 
 #include <gtest/gtest.h>
 
@@ -31,20 +33,30 @@ Generated Make(PartTrainingData* data, uint64_t index) {
   return g;
 }
 
+// Built once for the tests that only read it.
+PartTrainingData* SharedData() {
+  static std::unique_ptr<PartTrainingData> data = [] {
+    std::unique_ptr<PartTrainingData> d;
+    const Status status = PartTrainingData::Create(SmallOptions(), &d);
+    CHECK(status.ok()) << status.message();
+    return d;
+  }();
+  return data.get();
+}
+
 bool Same(const Generated& a, const Generated& b) {
   return std::equal(a.depth.data(), a.depth.data() + a.depth.size(), b.depth.data()) &&
          std::equal(a.labels.data(), a.labels.data() + a.labels.size(), b.labels.data());
 }
 
 TEST(PartTrainingDataTest, ImagesAreReproducibleAndVaried) {
-  std::unique_ptr<PartTrainingData> data, again;
-  const Status s = PartTrainingData::Create(SmallOptions(), &data);
-  ASSERT_TRUE(s.ok()) << s.message();
+  PartTrainingData* data = SharedData();
+  std::unique_ptr<PartTrainingData> again;
   ASSERT_TRUE(PartTrainingData::Create(SmallOptions(), &again).ok());
   EXPECT_EQ(data->num_shapes(), 2);
   EXPECT_EQ(data->motion_names().size(), 2u);
   EXPECT_NE(data->shape(1).ToString(), data->shape(0).ToString());
-  const Generated a = Make(data.get(), 3), b = Make(data.get(), 4);
+  const Generated a = Make(data, 3), b = Make(data, 4);
   // The same index from another object, and after other images, is the same image.
   Make(again.get(), 9);
   EXPECT_TRUE(Same(a, Make(again.get(), 3)));
@@ -52,12 +64,11 @@ TEST(PartTrainingDataTest, ImagesAreReproducibleAndVaried) {
 }
 
 TEST(PartTrainingDataTest, LabelsMatchTheNoisyDepthAndCamerasStayInRange) {
-  std::unique_ptr<PartTrainingData> data;
+  PartTrainingData* data = SharedData();
   const PartTrainingDataOptions o = SmallOptions();
-  ASSERT_TRUE(PartTrainingData::Create(o, &data).ok());
   std::array<int, kNumParts> seen{};
   for (uint64_t i = 0; i < 12; ++i) {
-    const Generated g = Make(data.get(), i);
+    const Generated g = Make(data, i);
     const Eigen::Vector3d eye = g.info.camera.world_from_camera.translation();
     EXPECT_GE(eye.y(), o.min_camera_height - 1e-9);
     EXPECT_LE(eye.y(), o.max_camera_height + 1e-9);

@@ -4,3 +4,5 @@ mocap_add_module(NAME tracking
 
 mocap_add_test(MODULE tracking NAME failure_detector_test SRCS failure_detector_test.cc
   LINK mocap_tracking)
+mocap_add_test(MODULE tracking NAME tracker_test
+  SRCS tracker_test.cc ../energy/testing/energy_test_scene.cc LINK mocap_tracking)

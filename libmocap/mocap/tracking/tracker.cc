@@ -22,6 +22,12 @@ double MillisecondsSince(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 TrackerOptions::TrackerOptions() : terms(DefaultTermConfigs()) {
+  // Tuned on synthetic 150-frame swing and turn-360 clips (docs/tracking.md): the paper's
+  // previous 12.33 / temporal 11.5 over-smooth fast limbs in our units; 1 / 1 cut the error of
+  // two cameras from 13.5 to 2.3 mm (swing) and 7.4 to 3.4 mm (turn-360).
+  for (TermConfig& config : terms) {
+    if (config.name == "previous" || config.name == "temporal") config.weight = 1.0;
+  }
   // The world floor (y = 0) through the calibrated extrinsics: exact for a calibrated rig, and
   // no RANSAC fit that a large person in view could mislead.
   preprocess.floor = FloorSource::kExtrinsics;
@@ -38,6 +44,7 @@ Status TrackerOptions::Validate() const {
   if (!(expected_region_radius_m > 0.0)) {
     return Status::Error("expected_region_radius_m must be positive");
   }
+  if (threads < 1) return Status::Error("threads must be at least 1");
   if (terms.empty()) return Status::Error("no energy terms");
   TermRegistry registry;
   MOCAP_RETURN_IF_ERROR(RegisterBuiltinTerms(term_options, &registry));
@@ -98,7 +105,9 @@ Status Tracker::Init() {
   const int mesh = renderer_->AddMesh(body_.rest_vertices, body_.triangles, MeshKind::kDynamic,
                                       &body_.labels);
   renderer_->Commit();
-  body_renderer_ = std::make_unique<MeshBodyRenderer>(renderer_.get(), mesh);
+  RenderOptions render_options;
+  render_options.threads = options_.threads;
+  body_renderer_ = std::make_unique<MeshBodyRenderer>(renderer_.get(), mesh, render_options);
 
   // Rotation blocks of the predicted state: the root and every camera correction's r_c.
   PolynomialPredictorOptions predictor_options;
@@ -126,7 +135,76 @@ Status Tracker::Init() {
 Status Tracker::SetBackground(int camera, const FloatImage& background_m) {
   CHECK(ready_) << "Tracker::Init first";
   CHECK(camera >= 0 && camera < num_cameras());
-  return preprocessors_[camera]->SetBackground(background_m);
+  const CameraIntrinsics& intrinsics = cameras_[camera].intrinsics;
+  if (background_m.width() != intrinsics.width || background_m.height() != intrinsics.height) {
+    return Status::Error("background of camera " + cameras_[camera].name + " is " +
+                         std::to_string(background_m.width()) + "x" +
+                         std::to_string(background_m.height()) + ", the camera " +
+                         std::to_string(intrinsics.width) + "x" +
+                         std::to_string(intrinsics.height));
+  }
+  backgrounds_.resize(cameras_.size());
+  backgrounds_[camera] = background_m;
+  backgrounds_pending_ = true;
+  return Status::Ok();
+}
+
+void Tracker::ApplyBackgrounds() {
+  backgrounds_pending_ = false;
+  context_.SetState(start_state_);
+  body_renderer_->UpdateBody(context_.vertices);
+  for (int c = 0; c < num_cameras() && c < static_cast<int>(backgrounds_.size()); ++c) {
+    if (backgrounds_[c].empty()) continue;
+    FloatImage background = backgrounds_[c];
+    body_renderer_->Render(context_.cameras[c].render_camera, 1, &check_maps_);
+    const int width = background.width(), height = background.height();
+    const int radius = std::max(
+        1, options_.background_clear_dilation_px * width / 640);
+    float farthest = 0.0f;
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; ++x) {
+        if (check_maps_.silhouette(x, y)) farthest = std::max(farthest, check_maps_.depth(x, y));
+      }
+    }
+    if (farthest > 0.0f) {
+      const float limit = farthest + static_cast<float>(options_.background_clear_depth_m);
+      // Dilation by a square window: rows first, then columns (two passes of a 1-D max).
+      LabelImage rows(width, height, 0), mask(width, height, 0);
+      for (int y = 0; y < height; ++y) {
+        int last = -1000000;
+        for (int x = 0; x < width; ++x) {
+          if (check_maps_.silhouette(x, y)) last = x;
+          if (x - last <= radius) rows(x, y) = 1;
+        }
+        last = 1000000;
+        for (int x = width - 1; x >= 0; --x) {
+          if (check_maps_.silhouette(x, y)) last = x;
+          if (last - x <= radius) rows(x, y) = 1;
+        }
+      }
+      for (int x = 0; x < width; ++x) {
+        int last = -1000000;
+        for (int y = 0; y < height; ++y) {
+          if (rows(x, y)) last = y;
+          if (y - last <= radius) mask(x, y) = 1;
+        }
+        last = 1000000;
+        for (int y = height - 1; y >= 0; --y) {
+          if (rows(x, y)) last = y;
+          if (last - y <= radius) mask(x, y) = 1;
+        }
+      }
+      for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+          if (mask(x, y) && background(x, y) > 0.0f && background(x, y) < limit) {
+            background(x, y) = 0.0f;
+          }
+        }
+      }
+    }
+    const Status status = preprocessors_[c]->SetBackground(background);
+    CHECK(status.ok()) << status.message();  // the size was checked in SetBackground
+  }
 }
 
 void Tracker::Initialise(const BodyPose& pose) {
@@ -135,6 +213,7 @@ void Tracker::Initialise(const BodyPose& pose) {
   predictor_.Reset();
   context_.history.Clear();
   for (auto& preprocessor : preprocessors_) preprocessor->ResetTemporalFilter();
+  if (!backgrounds_.empty()) backgrounds_pending_ = true;
   initialised_ = true;
 }
 
@@ -151,6 +230,7 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   }
   const auto frame_start = std::chrono::steady_clock::now();
   *result = TrackerFrameResult();
+  if (backgrounds_pending_) ApplyBackgrounds();
 
   // Prediction of the frame's state: the polynomial over the previous states, or the previous
   // state itself (order 0 over one state) with kNone.
@@ -220,6 +300,42 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   last_time_ = time;
   result->times.total = MillisecondsSince(frame_start);
   return Status::Ok();
+}
+
+void Tracker::RenderOverlay(int camera, ColorImage* image) {
+  CHECK(ready_ && camera >= 0 && camera < num_cameras());
+  body_renderer_->UpdateBody(context_.vertices);
+  body_renderer_->Render(context_.cameras[camera].render_camera, 1, &check_maps_);
+  const PreprocessedFrame& observed = observations_[camera];
+  const int width = observed.depth.width(), height = observed.depth.height();
+  image->Resize(width, height, Rgb8());
+  const float tolerance = static_cast<float>(options_.failure.depth_tolerance_m);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const float z = observed.depth(x, y);
+      // Near is bright: 0.5 m -> 230, 4.5 m -> 30.
+      const int grey = z > 0.0f ? std::clamp(static_cast<int>(255.0f - 50.0f * z), 30, 230) : 0;
+      const bool seen = observed.foreground(x, y) && z > 0.0f;
+      const bool rendered = check_maps_.silhouette(x, y) != 0;
+      int r = grey, g = grey, b = grey;
+      if (seen && rendered) {
+        const bool close = std::abs(check_maps_.depth(x, y) - z) < tolerance;
+        r = close ? grey / 3 : 255;
+        g = 255;
+        b = grey / 3;
+      } else if (rendered) {
+        r = 255;
+        g = b = grey / 3;
+      } else if (seen) {
+        r = g = grey / 3;
+        b = 255;
+      }
+      Rgb8& pixel = (*image)(x, y);
+      pixel.r = static_cast<uint8_t>(r);
+      pixel.g = static_cast<uint8_t>(g);
+      pixel.b = static_cast<uint8_t>(b);
+    }
+  }
 }
 
 Status LearnBackgrounds(const SequenceReader& reader, const std::vector<int>& cameras,

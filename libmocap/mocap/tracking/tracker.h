@@ -29,8 +29,9 @@ class SequenceReader;
 struct TrackerOptions {
   TrackerOptions();
 
-  // The energy terms and their weights (DefaultTermConfigs: the paper's). A "temporal" entry is
-  // dropped when `temporal` is kNone.
+  // The energy terms and their weights: DefaultTermConfigs (the paper's) with previous and
+  // temporal lowered to 1 (tuned, docs/tracking.md). A "temporal" entry is dropped when
+  // `temporal` is kNone, "camera_prior" with one camera.
   std::vector<TermConfig> terms;
   // Options of the built-in terms; temporal.order is set from `temporal`.
   BuiltinTermOptions term_options;
@@ -46,8 +47,16 @@ struct TrackerOptions {
   int prediction_window = 5;
   // Failure detection (effective ratio below 15 % in any camera, joint limits).
   FailureDetectorOptions failure;
+  // The learned background is the person wherever the person stood in (nearly) every sampled
+  // frame. At (re)initialisation the background is therefore cleared inside the initial pose's
+  // rendered silhouette dilated by this many pixels (at 640 wide; scaled with the width) where it
+  // is nearer than the farthest rendered body depth plus background_clear_depth_m.
+  int background_clear_dilation_px = 12;
+  double background_clear_depth_m = 0.3;
   // Radius around the predicted pelvis in which the person's foreground component is looked for.
   double expected_region_radius_m = 1.2;
+  // Threads of the body renders (over image rows); 1 = single-threaded.
+  int threads = 1;
 
   // The options and the term list (known names, weights >= 0); the message names the problem.
   Status Validate() const;
@@ -87,7 +96,8 @@ class Tracker {
   const StateLayout& layout() const { return layout_; }
   const TrackerOptions& options() const { return options_; }
 
-  // The learned background of camera c (metres, 0 = unknown): errors for a wrong size.
+  // The learned background of camera c (metres, 0 = unknown): errors for a wrong size. Used from
+  // the next Initialise() on (which clears it where the initial body is).
   Status SetBackground(int camera, const FloatImage& background_m);
 
   // Starts (or restarts) tracking from `pose`: the next frame's solve starts there, the history
@@ -100,6 +110,11 @@ class Tracker {
   Status Track(double time, const std::vector<const DepthImage*>& depths,
                TrackerFrameResult* result);
 
+  // After Track(): a picture of camera c's fit at the tracked state: the observed depth in grey,
+  // tinted by region (DESIGN.md §1.4): 1 green, 2 yellow, 3 (rendered only) red, 4 (observed
+  // only) blue.
+  void RenderOverlay(int camera, ColorImage* image);
+
  private:
   const BodyModel& body_;
   std::vector<Camera> cameras_;
@@ -107,6 +122,10 @@ class Tracker {
   StateLayout layout_;
   bool ready_ = false;
   bool initialised_ = false;
+  void ApplyBackgrounds();
+
+  std::vector<FloatImage> backgrounds_;  // as set; empty = none
+  bool backgrounds_pending_ = false;
   Eigen::VectorXd start_state_;  // after Initialise: the first frame's starting state
   std::vector<int> site_of_joint_;
 

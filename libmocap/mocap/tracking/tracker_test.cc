@@ -1,0 +1,120 @@
+#include "mocap/tracking/tracker.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "mocap/body/skinning.h"
+#include "mocap/energy/testing/energy_test_scene.h"
+#include "mocap/io/motion_csv.h"
+
+namespace mocap {
+namespace {
+
+// Noise-free depth images (uint16 mm) of the body at `pose` in every camera.
+std::vector<DepthImage> RenderDepths(const BodyModel& body, const BodyPose& pose,
+                                     const std::vector<Camera>& cameras) {
+  auto renderer = energy_test::MakeBodyRenderer(body);
+  PosedSkeleton posed;
+  posed.Compute(body.skeleton, pose);
+  Eigen::Matrix3Xd vertices;
+  SkinVertices(body, posed, &vertices);
+  renderer->UpdateVertices(0, vertices);
+  renderer->Commit();
+  std::vector<DepthImage> depths;
+  for (const Camera& camera : cameras) {
+    RenderMaps maps;
+    renderer->Render(camera, RenderOptions(), &maps);
+    depths.push_back(maps.depth_mm);
+  }
+  return depths;
+}
+
+std::vector<Eigen::Vector3d> Sites(const BodyModel& body, const BodyPose& pose) {
+  PosedSkeleton posed;
+  posed.Compute(body.skeleton, pose);
+  std::vector<Eigen::Vector3d> sites;
+  for (const std::string& name : EvaluationJointNames()) {
+    sites.push_back(posed.SitePosition(body.skeleton.sites()[body.skeleton.SiteIndex(name)]));
+  }
+  return sites;
+}
+
+double MeanError(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+  double sum = 0.0;
+  for (size_t k = 0; k < a.size(); ++k) sum += (a[k] - b[k]).norm();
+  return sum / a.size();
+}
+
+TEST(TrackerOptionsTest, Validates) {
+  TrackerOptions options;
+  EXPECT_TRUE(options.Validate().ok()) << options.Validate().message();
+  options.terms.push_back({"no_such_term", 1.0});
+  const Status status = options.Validate();
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("no_such_term"), std::string::npos) << status.message();
+  TrackerOptions bad_threads;
+  bad_threads.threads = 0;
+  EXPECT_FALSE(bad_threads.Validate().ok());
+  TrackerOptions no_terms;
+  no_terms.terms.clear();
+  EXPECT_FALSE(no_terms.Validate().ok());
+}
+
+TEST(TrackerTest, RejectsBadCalls) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  Tracker tracker(body, cameras, TrackerOptions());
+  ASSERT_TRUE(tracker.Init().ok());
+  const std::vector<DepthImage> depths = RenderDepths(body, body.skeleton.RestPose(), cameras);
+  TrackerFrameResult result;
+  EXPECT_FALSE(tracker.Track(0.0, {&depths[0], &depths[1]}, &result).ok());  // not initialised
+  tracker.Initialise(body.skeleton.RestPose());
+  EXPECT_FALSE(tracker.Track(0.0, {&depths[0]}, &result).ok());  // one image for two cameras
+  EXPECT_FALSE(tracker.SetBackground(0, FloatImage(10, 10, 0.0f)).ok());  // wrong size
+  ASSERT_TRUE(tracker.Track(0.0, {&depths[0], &depths[1]}, &result).ok());
+  EXPECT_FALSE(tracker.Track(0.0, {&depths[0], &depths[1]}, &result).ok());  // same time again
+}
+
+// From a perturbed start the tracker recovers the rendered pose, sees it with a high effective
+// ratio and reports no failure, with one and with two cameras.
+TEST(TrackerTest, RecoversRenderedPose) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  std::mt19937 rng(7);
+  const BodyPose truth = energy_test::RandomPose(body.skeleton, 0.25, &rng);
+  BodyPose start = truth;
+  start[0] += 0.03;
+  start[2] -= 0.02;
+  start[12] += 0.12;  // left shoulder flexion
+  start[27] += 0.15;  // left knee flexion
+  body.skeleton.ClampToLimits(&start);
+  const std::vector<Eigen::Vector3d> true_sites = Sites(body, truth);
+  const double start_error = MeanError(Sites(body, start), true_sites);
+
+  for (int num_cameras : {1, 2}) {
+    std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+    cameras.resize(num_cameras);
+    const std::vector<DepthImage> depths = RenderDepths(body, truth, cameras);
+    TrackerOptions options;
+    options.solver.max_iterations = 20;
+    Tracker tracker(body, cameras, options);
+    ASSERT_TRUE(tracker.Init().ok());
+    tracker.Initialise(start);
+    std::vector<const DepthImage*> pointers;
+    for (const DepthImage& depth : depths) pointers.push_back(&depth);
+    TrackerFrameResult result;
+    ASSERT_TRUE(tracker.Track(0.0, pointers, &result).ok());
+    ASSERT_EQ(result.joints.size(), EvaluationJointNames().size());
+    ASSERT_EQ(result.state.size(), tracker.layout().size());
+    const double error = MeanError(result.joints, true_sites);
+    EXPECT_LT(error, 0.5 * start_error) << num_cameras << " cameras, start " << start_error;
+    EXPECT_LT(error, 0.015) << num_cameras << " cameras";
+    ASSERT_EQ(result.effective_ratio.size(), static_cast<size_t>(num_cameras));
+    for (double ratio : result.effective_ratio) EXPECT_GT(ratio, 0.8);
+    EXPECT_FALSE(result.failure.failed) << result.failure.reason;
+    EXPECT_GT(result.times.render, 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace mocap
