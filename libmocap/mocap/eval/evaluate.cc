@@ -6,9 +6,9 @@
 #include <filesystem>
 
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 #include <nlohmann/json.hpp>
 
+#include "mocap/calibration/absolute_orientation.h"
 #include "mocap/io/file_util.h"
 
 namespace mocap {
@@ -34,23 +34,13 @@ Status FitRigidTransform(const Eigen::Matrix3Xd& source, const Eigen::Matrix3Xd&
     return Status::Error("rigid alignment: point sets of different sizes");
   }
   if (source.cols() < 3) return Status::Error("rigid alignment: fewer than 3 points");
-  const Eigen::Vector3d source_mean = source.rowwise().mean();
-  const Eigen::Vector3d target_mean = target.rowwise().mean();
-  const Eigen::Matrix3d covariance =
-      (target.colwise() - target_mean) * (source.colwise() - source_mean).transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance,
-                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d singular = svd.singularValues();
-  if (!(singular(1) > 1e-9 * std::max(singular(0), 1e-300))) {
-    return Status::Error("rigid alignment: the joints are (nearly) collinear");
-  }
-  // The nearest rotation, not a reflection (Umeyama's sign correction).
-  Eigen::Vector3d signs(1.0, 1.0, 1.0);
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) signs(2) = -1.0;
-  const Eigen::Matrix3d rotation = svd.matrixU() * signs.asDiagonal() * svd.matrixV().transpose();
-  target_from_source->setIdentity();
-  target_from_source->topLeftCorner<3, 3>() = rotation;
-  target_from_source->topRightCorner<3, 1>() = target_mean - rotation * source_mean;
+  // The calibration's weighted Umeyama, unweighted and without scale.
+  Eigen::Isometry3d transform;
+  const Status status =
+      FitAbsoluteOrientation(source, target, Eigen::VectorXd::Ones(source.cols()),
+                             AbsoluteOrientationOptions(), &transform);
+  if (!status.ok()) return Status::Error("rigid alignment: " + status.message());
+  *target_from_source = transform.matrix();
   return Status::Ok();
 }
 
