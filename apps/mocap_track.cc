@@ -14,6 +14,7 @@
 #include <system_error>
 #include <vector>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "app_util.h"
@@ -199,7 +200,11 @@ int Run(int argc, char** argv) {
   SequenceFrameSourceOptions source_options;
   source_options.begin_frame = begin;
   source_options.end_frame = end;
+  // Colour only feeds the rgb term: decoding it costs ~5 ms per image otherwise wasted.
   source_options.read_color = false;
+  for (const TermConfig& config : options.terms) {
+    if (config.name == "rgb" && config.weight > 0.0) source_options.read_color = true;
+  }
   SequenceFrameSource source;
   Status status = source.Open(seq, source_options);
   if (!status.ok()) return ReportStatus(kTool, status);
@@ -286,6 +291,16 @@ int Run(int argc, char** argv) {
   MultiFrame frame;
   TrackerFrameResult result;
   std::vector<const DepthImage*> depths(selected.size());
+  std::vector<const ColorImage*> colors;
+  if (tracker.uses_color()) {
+    colors.assign(selected.size(), nullptr);
+    for (int c : selected) {
+      if (!rig.cameras[c].has_color || !rig.cameras[c].color_registered) {
+        std::cerr << kTool << ": warning: camera " << rig.cameras[c].camera.name
+                  << " has no colour registered to depth; the rgb term skips it\n";
+      }
+    }
+  }
   for (int done = 0;; ++done) {
     bool finished = false;
     status = source.Next(&frame, &finished);
@@ -296,6 +311,11 @@ int Run(int argc, char** argv) {
       const CameraFrame& camera_frame = frame.cameras[selected[k]];
       complete = complete && camera_frame.present;
       depths[k] = &camera_frame.depth;
+      if (!colors.empty()) {
+        const RigCamera& rig_camera = rig.cameras[selected[k]];
+        colors[k] = camera_frame.has_color && rig_camera.color_registered ? &camera_frame.color
+                                                                          : nullptr;
+      }
     }
     if (!complete) continue;  // a camera has no frame near this time: nothing to fit
     const double time = static_cast<double>(frame.timestamp_us) * 1e-6;
@@ -312,7 +332,7 @@ int Run(int argc, char** argv) {
       for (int k = 0; k < kNumBodyDofs; ++k) pose[k] = truth.values[row][truth_column[k]];
       tracker.Initialise(pose);
     }
-    status = tracker.Track(time, depths, &result);
+    status = tracker.Track(time, depths, colors, &result);
     if (!status.ok()) {
       return ReportStatus(kTool, status.WithContext("frame " + std::to_string(frame.index)));
     }
@@ -362,7 +382,12 @@ int Run(int argc, char** argv) {
        << ", \"p95\": " << Number(Percentile(total_ms, 0.95)) << "},\n";
   json << "  \"stage_ms\": {\"preprocess\": " << Number(Mean(preprocess_ms))
        << ", \"render\": " << Number(Mean(render_ms)) << ", \"terms\": " << Number(Mean(terms_ms))
-       << ", \"solve\": " << Number(Mean(solve_ms)) << "}\n}\n";
+       << ", \"solve\": " << Number(Mean(solve_ms)) << "},\n";
+  json << "  \"threads\": " << threads << ",\n";
+  // Peak resident memory of the whole run (Linux reports ru_maxrss in KiB).
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  json << "  \"peak_memory_mb\": " << Number(usage.ru_maxrss / 1024.0) << "\n}\n";
 
   status = WriteResultFolder(out, body.skeleton, joints, poses, motion, json.str());
   if (!status.ok()) return ReportStatus(kTool, status);

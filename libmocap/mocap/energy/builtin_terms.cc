@@ -6,7 +6,8 @@ namespace mocap {
 
 bool BuiltinTermOptions::IsValid(std::string* error) const {
   return depth.IsValid(error) && extra.IsValid(error) && temporal.IsValid(error) &&
-         camera_prior.IsValid(error);
+         camera_prior.IsValid(error) && rgb.IsValid(error) &&
+         silhouette.IsValid(error);
 }
 
 Status RegisterBuiltinTerms(const BuiltinTermOptions& options, TermRegistry* registry) {
@@ -26,6 +27,12 @@ Status RegisterBuiltinTerms(const BuiltinTermOptions& options, TermRegistry* reg
   }));
   MOCAP_RETURN_IF_ERROR(registry->Register("camera_prior", [options](const TermConfig& config) {
     return std::make_unique<CameraPriorTerm>(options.camera_prior, config.weight, config.name);
+  }));
+  MOCAP_RETURN_IF_ERROR(registry->Register("rgb", [options](const TermConfig& config) {
+    return std::make_unique<RgbTerm>(options.rgb, config.weight, config.name);
+  }));
+  MOCAP_RETURN_IF_ERROR(registry->Register("silhouette", [options](const TermConfig& config) {
+    return std::make_unique<SilhouetteTerm>(options.silhouette, config.weight, config.name);
   }));
   return Status::Ok();
 }

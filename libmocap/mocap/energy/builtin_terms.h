@@ -9,6 +9,8 @@
 #include "mocap/energy/depth_term.h"
 #include "mocap/energy/extra_term.h"
 #include "mocap/energy/prior_terms.h"
+#include "mocap/energy/rgb_term.h"
+#include "mocap/energy/silhouette_term.h"
 #include "mocap/energy/term.h"
 
 namespace mocap {
@@ -19,17 +21,20 @@ struct BuiltinTermOptions {
   ExtraTermOptions extra;
   TemporalTermOptions temporal;
   CameraPriorTermOptions camera_prior;
+  RgbTermOptions rgb;
+  SilhouetteTermOptions silhouette;
 
   bool IsValid(std::string* error) const;
 };
 
-// Registers "depth", "extra", "previous", "temporal" and "camera_prior" with these options.
+// Registers "depth", "extra", "previous", "temporal", "camera_prior", "rgb" and "silhouette"
+// with these options.
 // Errors: invalid options, a name already taken.
 Status RegisterBuiltinTerms(const BuiltinTermOptions& options, TermRegistry* registry);
 
 // The paper's term weights (Sensors 2015, 15(9) 24297) read in our units (docs/energy.md):
-// depth 1, extra 0.08, previous 12.33, temporal 11.5, and the camera prior at 1. The silhouette
-// (100) and RGB (0.05) terms are not built in yet.
+// depth 1, extra 0.08, previous 12.33, temporal 11.5, and the camera prior at 1. "silhouette"
+// (paper 100) and "rgb" (paper 0.05) are registered but not in the defaults.
 std::vector<TermConfig> DefaultTermConfigs();
 
 }  // namespace mocap

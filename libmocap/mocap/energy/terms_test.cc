@@ -398,7 +398,8 @@ TEST(TermRegistryTest, BuiltinsUserTermsAndErrors) {
   TermRegistry registry;
   ASSERT_TRUE(RegisterBuiltinTerms(BuiltinTermOptions(), &registry).ok());
   EXPECT_EQ(registry.Names(),
-            (std::vector<std::string>{"camera_prior", "depth", "extra", "previous", "temporal"}));
+            (std::vector<std::string>{"camera_prior", "depth", "extra", "previous", "rgb",
+                                      "silhouette", "temporal"}));
   std::vector<std::unique_ptr<Term>> terms;
   ASSERT_TRUE(registry.CreateAll(DefaultTermConfigs(), &terms).ok());
   ASSERT_EQ(terms.size(), 5u);
@@ -416,9 +417,9 @@ TEST(TermRegistryTest, BuiltinsUserTermsAndErrors) {
   ASSERT_TRUE(registry.Create({"pull", 3.0}, &pull).ok());
   EXPECT_DOUBLE_EQ(pull->weight(), 3.0);
 
-  Status status = registry.Create({"silhouette", 100.0}, &pull);
+  Status status = registry.Create({"contour", 100.0}, &pull);
   ASSERT_FALSE(status.ok());
-  EXPECT_NE(status.message().find("silhouette"), std::string::npos);
+  EXPECT_NE(status.message().find("contour"), std::string::npos);
   EXPECT_NE(status.message().find("depth"), std::string::npos);  // lists the known names
   EXPECT_FALSE(registry.Create({"depth", -1.0}, &pull).ok());
   EXPECT_FALSE(registry.Create({"depth", std::nan("")}, &pull).ok());

@@ -90,6 +90,10 @@ Status Tracker::Init() {
     if (config.name == "camera_prior" && num_cameras() == 1) continue;
     configs.push_back(config);
   }
+  uses_color_ = false;
+  for (const TermConfig& config : configs) {
+    if (config.name == "rgb" && config.weight > 0.0) uses_color_ = true;
+  }
   terms_.clear();
   MOCAP_RETURN_IF_ERROR(registry.CreateAll(configs, &terms_));
   term_pointers_.clear();
@@ -100,6 +104,9 @@ Status Tracker::Init() {
     preprocessors_.push_back(std::make_unique<Preprocessor>(camera, options_.preprocess));
   }
   observations_.assign(cameras_.size(), PreprocessedFrame());
+  final_maps_.assign(cameras_.size(), RenderMaps());
+  previous_colors_.assign(cameras_.size(), ColorImage());
+  have_previous_color_.assign(cameras_.size(), false);
 
   renderer_ = std::make_unique<Renderer>();
   const int mesh = renderer_->AddMesh(body_.rest_vertices, body_.triangles, MeshKind::kDynamic,
@@ -213,17 +220,39 @@ void Tracker::Initialise(const BodyPose& pose) {
   predictor_.Reset();
   context_.history.Clear();
   for (auto& preprocessor : preprocessors_) preprocessor->ResetTemporalFilter();
+  // Features of the frame before a (re)start would sit on a body at the wrong pose.
+  std::fill(have_previous_color_.begin(), have_previous_color_.end(), false);
   if (!backgrounds_.empty()) backgrounds_pending_ = true;
   initialised_ = true;
 }
 
 Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
                       TrackerFrameResult* result) {
+  return Track(time, depths, {}, result);
+}
+
+Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
+                      const std::vector<const ColorImage*>& colors, TrackerFrameResult* result) {
   CHECK(ready_) << "Tracker::Init first";
   if (!initialised_) return Status::Error("the tracker is not initialised");
   if (static_cast<int>(depths.size()) != num_cameras()) {
     return Status::Error("expected " + std::to_string(num_cameras()) + " depth images, got " +
                          std::to_string(depths.size()));
+  }
+  if (!colors.empty() && static_cast<int>(colors.size()) != num_cameras()) {
+    return Status::Error("expected " + std::to_string(num_cameras()) + " colour images, got " +
+                         std::to_string(colors.size()));
+  }
+  for (int c = 0; c < static_cast<int>(colors.size()); ++c) {
+    const CameraIntrinsics& intrinsics = cameras_[c].intrinsics;
+    if (colors[c] != nullptr &&
+        (colors[c]->width() != intrinsics.width || colors[c]->height() != intrinsics.height)) {
+      return Status::Error("camera " + cameras_[c].name + ": colour image is " +
+                           std::to_string(colors[c]->width()) + "x" +
+                           std::to_string(colors[c]->height()) + ", the camera " +
+                           std::to_string(intrinsics.width) + "x" +
+                           std::to_string(intrinsics.height));
+    }
   }
   if (context_.history.size() > 0 && !(time > last_time_)) {
     return Status::Error("frame time " + std::to_string(time) + " s is not after the previous");
@@ -266,6 +295,13 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   context_.time = time;
   context_.SetState(context_.state);
   context_.predicted_state = context_.state;
+  for (int c = 0; c < num_cameras(); ++c) {
+    CameraData& camera = context_.cameras[c];
+    const bool color = uses_color_ && !colors.empty() && colors[c] != nullptr;
+    camera.color = color ? colors[c] : nullptr;
+    camera.previous_color = color && have_previous_color_[c] ? &previous_colors_[c] : nullptr;
+    camera.previous_maps = camera.previous_color != nullptr ? &final_maps_[c] : nullptr;
+  }
 
   MOCAP_RETURN_IF_ERROR(SolvePose(options_.solver, term_pointers_, body_renderer_.get(),
                                   &context_, &result->solver));
@@ -278,9 +314,10 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   body_renderer_->UpdateBody(context_.vertices);
   std::vector<RegionCounts> counts(cameras_.size());
   for (int c = 0; c < num_cameras(); ++c) {
-    body_renderer_->Render(context_.cameras[c].render_camera, 1, &check_maps_);
+    RenderMaps& maps = final_maps_[c];
+    body_renderer_->Render(context_.cameras[c].render_camera, 1, &maps);
     MOCAP_RETURN_IF_ERROR(CountRegions(observations_[c].foreground, observations_[c].depth,
-                                       check_maps_.depth, check_maps_.silhouette,
+                                       maps.depth, maps.silhouette,
                                        options_.failure.depth_tolerance_m, &counts[c]));
     result->effective_ratio.push_back(counts[c].effective_ratio());
   }
@@ -291,6 +328,15 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   result->joints.clear();
   for (int site : site_of_joint_) {
     result->joints.push_back(context_.posed.SitePosition(body_.skeleton.sites()[site]));
+  }
+
+  // The next frame's rgb term tracks features from this colour image on final_maps_.
+  for (int c = 0; c < num_cameras(); ++c) {
+    const ColorImage* color = context_.cameras[c].color;
+    have_previous_color_[c] = color != nullptr;
+    if (color != nullptr) previous_colors_[c] = *color;
+    context_.cameras[c].color = context_.cameras[c].previous_color = nullptr;
+    context_.cameras[c].previous_maps = nullptr;
   }
 
   // History for the next frame's prediction and the temporal terms.

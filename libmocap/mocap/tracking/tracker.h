@@ -109,6 +109,17 @@ class Tracker {
   // seconds (increasing). Errors: not initialised, wrong sizes, a solver error.
   Status Track(double time, const std::vector<const DepthImage*>& depths,
                TrackerFrameResult* result);
+  // As above, with the cameras' colour images for the "rgb" term (one per camera, nullptr for a
+  // camera without colour; an empty list = none). Features are tracked from the previous frame's
+  // colour image on the body as the previous frame's final render saw it, so the term acts from
+  // the second frame after an Initialise(). Errors as above, and a colour image whose size is
+  // not the camera's.
+  Status Track(double time, const std::vector<const DepthImage*>& depths,
+               const std::vector<const ColorImage*>& colors, TrackerFrameResult* result);
+
+  // Whether a configured term uses colour images (an "rgb" term with a weight above 0): callers
+  // need not read colour otherwise.
+  bool uses_color() const { return uses_color_; }
 
   // After Track(): a picture of camera c's fit at the tracked state: the observed depth in grey,
   // tinted by region (DESIGN.md §1.4): 1 green, 2 yellow, 3 (rendered only) red, 4 (observed
@@ -135,7 +146,13 @@ class Tracker {
   std::vector<Term*> term_pointers_;
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<MeshBodyRenderer> body_renderer_;
-  RenderMaps check_maps_;  // full-resolution render of the final state for the failure check
+  RenderMaps check_maps_;  // full-resolution render for the overlay
+  // Per camera: the full-resolution render of the last frame's final state (the failure check's,
+  // and the rgb term's previous maps) and that frame's colour image.
+  std::vector<RenderMaps> final_maps_;
+  std::vector<ColorImage> previous_colors_;
+  std::vector<bool> have_previous_color_;
+  bool uses_color_ = false;
   PolynomialPredictor predictor_;
   FailureDetector detector_;
   EnergyContext context_;

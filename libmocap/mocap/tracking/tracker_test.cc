@@ -30,6 +30,48 @@ std::vector<DepthImage> RenderDepths(const BodyModel& body, const BodyPose& pose
   return depths;
 }
 
+// Colour images of the body at `pose`: a 5 cm checkerboard over the rest-pose surface (so the
+// texture moves with the body and has corners to track), grey background.
+std::vector<ColorImage> RenderColors(const BodyModel& body, const BodyPose& pose,
+                                     const std::vector<Camera>& cameras) {
+  auto renderer = energy_test::MakeBodyRenderer(body);
+  PosedSkeleton posed;
+  posed.Compute(body.skeleton, pose);
+  Eigen::Matrix3Xd vertices;
+  SkinVertices(body, posed, &vertices);
+  renderer->UpdateVertices(0, vertices);
+  renderer->Commit();
+  std::vector<ColorImage> colors;
+  for (const Camera& camera : cameras) {
+    RenderMaps maps;
+    renderer->Render(camera, RenderOptions(), &maps);
+    ColorImage image(camera.intrinsics.width, camera.intrinsics.height, Rgb8{90, 90, 90});
+    for (int y = 0; y < image.height(); ++y) {
+      for (int x = 0; x < image.width(); ++x) {
+        const int triangle = maps.triangle(x, y);
+        if (triangle < 0) continue;
+        const Eigen::Vector2f uv = maps.barycentric(x, y);
+        const Eigen::Vector3d rest =
+            (1.0 - uv.x() - uv.y()) * body.rest_vertices.col(body.triangles(0, triangle)) +
+            uv.x() * body.rest_vertices.col(body.triangles(1, triangle)) +
+            uv.y() * body.rest_vertices.col(body.triangles(2, triangle));
+        const Eigen::Vector3i cell = (rest / 0.05).array().floor().cast<int>();
+        const uint8_t g = (cell.sum() & 1) ? 40 : 210;
+        image(x, y) = Rgb8{g, g, g};
+      }
+    }
+    colors.push_back(std::move(image));
+  }
+  return colors;
+}
+
+const TermSummary* FindTerm(const SolverSummary& summary, const std::string& name) {
+  for (const TermSummary& term : summary.terms) {
+    if (term.name == name) return &term;
+  }
+  return nullptr;
+}
+
 std::vector<Eigen::Vector3d> Sites(const BodyModel& body, const BodyPose& pose) {
   PosedSkeleton posed;
   posed.Compute(body.skeleton, pose);
@@ -114,6 +156,54 @@ TEST(TrackerTest, RecoversRenderedPose) {
     EXPECT_FALSE(result.failure.failed) << result.failure.reason;
     EXPECT_GT(result.times.render, 0.0);
   }
+}
+
+// With an "rgb" term the tracker tracks features from the previous frame's colour image: none on
+// the first frame after Initialise, some on the next; colour of the wrong size is an error.
+TEST(TrackerTest, FeedsColourToTheRgbTerm) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  TrackerOptions options;
+  options.terms.push_back({"rgb", 0.05});
+  Tracker tracker(body, cameras, options);
+  ASSERT_TRUE(tracker.Init().ok());
+  EXPECT_TRUE(tracker.uses_color());
+  std::mt19937 rng(3);
+  const BodyPose first = energy_test::RandomPose(body.skeleton, 0.2, &rng);
+  BodyPose second = first;
+  second[0] += 0.02;
+  second[12] += 0.05;
+  body.skeleton.ClampToLimits(&second);
+  const std::vector<DepthImage> depths0 = RenderDepths(body, first, cameras);
+  const std::vector<DepthImage> depths1 = RenderDepths(body, second, cameras);
+  const std::vector<ColorImage> colors0 = RenderColors(body, first, cameras);
+  const std::vector<ColorImage> colors1 = RenderColors(body, second, cameras);
+  tracker.Initialise(first);
+  TrackerFrameResult result;
+  ASSERT_TRUE(tracker.Track(0.0, {&depths0[0], &depths0[1]}, {&colors0[0], &colors0[1]}, &result)
+                  .ok());
+  const TermSummary* rgb = FindTerm(result.solver, "rgb");
+  ASSERT_NE(rgb, nullptr);
+  EXPECT_EQ(rgb->residuals, 0);  // no previous colour yet
+  ASSERT_TRUE(
+      tracker.Track(1.0 / 30, {&depths1[0], &depths1[1]}, {&colors1[0], &colors1[1]}, &result)
+          .ok());
+  rgb = FindTerm(result.solver, "rgb");
+  ASSERT_NE(rgb, nullptr);
+  EXPECT_GT(rgb->residuals, 40);  // two per feature, both cameras
+  const double error = MeanError(result.joints, Sites(body, second));
+  EXPECT_LT(error, 0.01);
+
+  const ColorImage small(10, 10, Rgb8{});
+  const Status status =
+      tracker.Track(2.0 / 30, {&depths1[0], &depths1[1]}, {&small, nullptr}, &result);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("colour image is 10x10"), std::string::npos)
+      << status.message();
+  // Without an rgb term colour is not needed.
+  Tracker depth_only(body, cameras, TrackerOptions());
+  ASSERT_TRUE(depth_only.Init().ok());
+  EXPECT_FALSE(depth_only.uses_color());
 }
 
 }  // namespace
