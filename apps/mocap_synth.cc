@@ -1,5 +1,6 @@
 // mocap-synth: a synthetic sequence of a body moving in front of simulated Kinect v1 sensors
 // (DESIGN.md §7, §8; docs/simulator.md).
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -7,6 +8,7 @@
 #include "app_util.h"
 #include "mocap/body/body_io.h"
 #include "mocap/body/body_shape.h"
+#include "mocap/body/motion.h"
 #include "mocap/body/retarget.h"
 #include "mocap/io/rig_io.h"
 #include "mocap/synth/simulator.h"
@@ -22,7 +24,7 @@ int main(int argc, char** argv) {
                                     rig_spec = "builtin:two-kinect";
   std::string noise = "kinect-v1";
   SimulatorOptions options;
-  bool interference = false;
+  bool interference = false, center = false;
   app.add_option("--motion", motion_spec, "FILE.bvh, a poses .csv, or builtin:NAME")->required();
   app.add_option("--out", out_dir, "output sequence folder")->required();
   app.add_option("--subject", subject, "builtin:default or a body folder")->capture_default_str();
@@ -37,6 +39,9 @@ int main(int argc, char** argv) {
   app.add_option("--seed", options.seed, "random seed")->capture_default_str();
   app.add_flag("--interference", interference,
                "add the mutual interference of the sensors (extra dropouts, kinect-v1 only)");
+  app.add_flag("--center", center,
+               "shift the motion horizontally so the root's path over the output frames is "
+               "centred on the rig's target (x = z = 0)");
   app.add_option("--threads", options.threads, "worker threads (0 = all cores)")
       ->check(CLI::NonNegativeNumber);
   int exit_code = kExitOk;
@@ -61,6 +66,16 @@ int main(int argc, char** argv) {
   Motion motion;
   status = LoadMotion(motion_spec, body.skeleton, &motion);
   if (!status.ok()) return ReportStatus(tool, status);
+  if (center) {
+    // The motion frames the output covers (at the motion's own rate).
+    const double rig_fps = rig.fps > 0 ? rig.fps : 30.0;
+    const int end = options.frames > 0
+                        ? options.start +
+                              static_cast<int>(std::ceil((options.frames - 1) * motion.fps /
+                                                         rig_fps)) + 1
+                        : motion.num_frames();
+    CenterMotionHorizontally(options.start, end, &motion);
+  }
 
   std::unique_ptr<ProgressLine> progress;
   options.progress = [&](int done, int total) {

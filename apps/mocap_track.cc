@@ -141,6 +141,8 @@ int Run(int argc, char** argv) {
                         init = "auto", frames_text;
   std::string weights_text, overlay_dir;
   int threads = 1;
+  int max_iterations = -1, render_stride = -1;
+  double cost_tolerance = -1.0;
   app.add_option("SEQ", seq, "sequence folder")->required();
   app.add_option("--out", out, "result folder to write")->required();
   app.add_option("--body", body_spec, "builtin:default or a body folder");
@@ -155,6 +157,15 @@ int Run(int argc, char** argv) {
   app.add_option("--overlay", overlay_dir,
                  "write a fit picture per frame and camera here (<camera>/000000.png)");
   app.add_option("--threads", threads, "render threads")->check(CLI::Range(1, 256));
+  app.add_option("--iterations", max_iterations,
+                 "at most this many solver iterations per frame (default 10)")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--stride", render_stride,
+                 "render and data-term pixel stride (default 2; 1 = every pixel)")
+      ->check(CLI::Range(1, 16));
+  app.add_option("--cost-tolerance", cost_tolerance,
+                 "stop when a step lowers the energy by less than this fraction (default 1e-6)")
+      ->check(CLI::Range(0.0, 1.0));
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
 
@@ -172,6 +183,9 @@ int Run(int argc, char** argv) {
   TrackerOptions options;
   TemporalModelFromName(temporal_name, &options.temporal);  // checked by CLI11
   options.threads = threads;
+  if (max_iterations > 0) options.solver.max_iterations = max_iterations;
+  if (render_stride > 0) options.solver.render_stride = render_stride;
+  if (cost_tolerance >= 0.0) options.solver.cost_tolerance = cost_tolerance;
   if (!weights_text.empty()) {
     std::stringstream stream(weights_text);
     std::string item;
@@ -277,7 +291,9 @@ int Run(int argc, char** argv) {
   motion.fps = rig.fps;
   std::vector<int> failed_frames;
   std::vector<std::vector<double>> ratios(selected.size());
-  std::vector<double> total_ms, preprocess_ms, render_ms, terms_ms, solve_ms;
+  std::vector<double> total_ms, preprocess_ms, render_ms, terms_ms, solve_ms, iterations;
+  std::vector<std::string> term_names;
+  std::vector<double> term_ms_sum;  // per term, summed over frames
 
   if (!overlay_dir.empty()) {
     for (int c : selected) {
@@ -353,6 +369,16 @@ int Run(int argc, char** argv) {
     render_ms.push_back(result.times.render);
     terms_ms.push_back(result.times.terms);
     solve_ms.push_back(result.times.solve);
+    iterations.push_back(result.solver.iterations);
+    for (const TermSummary& term : result.solver.terms) {
+      const auto found = std::find(term_names.begin(), term_names.end(), term.name);
+      if (found == term_names.end()) {
+        term_names.push_back(term.name);
+        term_ms_sum.push_back(term.time_ms);
+      } else {
+        term_ms_sum[found - term_names.begin()] += term.time_ms;
+      }
+    }
     progress.Update(done + 1);
   }
   if (joints.num_frames() == 0) {
@@ -383,6 +409,12 @@ int Run(int argc, char** argv) {
   json << "  \"stage_ms\": {\"preprocess\": " << Number(Mean(preprocess_ms))
        << ", \"render\": " << Number(Mean(render_ms)) << ", \"terms\": " << Number(Mean(terms_ms))
        << ", \"solve\": " << Number(Mean(solve_ms)) << "},\n";
+  json << "  \"term_ms\": {";
+  for (size_t t = 0; t < term_names.size(); ++t) {
+    json << (t ? ", " : "") << "\"" << term_names[t]
+         << "\": " << Number(term_ms_sum[t] / static_cast<double>(total_ms.size()));
+  }
+  json << "},\n  \"solver_iterations\": " << Number(Mean(iterations)) << ",\n";
   json << "  \"threads\": " << threads << ",\n";
   // Peak resident memory of the whole run (Linux reports ru_maxrss in KiB).
   rusage usage{};

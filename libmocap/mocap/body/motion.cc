@@ -358,4 +358,18 @@ Status WriteMotionBvh(const std::string& path, const Skeleton& skeleton, const M
   return WriteMotionBvh(path, skeleton, motion, MotionBvhOptions());
 }
 
+Eigen::Vector3d CenterMotionHorizontally(int begin, int end, Motion* motion) {
+  begin = std::clamp(begin, 0, motion->num_frames());
+  end = std::clamp(end, begin, motion->num_frames());
+  if (begin == end) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d low = motion->poses[begin].head<3>(), high = low;
+  for (int f = begin; f < end; ++f) {
+    low = low.cwiseMin(motion->poses[f].head<3>());
+    high = high.cwiseMax(motion->poses[f].head<3>());
+  }
+  const Eigen::Vector3d shift(-0.5 * (low.x() + high.x()), 0.0, -0.5 * (low.z() + high.z()));
+  for (BodyPose& pose : motion->poses) pose.head<3>() += shift;
+  return shift;
+}
+
 }  // namespace mocap

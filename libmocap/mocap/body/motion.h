@@ -62,6 +62,12 @@ Status WriteMotionBvh(const std::string& path, const Skeleton& skeleton, const M
 void MakeMotionBvh(const Skeleton& skeleton, const Motion& motion, const MotionBvhOptions& options,
                    BvhSkeleton* bvh, BvhMotion* bvh_motion);
 
+// Shifts the whole motion horizontally (world x and z; y is up) so that the bounding box of the
+// root's positions over frames [begin, end) (clamped to the motion) is centred on x = z = 0, the
+// point a rig is aimed at: clips recorded walking across a large studio then stay inside the
+// cameras' view as far as their extent allows. Returns the shift applied (x, 0, z).
+Eigen::Vector3d CenterMotionHorizontally(int begin, int end, Motion* motion);
+
 // The rotation vector of the same rotation as w (w + 2 pi k w/|w| for an integer k) nearest to
 // `previous`: keeps a root rotation continuous over frames, its length passing pi when the body
 // turns on. A zero w takes the direction of `previous`.

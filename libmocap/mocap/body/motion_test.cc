@@ -229,5 +229,27 @@ TEST(MotionTest, ValidateAndLimits) {
       WriteMotionBvh(testing::MakeTempDir("motion_bad") + "/x.bvh", skeleton, motion).ok());
 }
 
+TEST(MotionTest, CenterMotionHorizontallyCentresTheRootsBoundingBox) {
+  const Skeleton skeleton;
+  Motion motion;
+  for (int f = 0; f < 10; ++f) {
+    BodyPose pose = skeleton.RestPose();
+    pose.head<3>() = Eigen::Vector3d(1.0 + 0.1 * f, 0.9 + 0.01 * f, -2.0 - 0.3 * f);
+    motion.poses.push_back(pose);
+  }
+  // Frames 2..5 only: x 1.2..1.5, z -2.6..-3.5.
+  const Eigen::Vector3d shift = CenterMotionHorizontally(2, 6, &motion);
+  EXPECT_NEAR(shift.x(), -1.35, 1e-12);
+  EXPECT_EQ(shift.y(), 0.0);
+  EXPECT_NEAR(shift.z(), 3.05, 1e-12);
+  EXPECT_NEAR(motion.poses[2].x(), -0.15, 1e-12);
+  EXPECT_NEAR(motion.poses[5].x(), 0.15, 1e-12);
+  EXPECT_NEAR(motion.poses[5][1], 0.95, 1e-12);  // height untouched
+  EXPECT_NEAR(motion.poses[0].z(), 1.05, 1e-12);  // every frame moves alike
+  // An empty or out-of-range window changes nothing.
+  EXPECT_EQ(CenterMotionHorizontally(20, 30, &motion), Eigen::Vector3d::Zero());
+  EXPECT_NEAR(motion.poses[2].x(), -0.15, 1e-12);
+}
+
 }  // namespace
 }  // namespace mocap

@@ -78,10 +78,6 @@ Status DepthTerm::BeginFrame(const EnergyContext& context) {
       }
     }
   }
-  const int size = context.layout.size();
-  row_.assign(size, 0.0);
-  values_.assign(size, 0.0);
-  indices_.assign(size, 0);
   return Status::Ok();
 }
 
@@ -129,15 +125,19 @@ void DepthTerm::Associate(const EnergyContext& context) {
 }
 
 void DepthTerm::Accumulate(const EnergyContext& context, NormalEquations* system) {
-  const int size = context.layout.size();
-  CHECK_EQ(system->size(), size);
-  if (static_cast<int>(row_.size()) != size) {
-    row_.assign(size, 0.0);
-    values_.assign(size, 0.0);
-    indices_.assign(size, 0);
-  }
-  PointJacobian world_jacobian;
-  for (const Sample& sample : samples_) {
+  CHECK_EQ(system->size(), context.layout.size());
+  accumulator_.Run(
+      static_cast<int>(samples_.size()), context.threads, system,
+      [&](int begin, int end, NormalEquations* partial, AccumulateScratch* scratch) {
+        AccumulateSamples(context, begin, end, partial, scratch);
+      });
+}
+
+void DepthTerm::AccumulateSamples(const EnergyContext& context, int begin, int end,
+                                  NormalEquations* system, AccumulateScratch* scratch) const {
+  PointJacobian& world_jacobian = scratch->jacobian;
+  for (int i = begin; i < end; ++i) {
+    const Sample& sample = samples_[i];
     const CameraData& camera = context.cameras[sample.camera];
     const int stride = Stride(camera);
     const double weight = this->weight() * stride * stride;
@@ -166,8 +166,9 @@ void DepthTerm::Accumulate(const EnergyContext& context, NormalEquations* system
     // dr/dx = -dz/dx = -n / (n . ray).
     const Eigen::Vector3d a = -normal / normal_dot_ray;
     CameraPointRow(camera.transform, a, camera.transform.Unapply(hit), world_jacobian,
-                   row_.data());
-    system->AddDenseResidual(residual, weight, row_.data(), indices_.data(), values_.data());
+                   scratch->row.data());
+    system->AddDenseResidual(residual, weight, scratch->row.data(), scratch->indices.data(),
+                             scratch->values.data());
   }
 }
 

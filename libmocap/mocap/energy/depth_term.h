@@ -64,8 +64,9 @@ class DepthTerm : public Term {
   std::vector<CameraIntrinsics> ray_intrinsics_;
   std::vector<Image<Eigen::Vector2d>> rays_;
   // Scratch of the state's size.
-  std::vector<double> row_, values_;
-  std::vector<int> indices_;
+  ParallelAccumulator accumulator_;
+  void AccumulateSamples(const EnergyContext& context, int begin, int end,
+                         NormalEquations* system, AccumulateScratch* scratch) const;
 };
 
 }  // namespace mocap

@@ -65,10 +65,6 @@ Status ExtraTerm::BeginFrame(const EnergyContext& context) {
                            std::to_string(render_stride));
     }
   }
-  const int size = context.layout.size();
-  row_.assign(size, 0.0);
-  values_.assign(size, 0.0);
-  indices_.assign(size, 0);
   return Status::Ok();
 }
 
@@ -160,15 +156,19 @@ void ExtraTerm::Associate(const EnergyContext& context) {
 }
 
 void ExtraTerm::Accumulate(const EnergyContext& context, NormalEquations* system) {
-  const int size = context.layout.size();
-  CHECK_EQ(system->size(), size);
-  if (static_cast<int>(row_.size()) != size) {
-    row_.assign(size, 0.0);
-    values_.assign(size, 0.0);
-    indices_.assign(size, 0);
-  }
-  PointJacobian world_jacobian;
-  for (const Match& match : matches_) {
+  CHECK_EQ(system->size(), context.layout.size());
+  accumulator_.Run(
+      static_cast<int>(matches_.size()), context.threads, system,
+      [&](int begin, int end, NormalEquations* partial, AccumulateScratch* scratch) {
+        AccumulateMatches(context, begin, end, partial, scratch);
+      });
+}
+
+void ExtraTerm::AccumulateMatches(const EnergyContext& context, int begin, int end,
+                                  NormalEquations* system, AccumulateScratch* scratch) const {
+  PointJacobian& world_jacobian = scratch->jacobian;
+  for (int i = begin; i < end; ++i) {
+    const Match& match = matches_[i];
     const CameraData& camera = context.cameras[match.camera];
     const int stride = Stride(camera);
     const double weight = this->weight() * stride * stride;
@@ -179,8 +179,9 @@ void ExtraTerm::Accumulate(const EnergyContext& context, NormalEquations* system
       continue;
     }
     SkinnedVertexJacobian(*context.body, context.posed, match.vertex, &world_jacobian);
-    CameraPointRow(camera.transform, match.normal, world, world_jacobian, row_.data());
-    system->AddDenseResidual(residual, weight, row_.data(), indices_.data(), values_.data());
+    CameraPointRow(camera.transform, match.normal, world, world_jacobian, scratch->row.data());
+    system->AddDenseResidual(residual, weight, scratch->row.data(), scratch->indices.data(),
+                             scratch->values.data());
   }
 }
 

@@ -73,8 +73,9 @@ class ExtraTerm : public Term {
   std::vector<int> query_camera_, query_point_;
   std::vector<int> knn_indices_;
   std::vector<float> knn_distances_;
-  std::vector<double> row_, values_;
-  std::vector<int> indices_;
+  ParallelAccumulator accumulator_;
+  void AccumulateMatches(const EnergyContext& context, int begin, int end,
+                         NormalEquations* system, AccumulateScratch* scratch) const;
 };
 
 }  // namespace mocap

@@ -1,8 +1,12 @@
 #include "mocap/energy/term.h"
 
+#include <algorithm>
 #include <cmath>
+#include <mutex>
 
 #include <glog/logging.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "mocap/body/skinning.h"
 #include "mocap/core/rotation.h"
@@ -65,6 +69,63 @@ void NormalEquations::Add(const NormalEquations& other) {
   jtr += other.jtr;
   cost += other.cost;
   residuals += other.residuals;
+}
+
+namespace {
+
+// One arena per thread count, kept for the process (creating one per call would re-bind workers).
+tbb::task_arena* ArenaFor(int threads) {
+  static std::mutex mutex;
+  static std::map<int, std::unique_ptr<tbb::task_arena>> arenas;
+  std::lock_guard<std::mutex> lock(mutex);
+  std::unique_ptr<tbb::task_arena>& arena = arenas[threads];
+  if (!arena) arena = std::make_unique<tbb::task_arena>(threads);
+  return arena.get();
+}
+
+void PrepareScratch(int size, AccumulateScratch* scratch) {
+  if (static_cast<int>(scratch->row.size()) != size) {
+    scratch->row.assign(size, 0.0);
+    scratch->values.assign(size, 0.0);
+    scratch->indices.assign(size, 0);
+  }
+}
+
+}  // namespace
+
+void ParallelAccumulator::Run(int count, int threads, NormalEquations* system, const Work& work) {
+  constexpr int kMinChunk = 512;  // below this a chunk's reset and sum cost more than it saves
+  const int size = system->size();
+  const int chunks = threads > 1 && system->recorder == nullptr
+                         ? std::min(4 * threads, count / kMinChunk)
+                         : 1;
+  if (chunks <= 1) {
+    if (scratch_.empty()) scratch_.resize(1);
+    PrepareScratch(size, &scratch_[0]);
+    work(0, count, system, &scratch_[0]);
+    return;
+  }
+  if (static_cast<int>(partials_.size()) < chunks) partials_.resize(chunks);
+  if (static_cast<int>(scratch_.size()) < chunks) scratch_.resize(chunks);
+  ArenaFor(threads)->execute([&] {
+    tbb::parallel_for(0, chunks, [&](int chunk) {
+      NormalEquations& partial = partials_[chunk];
+      partial.Reset(size);
+      partial.cost_only = system->cost_only;
+      PrepareScratch(size, &scratch_[chunk]);
+      const int begin = static_cast<int>(static_cast<int64_t>(count) * chunk / chunks);
+      const int end = static_cast<int>(static_cast<int64_t>(count) * (chunk + 1) / chunks);
+      work(begin, end, &partial, &scratch_[chunk]);
+    });
+  });
+  for (int chunk = 0; chunk < chunks; ++chunk) {
+    if (system->cost_only) {
+      system->cost += partials_[chunk].cost;
+      system->residuals += partials_[chunk].residuals;
+    } else {
+      system->Add(partials_[chunk]);
+    }
+  }
 }
 
 void NormalEquations::Symmetrize() {

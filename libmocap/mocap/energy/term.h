@@ -122,6 +122,8 @@ struct EnergyContext {
   double next_time = std::numeric_limits<double>::quiet_NaN();
   PoseHistory history;
   Eigen::VectorXd predicted_state;  // optional (empty = none): the tracker's prediction of q_i
+  // Threads a term may use for its per-residual work (ParallelAccumulator); 1 = the caller's.
+  int threads = 1;
 
   // --- The model at `state` (SetState) ---
   Eigen::VectorXd state;
@@ -142,6 +144,30 @@ struct EnergyContext {
   // the camera's size, a finite state of the layout's size, finite history states of at least 36
   // entries with increasing times before `time`. The message names the problem.
   Status Validate() const;
+};
+
+// Per-chunk scratch of ParallelAccumulator: a dense row and the sparse buffers of
+// AddDenseResidual, and a world point Jacobian.
+struct AccumulateScratch {
+  std::vector<double> row, values;
+  std::vector<int> indices;
+  PointJacobian jacobian;
+};
+
+// Runs a term's per-residual loop over items [0, count) in fixed contiguous chunks, each into its
+// own NormalEquations, on up to `threads` threads, then adds the chunks to the system in chunk
+// order: the result does not depend on the thread count's scheduling (the chunking depends only
+// on count and threads). With one thread, few items or a residual recorder, runs serially into
+// the system itself. Buffers are kept between calls.
+class ParallelAccumulator {
+ public:
+  using Work = std::function<void(int begin, int end, NormalEquations* system,
+                                  AccumulateScratch* scratch)>;
+  void Run(int count, int threads, NormalEquations* system, const Work& work);
+
+ private:
+  std::vector<NormalEquations> partials_;
+  std::vector<AccumulateScratch> scratch_;
 };
 
 // One term as listed in the options: a registered name and its weight (the lambda multiplying

@@ -233,6 +233,43 @@ TEST(ExtraTermTest, JacobianMatchesNumericDifferences) {
   EXPECT_LT(JacobianError(&term, &scene.context), 1e-5);
 }
 
+// The chunked multi-threaded accumulation gives the serial system up to rounding, and the same
+// bits on every run with the same thread count.
+TEST(ParallelAccumulatorTest, ThreadsGiveTheSerialSystemDeterministically) {
+  Scene scene(23);
+  DepthTerm depth;
+  ExtraTerm extra;
+  for (Term* term : std::vector<Term*>{&depth, &extra}) {
+    ASSERT_TRUE(term->BeginFrame(scene.context).ok());
+    term->Associate(scene.context);
+  }
+  ASSERT_GT(depth.num_pixels(), 1024) << "too few samples to split into chunks";
+  const int size = scene.context.layout.size();
+  auto accumulate = [&](Term* term, int threads, bool cost_only) {
+    scene.context.threads = threads;
+    NormalEquations system;
+    system.Reset(size);
+    system.cost_only = cost_only;
+    term->Accumulate(scene.context, &system);
+    return system;
+  };
+  for (Term* term : std::vector<Term*>{&depth, &extra}) {
+    const NormalEquations serial = accumulate(term, 1, false);
+    const NormalEquations parallel = accumulate(term, 2, false);
+    const NormalEquations again = accumulate(term, 2, false);
+    EXPECT_EQ(parallel.residuals, serial.residuals) << term->name();
+    EXPECT_NEAR(parallel.cost, serial.cost, 1e-12 * serial.cost) << term->name();
+    EXPECT_LT((parallel.jtj - serial.jtj).norm(), 1e-12 * serial.jtj.norm()) << term->name();
+    EXPECT_LT((parallel.jtr - serial.jtr).norm(), 1e-12 * serial.jtr.norm()) << term->name();
+    EXPECT_EQ(again.jtj, parallel.jtj) << term->name();
+    EXPECT_EQ(again.cost, parallel.cost) << term->name();
+    const NormalEquations cost_only = accumulate(term, 2, true);
+    EXPECT_NEAR(cost_only.cost, serial.cost, 1e-12 * serial.cost) << term->name();
+    EXPECT_EQ(cost_only.residuals, serial.residuals) << term->name();
+  }
+  scene.context.threads = 1;
+}
+
 TEST(ExtraTermTest, UsesOnlyPointsTheDepthTermLeaves) {
   Scene scene(22);
   ExtraTerm extra;

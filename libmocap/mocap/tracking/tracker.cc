@@ -129,6 +129,7 @@ Status Tracker::Init() {
   context_ = EnergyContext();
   context_.body = &body_;
   context_.layout = layout_;
+  context_.threads = options_.threads;
   context_.cameras.resize(cameras_.size());
   for (size_t c = 0; c < cameras_.size(); ++c) {
     context_.cameras[c].camera = cameras_[c];
@@ -339,7 +340,15 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
     context_.cameras[c].previous_maps = nullptr;
   }
 
-  // History for the next frame's prediction and the temporal terms.
+  // History for the next frame's prediction and the temporal terms. After a failed frame the
+  // history restarts from it: extrapolating the velocities of a fit that has gone wrong makes it
+  // run away (a quadratic over drifting states accelerates; seen as metres of drift within 30
+  // frames on a fast clip), while a restart predicts "stay here" until the fit recovers or the
+  // caller re-initialises.
+  if (result->failure.failed) {
+    predictor_.Reset();
+    context_.history.Clear();
+  }
   Status added = predictor_.Add(time, context_.state);
   if (!added.ok()) return added.WithContext("prediction");
   context_.history.Push(time, context_.state, options_.prediction_window + 1);

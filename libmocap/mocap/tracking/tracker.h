@@ -55,7 +55,9 @@ struct TrackerOptions {
   double background_clear_depth_m = 0.3;
   // Radius around the predicted pelvis in which the person's foreground component is looked for.
   double expected_region_radius_m = 1.2;
-  // Threads of the body renders (over image rows); 1 = single-threaded.
+  // Threads of the body renders (over image rows) and of the depth and extra terms'
+  // normal equations (fixed chunks summed in order: results do not depend on scheduling);
+  // 1 = single-threaded.
   int threads = 1;
 
   // The options and the term list (known names, weights >= 0); the message names the problem.
