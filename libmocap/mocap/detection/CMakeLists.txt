@@ -1,7 +1,14 @@
 mocap_add_module(NAME detection
-  SRCS part_forest.cc
+  SRCS part_forest.cc joint_proposals.cc pose_initializer.cc
   PUBLIC_LINK mocap_core mocap_body
-  PRIVATE_LINK mocap_io mocap_render TBB::tbb)
+  PRIVATE_LINK mocap_io mocap_render TBB::tbb Ceres::ceres)
 
 mocap_add_test(MODULE detection NAME part_forest_test SRCS part_forest_test.cc
+               LINK mocap_detection mocap_render mocap_io)
+# Part-centre proposals and the skeleton fit (docs/detection.md, "Part proposals and skeleton fit").
+mocap_add_test(MODULE detection NAME joint_proposals_test
+               SRCS joint_proposals_test.cc testing/detection_test_scene.cc
+               LINK mocap_detection mocap_render mocap_io)
+mocap_add_test(MODULE detection NAME pose_initializer_test
+               SRCS pose_initializer_test.cc testing/detection_test_scene.cc
                LINK mocap_detection mocap_render mocap_io)
