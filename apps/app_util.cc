@@ -51,4 +51,22 @@ void ProgressLine::Update(int done) {
   std::fflush(stderr);
 }
 
+bool ParseFrameRange(const std::string& text, int* begin, int* end) {
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) return false;
+  auto parse = [](const std::string& part, int fallback, int* value) {
+    if (part.empty()) {
+      *value = fallback;
+      return true;
+    }
+    if (part.find_first_not_of("0123456789") != std::string::npos || part.size() > 9) return false;
+    *value = std::stoi(part);
+    return true;
+  };
+  if (!parse(text.substr(0, colon), 0, begin) || !parse(text.substr(colon + 1), -1, end)) {
+    return false;
+  }
+  return *end < 0 || *end > *begin;
+}
+
 }  // namespace mocap

@@ -23,6 +23,10 @@ int ReportStatus(const std::string& tool, const Status& status);
 // CLI11's message and sets kExitBadUsage. Returns true when the tool should go on.
 bool ParseCommandLine(CLI::App& app, int argc, char** argv, int* exit_code);
 
+// "A:B" (frames A <= index < B; either side may be empty: *end = -1 for an open end). False on
+// a malformed range.
+bool ParseFrameRange(const std::string& text, int* begin, int* end);
+
 // A progress line on a terminal ("tool: 120/300 frames"), nothing when stderr is not a terminal.
 class ProgressLine {
  public:

@@ -10,6 +10,8 @@
 #include "mocap/body/body_shape.h"
 #include "mocap/body/motion.h"
 #include "mocap/body/retarget.h"
+#include "mocap/io/file_util.h"
+#include "mocap/io/motion_csv.h"
 #include "mocap/io/rig_io.h"
 #include "mocap/synth/simulator.h"
 
@@ -24,7 +26,7 @@ int main(int argc, char** argv) {
                                     rig_spec = "builtin:two-kinect";
   std::string noise = "kinect-v1";
   SimulatorOptions options;
-  bool interference = false, center = false;
+  bool interference = false, center = false, camera_joints = false;
   app.add_option("--motion", motion_spec, "FILE.bvh, a poses .csv, or builtin:NAME")->required();
   app.add_option("--out", out_dir, "output sequence folder")->required();
   app.add_option("--subject", subject, "builtin:default or a body folder")->capture_default_str();
@@ -42,6 +44,9 @@ int main(int argc, char** argv) {
   app.add_flag("--center", center,
                "shift the motion horizontally so the root's path over the output frames is "
                "centred on the rig's target (x = z = 0)");
+  app.add_flag("--camera-joints", camera_joints,
+               "also write truth/joints_<camera>.csv: the truth joints in each camera's frame "
+               "(what a per-camera skeleton tracker reports; input of mocap-calibrate --joints)");
   app.add_option("--threads", options.threads, "worker threads (0 = all cores)")
       ->check(CLI::NonNegativeNumber);
   int exit_code = kExitOk;
@@ -84,5 +89,18 @@ int main(int argc, char** argv) {
   };
   status = SimulateSequence(body, motion, rig, options, out_dir);
   progress.reset();
-  return ReportStatus(tool, status);
+  if (!status.ok() || !camera_joints) return ReportStatus(tool, status);
+  const std::string truth_dir = JoinPath(out_dir, "truth");
+  JointTrack truth;
+  status = ReadJointsCsv(JoinPath(truth_dir, "joints.csv"), &truth);
+  if (!status.ok()) return ReportStatus(tool, status);
+  for (const RigCamera& camera : rig.cameras) {
+    JointTrack seen = truth;
+    for (auto& positions : seen.positions) {
+      for (Eigen::Vector3d& p : positions) p = camera.camera.camera_from_world() * p;
+    }
+    status = WriteJointsCsv(JoinPath(truth_dir, "joints_" + camera.camera.name + ".csv"), seen);
+    if (!status.ok()) return ReportStatus(tool, status);
+  }
+  return kExitOk;
 }

@@ -33,25 +33,6 @@ namespace fs = std::filesystem;
 
 const char* const kTool = "mocap-track";
 
-// "A:B" (frames A <= index < B; either side may be empty). False on a malformed range.
-bool ParseFrameRange(const std::string& text, int* begin, int* end) {
-  const size_t colon = text.find(':');
-  if (colon == std::string::npos) return false;
-  auto parse = [](const std::string& part, int fallback, int* value) {
-    if (part.empty()) {
-      *value = fallback;
-      return true;
-    }
-    if (part.find_first_not_of("0123456789") != std::string::npos || part.size() > 9) return false;
-    *value = std::stoi(part);
-    return true;
-  };
-  if (!parse(text.substr(0, colon), 0, begin) || !parse(text.substr(colon + 1), -1, end)) {
-    return false;
-  }
-  return *end < 0 || *end > *begin;
-}
-
 // "0,1" -> {0, 1}: distinct non-negative integers. False when malformed.
 bool ParseCameraList(const std::string& text, std::vector<int>* cameras) {
   cameras->clear();

@@ -6,7 +6,7 @@
 #
 #   bench/tracking_results.sh [WORK_DIR]      (default /tmp/mocap-results; sequences are reused)
 #
-# Environment: FRAMES (150), CONFIGS (space-separated subset of the names below), BIN (build/bin),
+# Environment: REUSE=1 keeps runs that already have an eval.json, FRAMES (150), CONFIGS (space-separated subset of the names below), BIN (build/bin),
 # DATA (../shared/data), RESULTS_MD (docs/results.md). Needs python3 for the tables.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -39,10 +39,11 @@ all_configs=(
   "one-quadratic|--cameras 0"
   "two-linear|--temporal linear"
   "two-none|--temporal none"
-  "two-quadratic-rgb-silhouette|--weights rgb=0.05,silhouette=0.01"
+  "two-quadratic-rgb-silhouette|--weights rgb=0.0001,silhouette=0.00001"
   "two-quadratic-threads2|--threads 2"
 )
-selected=${CONFIGS:-two-quadratic one-quadratic two-linear two-none two-quadratic-rgb-silhouette two-quadratic-threads2}
+# The rgb+silhouette configuration is not in the default list: the CPD adds ~400 ms per frame.
+selected=${CONFIGS:-two-quadratic one-quadratic two-linear two-none two-quadratic-threads2}
 
 for tool in mocap-synth mocap-track mocap-eval; do
   [ -x "$bin/$tool" ] || { echo "tracking_results: $bin/$tool missing (run scripts/setup)" >&2; exit 1; }
@@ -62,10 +63,13 @@ for clip in "${clips[@]}"; do
     IFS='|' read -r config_name args <<<"$config"
     case " $selected " in *" $config_name "*) ;; *) continue ;; esac
     out=$work/track/$name/$config_name
+    if [ "${REUSE:-0}" = 1 ] && [ -f "$out/eval.json" ]; then continue; fi
     echo "== track $name $config_name"
+    threads="--threads 1"
+    case " $args " in *" --threads "*) threads="" ;; esac
     # shellcheck disable=SC2086  # args are word lists on purpose
     "$bin/mocap-track" "$seq_dir" --out "$out" --body "$seq_dir/truth/body" --init truth \
-      --threads 1 $args
+      $threads $args
     "$bin/mocap-eval" --result "$out" --truth "$seq_dir" --json "$out/eval.json" >/dev/null
   done
 done

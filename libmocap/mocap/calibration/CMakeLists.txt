@@ -1,5 +1,6 @@
 mocap_add_module(NAME calibration
-  SRCS absolute_orientation.cc icp.cc world_frame.cc joint_pairs.cc
+  SRCS absolute_orientation.cc icp.cc world_frame.cc joint_pairs.cc depth_cloud.cc
+       rig_calibration.cc
   PUBLIC_LINK mocap_core mocap_io mocap_preprocess
   PRIVATE_LINK flann::flann_cpp PkgConfig::LZ4)
 
@@ -14,3 +15,7 @@ mocap_add_test(MODULE calibration NAME pipeline_test SRCS pipeline_test.cc
   LINK mocap_calibration mocap_io mocap_body mocap_render)
 mocap_add_test(MODULE calibration NAME joint_pairs_test SRCS joint_pairs_test.cc
   LINK mocap_calibration)
+mocap_add_test(MODULE calibration NAME depth_cloud_test SRCS depth_cloud_test.cc
+  LINK mocap_calibration)
+mocap_add_test(MODULE calibration NAME rig_calibration_test SRCS rig_calibration_test.cc
+  LINK mocap_calibration mocap_io mocap_body mocap_synth)

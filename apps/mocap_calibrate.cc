@@ -1,0 +1,166 @@
+// mocap-calibrate SEQ --out RIG.yaml [--reference cam0] [--frames A:B]
+//                 --joints cam0=FILE.csv,cam1=FILE.csv [--check FILE.png]
+// Checkerboard-free calibration (DESIGN.md §1.1, docs/calibration.md): every camera registered to
+// the reference from the person's joints (RANSAC absolute orientation), refined by ICP on the
+// depth clouds, the world frame from the reference's floor and the person's hips.
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app_util.h"
+#include "mocap/calibration/depth_cloud.h"
+#include "mocap/calibration/rig_calibration.h"
+#include "mocap/io/file_util.h"
+#include "mocap/io/image_io.h"
+#include "mocap/io/motion_csv.h"
+#include "mocap/io/rig_io.h"
+#include "mocap/io/sequence.h"
+
+namespace mocap {
+namespace {
+
+const char* const kTool = "mocap-calibrate";
+
+// "cam0=a.csv,cam1=b.csv" -> per rig camera the file ("" = none). Errors name the item.
+Status ParseJointFiles(const std::string& text, const CameraRig& rig,
+                       std::vector<std::string>* files) {
+  files->assign(rig.cameras.size(), "");
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    const size_t equals = item.find('=');
+    if (equals == std::string::npos || equals == 0 || equals + 1 == item.size()) {
+      return Status::Error("--joints " + item + ": expected CAMERA=FILE.csv");
+    }
+    const std::string name = item.substr(0, equals);
+    const int camera = rig.FindCamera(name);
+    if (camera < 0) return Status::Error("--joints " + item + ": no camera " + name + " in the rig");
+    if (!(*files)[camera].empty()) return Status::Error("--joints: camera " + name + " twice");
+    (*files)[camera] = item.substr(equals + 1);
+  }
+  for (size_t c = 0; c < files->size(); ++c) {
+    if ((*files)[c].empty()) {
+      return Status::Error("--joints: no joints file for camera " + rig.cameras[c].camera.name);
+    }
+  }
+  return Status::Ok();
+}
+
+// A plan view (looking down -Y) of every camera's depth cloud of one frame in the calibrated
+// world, one colour per camera, like the paper's Fig. 3: where the rig is right the floor's
+// objects, the walls and the person coincide.
+Status WriteCheckPicture(const SequenceReader& reader, const CameraRig& rig, int frame,
+                         const std::string& path) {
+  constexpr int kSize = 800;
+  constexpr double kMetresAcross = 8.0;
+  static const Rgb8 kColours[] = {{230, 60, 50}, {40, 120, 230}, {40, 190, 70}, {220, 170, 30}};
+  ColorImage image(kSize, kSize, Rgb8{20, 20, 20});
+  DepthImage depth_mm;
+  FloatImage depth;
+  Eigen::Matrix3Xd points, normals;
+  DepthCloudOptions cloud;
+  cloud.stride = 2;
+  for (int c = 0; c < static_cast<int>(rig.cameras.size()); ++c) {
+    MOCAP_RETURN_IF_ERROR(reader.ReadDepth(c, frame, &depth_mm));
+    depth.Resize(depth_mm.width(), depth_mm.height());
+    for (size_t i = 0; i < depth_mm.size(); ++i) depth.data()[i] = 0.001f * depth_mm.data()[i];
+    MOCAP_RETURN_IF_ERROR(
+        DepthCloud(depth, rig.cameras[c].camera.intrinsics, cloud, &points, &normals));
+    const Eigen::Isometry3d& world_from_camera = rig.cameras[c].camera.world_from_camera;
+    for (int i = 0; i < points.cols(); ++i) {
+      const Eigen::Vector3d p = world_from_camera * points.col(i);
+      if (p.y() < 0.05) continue;  // the floor would cover everything
+      const int u = static_cast<int>(std::lround((p.x() / kMetresAcross + 0.5) * kSize));
+      const int v = static_cast<int>(std::lround((p.z() / kMetresAcross + 0.5) * kSize));
+      if (u < 0 || v < 0 || u >= kSize || v >= kSize) continue;
+      image(u, v) = kColours[c % 4];
+    }
+    // The camera's centre as a 7 x 7 square.
+    const Eigen::Vector3d centre = world_from_camera.translation();
+    const int cu = static_cast<int>(std::lround((centre.x() / kMetresAcross + 0.5) * kSize));
+    const int cv = static_cast<int>(std::lround((centre.z() / kMetresAcross + 0.5) * kSize));
+    for (int dv = -3; dv <= 3; ++dv) {
+      for (int du = -3; du <= 3; ++du) {
+        if (image.Contains(cu + du, cv + dv)) image(cu + du, cv + dv) = Rgb8{255, 255, 255};
+      }
+    }
+  }
+  return WriteColorPng(path, image);
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app(
+      "Calibrates a rig from a sequence of a person moving: joints, then ICP, then the floor.",
+      kTool);
+  std::string seq, out, reference_name, frames_text, joints_text, check_path;
+  app.add_option("SEQ", seq, "sequence folder (rig.yaml needs only intrinsics)")->required();
+  app.add_option("--out", out, "rig.yaml to write")->required();
+  app.add_option("--reference", reference_name, "camera that anchors the others (default first)");
+  app.add_option("--frames", frames_text, "frame range A:B (A <= frame < B)");
+  app.add_option("--joints", joints_text,
+                 "per-camera joints in that camera's frame: cam0=FILE.csv,cam1=FILE.csv "
+                 "(docs/calibration.md)");
+  app.add_option("--check", check_path, "write a plan view of both clouds (PNG) to this file");
+  int exit_code = kExitOk;
+  if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
+
+  RigCalibrationOptions options;
+  if (!frames_text.empty() &&
+      !ParseFrameRange(frames_text, &options.begin_frame, &options.end_frame)) {
+    std::cerr << kTool << ": --frames " << frames_text << ": expected A:B with A < B\n";
+    return kExitBadUsage;
+  }
+  SequenceReaderOptions reader_options;
+  reader_options.require_extrinsics = false;
+  SequenceReader reader;
+  Status status = reader.Open(seq, reader_options);
+  if (!status.ok()) return ReportStatus(kTool, status);
+  const CameraRig& rig = reader.rig();
+  if (!reference_name.empty()) {
+    options.reference = rig.FindCamera(reference_name);
+    if (options.reference < 0) {
+      return ReportStatus(kTool, Status::Error("--reference: no camera " + reference_name +
+                                               " in " + JoinPath(seq, "rig.yaml")));
+    }
+  }
+  if (joints_text.empty()) {
+    return ReportStatus(
+        kTool, Status::Error("the skeleton stage needs every camera's joints: pass --joints "
+                             "cam0=FILE.csv,... (per-camera skeletons from the built-in "
+                             "detector are not available yet)"));
+  }
+  std::vector<std::string> files;
+  status = ParseJointFiles(joints_text, rig, &files);
+  if (!status.ok()) return ReportStatus(kTool, status);
+  std::vector<JointTrack> joints(files.size());
+  for (size_t c = 0; c < files.size(); ++c) {
+    status = ReadJointsCsv(files[c], &joints[c]);
+    if (!status.ok()) return ReportStatus(kTool, status);
+  }
+
+  CameraRig calibrated;
+  RigCalibrationReport report;
+  status = CalibrateRig(reader, joints, options, &calibrated, &report);
+  if (!status.ok()) return ReportStatus(kTool, status);
+  std::cout << report.Text();
+  if (!check_path.empty()) {
+    status = WriteCheckPicture(reader, calibrated, report.world_frame_index, check_path);
+    if (!status.ok()) return ReportStatus(kTool, status);
+    std::cout << "check picture: " << check_path << "\n";
+  }
+  status = WriteRig(out, calibrated);
+  if (!status.ok()) return ReportStatus(kTool, status);
+  std::cout << "wrote " << out << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+}  // namespace mocap
+
+int main(int argc, char** argv) {
+  mocap::InitTool(argv[0]);
+  return mocap::Run(argc, argv);
+}

@@ -1,0 +1,87 @@
+#include "mocap/calibration/depth_cloud.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace mocap {
+
+bool DepthCloudOptions::IsValid(std::string* error) const {
+  if (stride < 1) {
+    *error = "depth cloud: stride must be >= 1";
+    return false;
+  }
+  if (!(min_depth_m >= 0 && max_depth_m > min_depth_m)) {
+    *error = "depth cloud: need 0 <= min_depth_m < max_depth_m";
+    return false;
+  }
+  if (normal_radius < 1) {
+    *error = "depth cloud: normal_radius must be >= 1";
+    return false;
+  }
+  if (!(max_depth_jump_m > 0)) {
+    *error = "depth cloud: max_depth_jump_m must be positive";
+    return false;
+  }
+  return true;
+}
+
+Status DepthCloud(const FloatImage& depth_m, const CameraIntrinsics& intrinsics,
+                  const DepthCloudOptions& options, Eigen::Matrix3Xd* points,
+                  Eigen::Matrix3Xd* normals) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error(error);
+  const int width = intrinsics.width, height = intrinsics.height;
+  if (depth_m.width() != width || depth_m.height() != height) {
+    return Status::Error("depth cloud: depth image is " + std::to_string(depth_m.width()) + "x" +
+                         std::to_string(depth_m.height()) + ", the camera " +
+                         std::to_string(width) + "x" + std::to_string(height));
+  }
+  const float min_z = static_cast<float>(options.min_depth_m);
+  const float max_z = static_cast<float>(options.max_depth_m);
+  const int r = options.normal_radius;
+  const float max_jump = static_cast<float>(options.max_depth_jump_m * r);
+  auto valid = [&](int x, int y) {
+    if (x < 0 || y < 0 || x >= width || y >= height) return false;
+    const float z = depth_m(x, y);
+    return z >= min_z && z <= max_z;
+  };
+  std::vector<Eigen::Vector3d> p, n;
+  p.reserve(static_cast<size_t>(width / options.stride + 1) * (height / options.stride + 1));
+  n.reserve(p.capacity());
+  for (int y = 0; y < height; y += options.stride) {
+    for (int x = 0; x < width; x += options.stride) {
+      if (!valid(x, y)) continue;
+      const float z = depth_m(x, y);
+      // Central differences where both sides are on the same surface, else one-sided.
+      auto neighbour = [&](int u, int v, Eigen::Vector3d* point) {
+        if (!valid(u, v) || std::abs(depth_m(u, v) - z) > max_jump) return false;
+        *point = intrinsics.Unproject(Eigen::Vector2d(u, v), depth_m(u, v));
+        return true;
+      };
+      const Eigen::Vector3d centre = intrinsics.Unproject(Eigen::Vector2d(x, y), z);
+      Eigen::Vector3d right, left, down, up;
+      const bool has_right = neighbour(x + r, y, &right), has_left = neighbour(x - r, y, &left);
+      const bool has_down = neighbour(x, y + r, &down), has_up = neighbour(x, y - r, &up);
+      if (!(has_right || has_left) || !(has_down || has_up)) continue;
+      const Eigen::Vector3d du = (has_right ? right : centre) - (has_left ? left : centre);
+      const Eigen::Vector3d dv = (has_down ? down : centre) - (has_up ? up : centre);
+      Eigen::Vector3d normal = du.cross(dv);
+      const double length = normal.norm();
+      if (!(length > 0)) continue;
+      normal /= length;
+      if (normal.dot(centre) > 0) normal = -normal;  // towards the camera
+      p.push_back(centre);
+      n.push_back(normal);
+    }
+  }
+  points->resize(3, static_cast<Eigen::Index>(p.size()));
+  normals->resize(3, static_cast<Eigen::Index>(n.size()));
+  for (size_t i = 0; i < p.size(); ++i) {
+    points->col(static_cast<Eigen::Index>(i)) = p[i];
+    normals->col(static_cast<Eigen::Index>(i)) = n[i];
+  }
+  return Status::Ok();
+}
+
+}  // namespace mocap

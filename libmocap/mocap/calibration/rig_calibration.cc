@@ -1,0 +1,235 @@
+#include "mocap/calibration/rig_calibration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "mocap/calibration/joint_pairs.h"
+#include "mocap/core/rotation.h"
+#include "mocap/io/sequence.h"
+
+namespace mocap {
+namespace {
+
+// The frames of `track` with begin <= frame < end (end < 0: no upper bound).
+JointTrack FramesInRange(const JointTrack& track, int begin, int end) {
+  JointTrack range;
+  range.joint_names = track.joint_names;
+  for (int k = 0; k < track.num_frames(); ++k) {
+    const int frame = track.frames[k];
+    if (frame < begin || (end >= 0 && frame >= end)) continue;
+    range.AddFrame(frame, track.times[k], track.positions[k]);
+  }
+  return range;
+}
+
+Status ReadDepthMetres(const SequenceReader& reader, int camera, int frame, FloatImage* depth) {
+  DepthImage depth_mm;
+  MOCAP_RETURN_IF_ERROR(reader.ReadDepth(camera, frame, &depth_mm));
+  depth->Resize(depth_mm.width(), depth_mm.height());
+  for (size_t i = 0; i < depth_mm.size(); ++i) depth->data()[i] = 0.001f * depth_mm.data()[i];
+  return Status::Ok();
+}
+
+// Keeps only the pixels whose surface normal (central differences at +-radius pixels) is within
+// max_tilt_deg of up_in_camera; the rest become 0. The floor is a few per cent of a Kinect's
+// view (grazing, with dropouts), too few for RANSAC over three-point samples of everything;
+// among up-facing pixels it is the majority.
+void KeepUpFacing(const CameraIntrinsics& intrinsics, const FloorFitOptions& floor, int radius,
+                  FloatImage* depth) {
+  const FloatImage input = *depth;
+  const double min_cos = std::cos(floor.max_tilt_deg * M_PI / 180.0);
+  const Eigen::Vector3d up = floor.up_in_camera.normalized();
+  const int width = input.width(), height = input.height();
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      float& out = (*depth)(x, y);
+      if (!(input(x, y) > 0.0f)) continue;
+      if (x < radius || y < radius || x + radius >= width || y + radius >= height ||
+          !(input(x - radius, y) > 0.0f) || !(input(x + radius, y) > 0.0f) ||
+          !(input(x, y - radius) > 0.0f) || !(input(x, y + radius) > 0.0f)) {
+        out = 0.0f;
+        continue;
+      }
+      auto point = [&](int u, int v) {
+        return intrinsics.Unproject(Eigen::Vector2d(u, v), input(u, v));
+      };
+      Eigen::Vector3d normal = (point(x + radius, y) - point(x - radius, y))
+                                   .cross(point(x, y + radius) - point(x, y - radius));
+      const double length = normal.norm();
+      if (!(length > 0) || std::abs(normal.dot(up)) < min_cos * length) out = 0.0f;
+    }
+  }
+}
+
+double AngleDeg(const Eigen::Matrix3d& rotation) {
+  return VectorFromRotation(rotation).norm() * 180.0 / M_PI;
+}
+
+}  // namespace
+
+RigCalibrationOptions::RigCalibrationOptions() {
+  source_cloud.stride = 3;
+  // The floor is fitted among the reference's up-facing pixels only (KeepUpFacing), where it
+  // is most of the samples; a tighter band than the 2 cm default keeps the Kinect's depth steps
+  // at the far floor (2-3 cm at 3-4 m) from tilting it.
+  floor.inlier_distance_m = 0.015;
+  floor.iterations = 1000;
+}
+
+bool RigCalibrationOptions::IsValid(std::string* error) const {
+  if (reference < 0) {
+    *error = "reference camera index must be >= 0";
+    return false;
+  }
+  if (begin_frame < 0 || (end_frame >= 0 && end_frame <= begin_frame)) {
+    *error = "frame range must have 0 <= begin < end";
+    return false;
+  }
+  if (icp_frames < 1) {
+    *error = "icp_frames must be >= 1";
+    return false;
+  }
+  return joints.IsValid(error) && source_cloud.IsValid(error) && target_cloud.IsValid(error) &&
+         icp.IsValid(error) && world.IsValid(error);
+}
+
+std::string RigCalibrationReport::Text() const {
+  std::ostringstream text;
+  for (const CameraCalibrationReport& camera : cameras) {
+    if (camera.reference) {
+      text << camera.camera << ": reference\n";
+      continue;
+    }
+    const Eigen::Isometry3d change =
+        camera.reference_from_camera_skeleton.inverse() * camera.reference_from_camera;
+    text << camera.camera << ": skeleton stage: " << camera.skeleton_frames << " frames, "
+         << camera.skeleton.BriefReport() << "\n"
+         << camera.camera << ": ICP stage: " << camera.icp_frames << " frames, "
+         << camera.icp.BriefReport() << "; moved the skeleton estimate by "
+         << AngleDeg(change.linear()) << " deg, " << 1000.0 * change.translation().norm()
+         << " mm\n";
+  }
+  if (world_frame_index >= 0) {
+    text << "world frame: floor and hips of frame " << world_frame_index << "\n";
+  }
+  return text.str();
+}
+
+Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>& joints,
+                    const RigCalibrationOptions& options, CameraRig* rig,
+                    RigCalibrationReport* report) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("calibration options: " + error);
+  const CameraRig& input = reader.rig();
+  const int num_cameras = reader.num_cameras();
+  if (num_cameras < 2) return Status::Error(reader.dir() + ": the rig has only one camera");
+  if (options.reference >= num_cameras) {
+    return Status::Error("reference camera " + std::to_string(options.reference) +
+                         " is not in the rig (" + std::to_string(num_cameras) + " cameras)");
+  }
+  if (static_cast<int>(joints.size()) != num_cameras) {
+    return Status::Error("expected joints for " + std::to_string(num_cameras) +
+                         " cameras, got " + std::to_string(joints.size()));
+  }
+  const int ref = options.reference;
+  const std::string& ref_name = input.cameras[ref].camera.name;
+  *report = RigCalibrationReport();
+  report->cameras.resize(num_cameras);
+  std::vector<JointTrack> tracks;
+  for (int c = 0; c < num_cameras; ++c) {
+    tracks.push_back(FramesInRange(joints[c], options.begin_frame, options.end_frame));
+    report->cameras[c].camera = input.cameras[c].camera.name;
+    report->cameras[c].reference = c == ref;
+    if (tracks[c].num_frames() == 0) {
+      return Status::Error("camera " + input.cameras[c].camera.name +
+                           ": no joints in the frame range (the camera never sees the person?)");
+    }
+  }
+
+  std::vector<Eigen::Isometry3d> reference_from_camera(num_cameras,
+                                                       Eigen::Isometry3d::Identity());
+  for (int c = 0; c < num_cameras; ++c) {
+    if (c == ref) continue;
+    CameraCalibrationReport& camera_report = report->cameras[c];
+    const std::string where = "camera " + input.cameras[c].camera.name + ": ";
+    // Skeleton stage: camera c's joints (source) onto the reference's (target).
+    std::vector<std::vector<Eigen::Vector3d>> source, target;
+    Status status = PairJointTracks(tracks[c], tracks[ref], &source, &target);
+    if (!status.ok()) {
+      return status.WithContext(where + "skeleton stage (frames seen by it and " + ref_name +
+                                ")");
+    }
+    camera_report.skeleton_frames = static_cast<int>(source.size());
+    Eigen::Isometry3d estimate;
+    status = AbsoluteOrientationFromJoints(source, target, {}, options.joints, &estimate,
+                                           &camera_report.skeleton);
+    if (!status.ok()) return status.WithContext(where + "skeleton stage");
+    camera_report.reference_from_camera_skeleton = estimate;
+
+    // ICP stage over frames both cameras recorded (by frame number), spread over the range.
+    std::vector<int> common;
+    for (const SequenceFrame& frame : reader.frames(c)) {
+      if (frame.index < options.begin_frame ||
+          (options.end_frame >= 0 && frame.index >= options.end_frame)) {
+        continue;
+      }
+      if (reader.FindFrame(ref, frame.index) >= 0) common.push_back(frame.index);
+    }
+    if (common.empty()) {
+      return Status::Error(where + "ICP stage: no depth frame shared with " + ref_name +
+                           " in the range");
+    }
+    const int count = std::min<int>(options.icp_frames, static_cast<int>(common.size()));
+    std::vector<IcpFrame> frames(count);
+    FloatImage depth;
+    for (int k = 0; k < count; ++k) {
+      const int frame = common[count > 1 ? static_cast<size_t>(k) * (common.size() - 1) /
+                                               (count - 1)
+                                         : 0];
+      MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, c, frame, &depth));
+      MOCAP_RETURN_IF_ERROR(DepthCloud(depth, input.cameras[c].camera.intrinsics,
+                                       options.source_cloud, &frames[k].source_points,
+                                       &frames[k].source_normals));
+      MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, ref, frame, &depth));
+      MOCAP_RETURN_IF_ERROR(DepthCloud(depth, input.cameras[ref].camera.intrinsics,
+                                       options.target_cloud, &frames[k].target_points,
+                                       &frames[k].target_normals));
+    }
+    camera_report.icp_frames = count;
+    status = AlignPointToPlane(frames, options.icp, &estimate, &camera_report.icp);
+    if (!status.ok()) return status.WithContext(where + "ICP stage");
+    camera_report.reference_from_camera = estimate;
+    reference_from_camera[c] = estimate;
+  }
+
+  // World frame: the reference camera's floor and the person's hips at its first frame that has
+  // both hips.
+  const JointTrack& ref_track = tracks[ref];
+  const int left = ref_track.JointIndex("left_hip"), right = ref_track.JointIndex("right_hip");
+  if (left < 0 || right < 0) {
+    return Status::Error("camera " + ref_name +
+                         ": world frame: the reference joints have no left_hip / right_hip");
+  }
+  const int frame = ref_track.frames[0];
+  FloatImage depth;
+  MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, ref, frame, &depth));
+  KeepUpFacing(input.cameras[ref].camera.intrinsics, options.floor, 3, &depth);
+  std::vector<Eigen::Isometry3d> world_from_camera;
+  Status status = WorldFromCameras(depth, input.cameras[ref].camera.intrinsics, options.floor,
+                                   ref_track.positions[0][left], ref_track.positions[0][right],
+                                   reference_from_camera, options.world, &world_from_camera);
+  if (!status.ok()) {
+    return status.WithContext("camera " + ref_name + ": world frame (frame " +
+                              std::to_string(frame) + ")");
+  }
+  report->world_frame_index = frame;
+  *rig = input;
+  for (int c = 0; c < num_cameras; ++c) {
+    rig->cameras[c].camera.world_from_camera = world_from_camera[c];
+    rig->cameras[c].has_extrinsics = true;
+  }
+  return Status::Ok();
+}
+
+}  // namespace mocap

@@ -1,0 +1,74 @@
+#pragma once
+
+// The whole checkerboard-free calibration of a rig from a sequence (DESIGN.md §1.1,
+// docs/calibration.md): per camera, the skeleton stage (robust absolute orientation of its joints
+// onto the reference camera's), then point-to-plane ICP of its depth clouds onto the reference's
+// over several frames, then the world frame from the reference camera's floor and the person's
+// hips at the first used frame.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "mocap/calibration/absolute_orientation.h"
+#include "mocap/calibration/depth_cloud.h"
+#include "mocap/calibration/icp.h"
+#include "mocap/calibration/world_frame.h"
+#include "mocap/core/status.h"
+#include "mocap/io/motion_csv.h"
+#include "mocap/io/rig_io.h"
+#include "mocap/preprocess/floor_plane.h"
+
+namespace mocap {
+
+class SequenceReader;
+
+struct RigCalibrationOptions {
+  int reference = 0;  // rig index of the camera that anchors the others
+  // Frames used (frame indices, begin <= index < end; end < 0 = to the end).
+  int begin_frame = 0;
+  int end_frame = -1;
+  JointOrientationOptions joints;
+  // ICP over this many frames spread evenly over the frames both cameras have.
+  int icp_frames = 6;
+  DepthCloudOptions source_cloud;  // the camera being calibrated (stride 3 by default)
+  DepthCloudOptions target_cloud;  // the reference (stride 2)
+  IcpOptions icp;
+  // Fitted to the reference's up-facing pixels only; inliers within 1.5 cm, 1000 hypotheses.
+  FloorFitOptions floor;
+  WorldFrameOptions world;
+
+  RigCalibrationOptions();
+  bool IsValid(std::string* error) const;
+};
+
+struct CameraCalibrationReport {
+  std::string camera;
+  bool reference = false;
+  int skeleton_frames = 0;  // frames with joints in this camera and the reference
+  RansacOrientationSummary skeleton;
+  Eigen::Isometry3d reference_from_camera_skeleton = Eigen::Isometry3d::Identity();
+  int icp_frames = 0;
+  IcpSummary icp;
+  Eigen::Isometry3d reference_from_camera = Eigen::Isometry3d::Identity();  // after ICP
+};
+
+struct RigCalibrationReport {
+  std::vector<CameraCalibrationReport> cameras;  // rig order
+  int world_frame_index = -1;  // the frame whose floor and hips fixed the world
+  // Several lines: per camera the frames used and residuals of each stage.
+  std::string Text() const;
+};
+
+// Calibrates every camera of reader.rig(): joints[c] are camera c's joints per frame in its own
+// camera frame (JointTrack positions in metres; frames by number), e.g. from a body tracker or
+// mocap-track on that camera alone; they must include left_hip and right_hip in the reference.
+// *rig becomes reader.rig() with every world_from_camera set (has_extrinsics = true). Errors name
+// the camera and the stage: too few frames both cameras saw, a person who does not move,
+// no consensus, ICP without enough overlap, no floor in the reference view.
+Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>& joints,
+                    const RigCalibrationOptions& options, CameraRig* rig,
+                    RigCalibrationReport* report);
+
+}  // namespace mocap

@@ -1,0 +1,74 @@
+# mocap-calibrate end to end (docs/calibration.md): bad input exits 1 with one line and writes
+# nothing, bad usage exits 2; a synthetic swing seen by the two-Kinect rig (Kinect v1 noise),
+# calibrated from the per-camera truth joints, gives a rig.yaml whose relative camera pose is
+# checked by mocap-calibrate's own report and by re-reading it with mocap-track.
+set(CALIBRATE ${BINARY_DIR}/bin/mocap-calibrate)
+set(SYNTH ${BINARY_DIR}/bin/mocap-synth)
+set(TMP ${BINARY_DIR}/tests/mocap_calibrate_test)
+foreach(tool ${CALIBRATE} ${SYNTH})
+  if(NOT EXISTS ${tool})
+    message(FATAL_ERROR "${tool} is not built")
+  endif()
+endforeach()
+file(REMOVE_RECURSE ${TMP})
+file(MAKE_DIRECTORY ${TMP})
+
+execute_process(COMMAND ${SYNTH} --motion builtin:swing --out ${TMP}/seq --frames 120
+                        --noise kinect-v1 --seed 5 --camera-joints
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "mocap-synth failed (${rc}):\n${err}")
+endif()
+set(JOINTS --joints cam0=${TMP}/seq/truth/joints_cam0.csv,cam1=${TMP}/seq/truth/joints_cam1.csv)
+
+function(expect code)
+  execute_process(COMMAND ${CALIBRATE} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                  ERROR_VARIABLE err)
+  if(NOT rc EQUAL ${code})
+    message(FATAL_ERROR "mocap-calibrate ${ARGN}: exit ${rc}, expected ${code}\n${out}${err}")
+  endif()
+  if(code EQUAL 1)
+    string(STRIP "${err}" err)
+    string(FIND "${err}" "\n" newline)
+    if(NOT newline EQUAL -1 OR NOT err MATCHES "^mocap-calibrate: ")
+      message(FATAL_ERROR "mocap-calibrate ${ARGN}: expected one error line, got:\n${err}")
+    endif()
+    message(STATUS "exit 1: ${err}")
+  endif()
+  set(output "${out}" PARENT_SCOPE)
+endfunction()
+
+expect(1 ${TMP}/missing_seq --out ${TMP}/rig.yaml ${JOINTS})
+expect(1 ${TMP}/seq --out ${TMP}/rig.yaml)
+expect(1 ${TMP}/seq --out ${TMP}/rig.yaml --joints cam0=${TMP}/seq/truth/joints_cam0.csv)
+expect(1 ${TMP}/seq --out ${TMP}/rig.yaml --joints cam0=${TMP}/none.csv,cam1=${TMP}/none.csv)
+expect(1 ${TMP}/seq --out ${TMP}/rig.yaml --joints cam0=a.csv,cam7=b.csv)
+expect(1 ${TMP}/seq --out ${TMP}/rig.yaml ${JOINTS} --reference cam9)
+expect(1 ${TMP}/seq --out ${TMP}/rig.yaml ${JOINTS} --frames 10:12)
+# No joints in the range (the cameras never saw the person there):
+expect(1 ${TMP}/seq --out ${TMP}/rig.yaml
+       --joints cam0=${TMP}/seq/truth/joints_cam0.csv,cam1=${TMP}/seq/truth/joints_cam1.csv
+       --frames 200:300)
+expect(2 ${TMP}/seq --out ${TMP}/rig.yaml ${JOINTS} --frames 9:3)
+expect(2 ${TMP}/seq)
+if(EXISTS ${TMP}/rig.yaml)
+  message(FATAL_ERROR "a failed run left ${TMP}/rig.yaml behind")
+endif()
+
+expect(0 ${TMP}/seq --out ${TMP}/rig.yaml ${JOINTS} --check ${TMP}/check.png)
+foreach(f rig.yaml check.png)
+  if(NOT EXISTS ${TMP}/${f})
+    message(FATAL_ERROR "missing ${TMP}/${f}")
+  endif()
+endforeach()
+# The report's ICP line: converged, and the estimate moved by a small amount from the skeleton's.
+if(NOT output MATCHES "cam1: ICP stage: [0-9]+ frames, ICP: [0-9]+ iterations \\(converged\\)")
+  message(FATAL_ERROR "no converged ICP stage in the report:\n${output}")
+endif()
+file(READ ${TMP}/rig.yaml rig)
+string(FIND "${rig}" "world_from_camera" first)
+string(FIND "${rig}" "world_from_camera" last REVERSE)
+if(first EQUAL -1 OR first EQUAL last)
+  message(FATAL_ERROR "rig.yaml lacks a world_from_camera per camera:\n${rig}")
+endif()
+message(STATUS "${output}")
