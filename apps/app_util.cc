@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 
 #include <glog/logging.h>
@@ -67,6 +69,23 @@ bool ParseFrameRange(const std::string& text, int* begin, int* end) {
     return false;
   }
   return *end < 0 || *end > *begin;
+}
+
+std::string DefaultDetectorPath(const char* argv0) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (const char* path = std::getenv("MOCAP_DETECTOR"); path != nullptr && *path != '\0') {
+    return path;
+  }
+  fs::path exe = fs::read_symlink("/proc/self/exe", error);
+  if (error) exe = fs::absolute(argv0, error);
+  if (!error) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "mocap" / kForestFileName;
+    if (fs::is_regular_file(installed, error)) return installed.string();
+  }
+  const fs::path source = fs::path(MOCAP_SOURCE_DATA_DIR) / "detector" / kForestFileName;
+  if (fs::is_regular_file(source, error)) return source.string();
+  return "";
 }
 
 }  // namespace mocap

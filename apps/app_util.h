@@ -23,6 +23,14 @@ int ReportStatus(const std::string& tool, const Status& status);
 // CLI11's message and sets kExitBadUsage. Returns true when the tool should go on.
 bool ParseCommandLine(CLI::App& app, int argc, char** argv, int* exit_code);
 
+// The shipped body-part forest of the pose detector (data/detector/ in the source tree,
+// share/mocap/ when installed).
+constexpr const char* kForestFileName = "parts.forest";
+// $MOCAP_DETECTOR if set, else share/mocap/parts.forest beside the running executable's
+// installation (../share/mocap from its bin/), else the source tree's data/detector copy; "" when
+// none of them exists.
+std::string DefaultDetectorPath(const char* argv0);
+
 // "A:B" (frames A <= index < B; either side may be empty: *end = -1 for an open end). False on
 // a malformed range.
 bool ParseFrameRange(const std::string& text, int* begin, int* end);

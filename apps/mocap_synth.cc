@@ -2,8 +2,10 @@
 // (DESIGN.md §7, §8; docs/simulator.md).
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "app_util.h"
 #include "mocap/body/body_io.h"
@@ -27,6 +29,7 @@ int main(int argc, char** argv) {
   std::string noise = "kinect-v1";
   SimulatorOptions options;
   bool interference = false, center = false, camera_joints = false;
+  std::vector<std::string> absent_texts, dark_texts;
   app.add_option("--motion", motion_spec, "FILE.bvh, a poses .csv, or builtin:NAME")->required();
   app.add_option("--out", out_dir, "output sequence folder")->required();
   app.add_option("--subject", subject, "builtin:default or a body folder")->capture_default_str();
@@ -44,6 +47,10 @@ int main(int argc, char** argv) {
   app.add_flag("--center", center,
                "shift the motion horizontally so the root's path over the output frames is "
                "centred on the rig's target (x = z = 0)");
+  app.add_option("--absent", absent_texts,
+                 "output frames A:B in which the person is out of view (repeatable)");
+  app.add_option("--dark", dark_texts,
+                 "CAMERA=A:B: that camera delivers empty frames A <= frame < B (repeatable)");
   app.add_flag("--camera-joints", camera_joints,
                "also write truth/joints_<camera>.csv: the truth joints in each camera's frame "
                "(what a per-camera skeleton tracker reports; input of mocap-calibrate --joints)");
@@ -52,12 +59,36 @@ int main(int argc, char** argv) {
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
   ParseSensorNoise(noise, &options.noise);
+  for (const std::string& text : absent_texts) {
+    SimulatorOptions::FrameRange range;
+    if (!ParseFrameRange(text, &range.begin, &range.end) || range.end < 0) {
+      std::cerr << tool << ": --absent " << text << ": expected A:B with A < B\n";
+      return kExitBadUsage;
+    }
+    options.absent.push_back(range);
+  }
   if (interference) options.kinect.interference_fraction = 0.03;
 
   // The cheap checks first: building the template body takes seconds.
   CameraRig rig;
   Status status = ParseRigSpec(rig_spec, &rig);
   if (!status.ok()) return ReportStatus(tool, status);
+  for (const std::string& text : dark_texts) {
+    const size_t equals = text.find('=');
+    SimulatorOptions::DarkCamera dark;
+    if (equals == std::string::npos ||
+        !ParseFrameRange(text.substr(equals + 1), &dark.frames.begin, &dark.frames.end) ||
+        dark.frames.end < 0) {
+      std::cerr << tool << ": --dark " << text << ": expected CAMERA=A:B with A < B\n";
+      return kExitBadUsage;
+    }
+    dark.camera = rig.FindCamera(text.substr(0, equals));
+    if (dark.camera < 0) {
+      return ReportStatus(tool, Status::Error("--dark " + text + ": no camera " +
+                                              text.substr(0, equals) + " in the rig"));
+    }
+    options.dark.push_back(dark);
+  }
   if (motion_spec.rfind("builtin:", 0) != 0 && !std::filesystem::is_regular_file(motion_spec))
     return ReportStatus(tool, Status::Error(motion_spec + ": no such file"));
   if (subject == "builtin:default") {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <iostream>
 #include <numeric>
 #include <sstream>
@@ -24,6 +25,7 @@
 #include "mocap/io/image_io.h"
 #include "mocap/io/motion_csv.h"
 #include "mocap/sensor/frame_source.h"
+#include "mocap/detection/pose_detector.h"
 #include "mocap/tracking/tracker.h"
 
 namespace mocap {
@@ -120,7 +122,7 @@ int Run(int argc, char** argv) {
   CLI::App app("Tracks the body through a depth sequence.", kTool);
   std::string seq, out, body_spec = "builtin:default", cameras_text, temporal_name = "quadratic",
                         init = "auto", frames_text;
-  std::string weights_text, overlay_dir;
+  std::string weights_text, overlay_dir, detector_path;
   int threads = 1;
   int max_iterations = -1, render_stride = -1;
   double cost_tolerance = -1.0;
@@ -132,6 +134,8 @@ int Run(int argc, char** argv) {
       ->check(CLI::IsMember({"none", "linear", "quadratic"}));
   app.add_option("--init", init, "initialisation: auto (pose detector) or truth")
       ->check(CLI::IsMember({"auto", "truth"}));
+  app.add_option("--detector", detector_path,
+                 "body-part forest for --init auto (default: the shipped one)");
   app.add_option("--frames", frames_text, "frame range A:B (A <= frame < B)");
   app.add_option("--weights", weights_text,
                  "term weights to change, e.g. extra=0.3,previous=5 (docs/tracking.md)");
@@ -218,9 +222,18 @@ int Run(int argc, char** argv) {
     return ReportStatus(kTool, Status::Error(seq + ": no frames in the range " +
                                              (frames_text.empty() ? "" : frames_text)));
   }
+  // --init auto: the shipped (or --detector) forest; read before the slow steps.
+  PartForest forest;
   if (init == "auto") {
-    return ReportStatus(kTool, Status::Error("--init auto needs the pose detector (not yet "
-                                             "available); use --init truth"));
+    if (detector_path.empty()) detector_path = DefaultDetectorPath(argv[0]);
+    if (detector_path.empty()) {
+      return ReportStatus(kTool, Status::Error("--init auto: no detector forest found (looked "
+                                               "for $MOCAP_DETECTOR and share/mocap/" +
+                                               std::string(kForestFileName) +
+                                               "); pass --detector FILE or use --init truth"));
+    }
+    status = forest.Read(detector_path);
+    if (!status.ok()) return ReportStatus(kTool, status);
   }
 
   BodyModel body;
@@ -232,6 +245,11 @@ int Run(int argc, char** argv) {
   Tracker tracker(body, cameras, options);
   status = tracker.Init();
   if (!status.ok()) return ReportStatus(kTool, status);
+  std::unique_ptr<PoseDetector> detector;
+  if (init == "auto") {
+    detector = std::make_unique<PoseDetector>(&forest, &body);
+    tracker.SetDetector(detector.get());
+  }
 
   // Backgrounds learned from the sequence (all its frames, not only the tracked range).
   std::vector<FloatImage> backgrounds;
@@ -245,10 +263,12 @@ int Run(int argc, char** argv) {
   // --init truth: the first tracked frame's pose from SEQ/truth/poses.csv, nothing after it.
   const std::string truth_path = JoinPath(JoinPath(seq, "truth"), "poses.csv");
   PoseTrack truth;
-  status = ReadPosesCsv(truth_path, &truth);
-  if (!status.ok()) return ReportStatus(kTool, status);
   std::vector<int> truth_column(kNumBodyDofs, -1);
-  for (int k = 0; k < kNumBodyDofs; ++k) {
+  if (init == "truth") {
+    status = ReadPosesCsv(truth_path, &truth);
+    if (!status.ok()) return ReportStatus(kTool, status);
+  }
+  for (int k = 0; k < kNumBodyDofs && init == "truth"; ++k) {
     const std::string& name = body.skeleton.dof(k).name;
     for (size_t j = 0; j < truth.column_names.size(); ++j) {
       if (truth.column_names[j] == name) truth_column[k] = static_cast<int>(j);
@@ -270,7 +290,7 @@ int Run(int argc, char** argv) {
   }
   Motion motion;
   motion.fps = rig.fps;
-  std::vector<int> failed_frames;
+  std::vector<int> failed_frames, reinit_frames, skipped_frames;
   std::vector<std::vector<double>> ratios(selected.size());
   std::vector<double> total_ms, preprocess_ms, render_ms, terms_ms, solve_ms, iterations;
   std::vector<std::string> term_names;
@@ -316,7 +336,7 @@ int Run(int argc, char** argv) {
     }
     if (!complete) continue;  // a camera has no frame near this time: nothing to fit
     const double time = static_cast<double>(frame.timestamp_us) * 1e-6;
-    if (!tracker.initialised()) {
+    if (!tracker.initialised() && init == "truth") {
       int row = -1;
       for (int r = 0; r < truth.num_frames(); ++r) {
         if (truth.frames[r] == frame.index) row = r;
@@ -329,7 +349,13 @@ int Run(int argc, char** argv) {
       for (int k = 0; k < kNumBodyDofs; ++k) pose[k] = truth.values[row][truth_column[k]];
       tracker.Initialise(pose);
     }
+    const bool had_state = tracker.initialised();
     status = tracker.Track(time, depths, colors, &result);
+    if (!status.ok() && !had_state && init == "auto") {
+      skipped_frames.push_back(frame.index);  // nobody found yet: try the next frame
+      progress.Update(done + 1);
+      continue;
+    }
     if (!status.ok()) {
       return ReportStatus(kTool, status.WithContext("frame " + std::to_string(frame.index)));
     }
@@ -344,6 +370,7 @@ int Run(int argc, char** argv) {
     poses.AddFrame(frame.index, time, result.state);
     motion.poses.push_back(BodyPoseOfState(result.state));
     if (result.failure.failed) failed_frames.push_back(frame.index);
+    if (result.detected && had_state) reinit_frames.push_back(frame.index);
     for (size_t k = 0; k < selected.size(); ++k) ratios[k].push_back(result.effective_ratio[k]);
     total_ms.push_back(result.times.total);
     preprocess_ms.push_back(result.times.preprocess);
@@ -363,7 +390,10 @@ int Run(int argc, char** argv) {
     progress.Update(done + 1);
   }
   if (joints.num_frames() == 0) {
-    return ReportStatus(kTool, Status::Error(seq + ": no frame has every selected camera"));
+    return ReportStatus(kTool, Status::Error(
+                                   skipped_frames.empty()
+                                       ? seq + ": no frame has every selected camera"
+                                       : seq + ": the pose detector found nobody in any frame"));
   }
 
   auto list = [](const std::vector<int>& values) {
@@ -373,8 +403,10 @@ int Run(int argc, char** argv) {
   };
   std::ostringstream json;
   json << "{\n  \"frames\": " << joints.num_frames() << ",\n";
-  // Re-initialisation comes with the pose detector: failed frames are flagged only.
-  json << "  \"reinit_frames\": [],\n";
+  // Frames the detector re-initialised after a failure (not the first initialisation), and the
+  // leading frames skipped because it found nobody yet.
+  json << "  \"reinit_frames\": " << list(reinit_frames) << ",\n";
+  json << "  \"skipped_frames\": " << list(skipped_frames) << ",\n";
   json << "  \"failed_frames\": " << list(failed_frames) << ",\n";
   json << "  \"effective_ratio\": [";
   for (size_t k = 0; k < ratios.size(); ++k) json << (k ? ", " : "") << Number(Mean(ratios[k]));

@@ -1,5 +1,5 @@
 mocap_add_module(NAME detection
-  SRCS part_forest.cc joint_proposals.cc pose_initializer.cc
+  SRCS part_forest.cc joint_proposals.cc pose_initializer.cc pose_detector.cc
   PUBLIC_LINK mocap_core mocap_body
   PRIVATE_LINK mocap_io mocap_render TBB::tbb Ceres::ceres)
 

@@ -48,6 +48,20 @@ Status SimulatorOptions::Validate() const {
   if (start < 0) return Status::Error("start frame " + std::to_string(start) + " is negative");
   if (frames < 0) return Status::Error("frame count " + std::to_string(frames) + " is negative");
   if (threads < 0) return Status::Error("thread count " + std::to_string(threads) + " is negative");
+  for (const FrameRange& range : absent) {
+    if (range.begin < 0 || range.end <= range.begin) {
+      return Status::Error("absent frames " + std::to_string(range.begin) + ":" +
+                           std::to_string(range.end) + ": need 0 <= begin < end");
+    }
+  }
+  for (const DarkCamera& camera : dark) {
+    if (camera.camera < 0 || camera.frames.begin < 0 || camera.frames.end <= camera.frames.begin) {
+      return Status::Error("dark camera " + std::to_string(camera.camera) + " frames " +
+                           std::to_string(camera.frames.begin) + ":" +
+                           std::to_string(camera.frames.end) + ": need a camera index >= 0 and "
+                           "0 <= begin < end");
+    }
+  }
   if (!shading.light_direction.allFinite() || shading.light_direction.norm() < 1e-9)
     return Status::Error("shading: light_direction must be a finite non-zero vector");
   return Status::Ok();
@@ -369,6 +383,12 @@ Status RunSimulation(const BodyModel& subject, const std::vector<BodyPose>& pose
                      const CameraRig& rig, const SimulatorOptions& options,
                      const std::string& dir) {
   const int num_frames = static_cast<int>(poses.size());
+  for (const SimulatorOptions::DarkCamera& dark : options.dark) {
+    if (dark.camera >= static_cast<int>(rig.cameras.size())) {
+      return Status::Error("dark camera " + std::to_string(dark.camera) + ": the rig has " +
+                           std::to_string(rig.cameras.size()) + " cameras");
+    }
+  }
   std::vector<Eigen::Vector3d> roots;
   for (const BodyPose& pose : poses) roots.push_back(pose.head<3>());
   std::shared_ptr<const FrameSimulator::Shared> shared;
@@ -425,8 +445,19 @@ Status RunSimulation(const BodyModel& subject, const std::vector<BodyPose>& pose
           }
           return next++;
         }) & tbb::make_filter<int, int>(tbb::filter_mode::parallel, [&](int frame) {
-          if (!failed)
-            simulators[frame % slots]->Simulate(poses[frame], frame, &views[frame % slots]);
+          if (!failed) {
+            BodyPose pose = poses[frame];
+            for (const SimulatorOptions::FrameRange& range : options.absent) {
+              if (frame >= range.begin && frame < range.end) pose[0] += 1000.0;  // out of view
+            }
+            simulators[frame % slots]->Simulate(pose, frame, &views[frame % slots]);
+            for (const SimulatorOptions::DarkCamera& dark : options.dark) {
+              if (frame < dark.frames.begin || frame >= dark.frames.end) continue;
+              SimulatedView& view = views[frame % slots][dark.camera];
+              view.depth.Fill(0);
+              if (!view.color.empty()) view.color.Fill(Rgb8{0, 0, 0});
+            }
+          }
           return frame;
         }) & tbb::make_filter<int, void>(tbb::filter_mode::serial_in_order, [&](int frame) {
           if (failed) return;

@@ -47,6 +47,19 @@ struct SimulatorOptions {
   bool write_color = true;
   SceneOptions scene;
   ShadingOptions shading;
+  // Robustness scenarios (frame ranges [begin, end) of the output): frames in which the person is
+  // out of every camera's view (the body is moved 1 km away before rendering; truth/ keeps the
+  // real pose), and cameras that deliver empty frames (depth 0, colour black) for a while.
+  struct FrameRange {
+    int begin = 0;
+    int end = 0;
+  };
+  struct DarkCamera {
+    int camera = 0;  // rig index
+    FrameRange frames;
+  };
+  std::vector<FrameRange> absent;
+  std::vector<DarkCamera> dark;
   // Worker threads (frames are simulated in parallel and written in order); 0 = TBB's default.
   int threads = 0;
   // Called after each written frame with (frames written, total), from one thread.

@@ -137,6 +137,55 @@ SimulatorOptions FastOptions() {
   return o;
 }
 
+// --absent and --dark: a dark camera's frames are empty; while the person is absent every camera
+// sees the empty room (only noise differs between two such frames), and the truth keeps the pose.
+TEST(SimulatorTest, AbsentPersonAndDarkCamera) {
+  const std::string dir = testing::MakeTempDir("synth_absent") + "/seq";
+  const Motion motion = TestMotion(6);
+  SimulatorOptions options = FastOptions();
+  options.noise = SensorNoise::kNone;
+  options.absent.push_back({3, 5});
+  options.dark.push_back({1, {1, 3}});
+  ASSERT_TRUE(SimulateSequence(Subject(), motion, TwoKinectRig(), options, dir).ok());
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(dir).ok());
+  DepthImage depth, other;
+  for (int frame = 0; frame < 6; ++frame) {
+    ASSERT_TRUE(reader.ReadDepth(1, frame, &depth).ok());
+    int valid = 0;
+    for (size_t i = 0; i < depth.size(); ++i) valid += depth.data()[i] > 0;
+    if (frame == 1 || frame == 2) {
+      EXPECT_EQ(valid, 0) << frame;
+    } else {
+      EXPECT_GT(valid, static_cast<int>(depth.size() / 2)) << frame;
+    }
+  }
+  auto differing = [&](int camera, int a, int b) {
+    EXPECT_TRUE(reader.ReadDepth(camera, a, &depth).ok());
+    EXPECT_TRUE(reader.ReadDepth(camera, b, &other).ok());
+    int count = 0;
+    for (size_t i = 0; i < depth.size(); ++i) {
+      count += std::abs(static_cast<int>(depth.data()[i]) - other.data()[i]) > 50;
+    }
+    return count;
+  };
+  EXPECT_EQ(differing(0, 3, 4), 0);  // the empty room twice (no noise)
+  EXPECT_GT(differing(0, 0, 3), 1000);  // the body is gone
+  JointTrack truth;
+  ASSERT_TRUE(reader.ReadTruth(&truth).ok());
+  EXPECT_LT(std::abs(truth.positions[3][0].x()), 1.0);  // the truth is the motion's pose
+
+  SimulatorOptions bad = FastOptions();
+  bad.dark.push_back({5, {0, 2}});
+  const Status status =
+      SimulateSequence(Subject(), motion, TwoKinectRig(), bad, dir + "_bad");
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("dark camera 5"), std::string::npos) << status.message();
+  bad.dark.clear();
+  bad.absent.push_back({4, 2});
+  EXPECT_FALSE(SimulateSequence(Subject(), motion, TwoKinectRig(), bad, dir + "_bad").ok());
+}
+
 TEST(SimulatorTest, ParsesNoiseNames) {
   SensorNoise noise;
   EXPECT_TRUE(ParseSensorNoise("none", &noise));

@@ -7,6 +7,7 @@
 
 #include <glog/logging.h>
 
+#include "mocap/detection/pose_detector.h"
 #include "mocap/energy/tracking_state.h"
 #include "mocap/io/motion_csv.h"
 #include "mocap/io/sequence.h"
@@ -235,7 +236,9 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
 Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
                       const std::vector<const ColorImage*>& colors, TrackerFrameResult* result) {
   CHECK(ready_) << "Tracker::Init first";
-  if (!initialised_) return Status::Error("the tracker is not initialised");
+  if (!initialised_ && pose_detector_ == nullptr) {
+    return Status::Error("the tracker is not initialised");
+  }
   if (static_cast<int>(depths.size()) != num_cameras()) {
     return Status::Error("expected " + std::to_string(num_cameras()) + " depth images, got " +
                          std::to_string(depths.size()));
@@ -260,6 +263,13 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   }
   const auto frame_start = std::chrono::steady_clock::now();
   *result = TrackerFrameResult();
+  if (pose_detector_ != nullptr && (!initialised_ || reinitialise_)) {
+    for (const DepthImage* depth : depths) CHECK(depth != nullptr);
+    const Status detected = DetectAndInitialise(depths, result);
+    // Nobody found: without a tracked state there is nothing to go on; otherwise carry on from
+    // the last state and try again on the next frame.
+    if (!detected.ok() && !initialised_) return detected;
+  }
   if (backgrounds_pending_) ApplyBackgrounds();
 
   // Prediction of the frame's state: the polynomial over the previous states, or the previous
@@ -349,11 +359,77 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
     predictor_.Reset();
     context_.history.Clear();
   }
+  reinitialise_ = result->failure.failed && pose_detector_ != nullptr;
   Status added = predictor_.Add(time, context_.state);
   if (!added.ok()) return added.WithContext("prediction");
   context_.history.Push(time, context_.state, options_.prediction_window + 1);
   last_time_ = time;
   result->times.total = MillisecondsSince(frame_start);
+  return Status::Ok();
+}
+
+Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths,
+                                    TrackerFrameResult* result) {
+  const auto start = std::chrono::steady_clock::now();
+  // The learned backgrounds as they are (clearing them needs a pose; Initialise below has the
+  // next ApplyBackgrounds clear them around the chosen one). The person is wherever the largest
+  // foreground component is: there is no prediction to search near.
+  for (int c = 0; c < num_cameras() && c < static_cast<int>(backgrounds_.size()); ++c) {
+    if (backgrounds_[c].empty()) continue;
+    const Status status = preprocessors_[c]->SetBackground(backgrounds_[c]);
+    CHECK(status.ok()) << status.message();  // the size was checked in SetBackground
+  }
+  std::vector<const FloatImage*> observed_depths;
+  std::vector<const LabelImage*> foregrounds;
+  for (int c = 0; c < num_cameras(); ++c) {
+    preprocessors_[c]->ClearExpectedRegion();
+    preprocessors_[c]->ResetTemporalFilter();
+    Status status = preprocessors_[c]->Process(*depths[c], &observations_[c]);
+    if (!status.ok()) return status.WithContext("camera " + cameras_[c].name);
+    observed_depths.push_back(&observations_[c].depth);
+    foregrounds.push_back(&observations_[c].foreground);
+  }
+  PoseDetection detection;
+  MOCAP_RETURN_IF_ERROR(pose_detector_->Detect(cameras_, observed_depths, foregrounds, &detection));
+
+  // Solve from each candidate (with the prediction terms off: no history) and keep the one that
+  // explains the most of every camera's view.
+  const int max_candidates = 4;
+  double best_ratio = -1.0;
+  Eigen::VectorXd best_state;
+  context_.history.Clear();
+  for (size_t k = 0; k < detection.candidates.size() && static_cast<int>(k) < max_candidates;
+       ++k) {
+    BodyPose pose = detection.candidates[k];
+    body_.skeleton.ClampToLimits(&pose);
+    const Eigen::VectorXd state = StateFromBodyPose(layout_, pose);
+    context_.SetCorrectionPivot(state.head<3>());
+    context_.SetState(state);
+    context_.predicted_state = context_.state;
+    SolverSummary summary;
+    MOCAP_RETURN_IF_ERROR(SolvePose(options_.solver, term_pointers_, body_renderer_.get(),
+                                    &context_, &summary));
+    body_renderer_->UpdateBody(context_.vertices);
+    double ratio = 0.0;
+    for (int c = 0; c < num_cameras(); ++c) {
+      RegionCounts counts;
+      body_renderer_->Render(context_.cameras[c].render_camera, 1, &final_maps_[c]);
+      MOCAP_RETURN_IF_ERROR(CountRegions(observations_[c].foreground, observations_[c].depth,
+                                         final_maps_[c].depth, final_maps_[c].silhouette,
+                                         options_.failure.depth_tolerance_m, &counts));
+      ratio += counts.effective_ratio() / num_cameras();
+    }
+    ++result->detection_candidates;
+    if (ratio > best_ratio) {
+      best_ratio = ratio;
+      best_state = context_.state;
+    }
+  }
+  Initialise(BodyPoseOfState(best_state));
+  start_state_ = best_state;  // with the camera corrections the solve found
+  result->detected = true;
+  result->detection_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return Status::Ok();
 }
 

@@ -25,6 +25,7 @@
 namespace mocap {
 
 class SequenceReader;
+class PoseDetector;
 
 struct TrackerOptions {
   TrackerOptions();
@@ -81,6 +82,11 @@ struct TrackerFrameResult {
   std::vector<double> effective_ratio;  // per camera
   SolverSummary solver;
   StageTimes times;
+  // The frame started from the pose detector (automatic initialisation or re-initialisation
+  // after a failed frame), with this many candidate poses tried.
+  bool detected = false;
+  int detection_candidates = 0;
+  double detection_ms = 0.0;  // detection and the candidates' solves
 };
 
 class Tracker {
@@ -105,10 +111,18 @@ class Tracker {
   // Starts (or restarts) tracking from `pose`: the next frame's solve starts there, the history
   // is cleared.
   void Initialise(const BodyPose& pose);
+
+  // With a detector (not owned; it must outlive the tracker and use the same body), Track()
+  // initialises itself on its first frame and re-initialises on the frame after a failed one
+  // (docs/tracking.md): the detector's candidate poses are each solved against the frame and the
+  // one with the highest mean effective ratio over the cameras is kept. nullptr turns it off.
+  void SetDetector(PoseDetector* detector) { pose_detector_ = detector; }
   bool initialised() const { return initialised_; }
 
   // Tracks one frame: one depth image per camera (uint16 mm, the camera's size) at `time`
-  // seconds (increasing). Errors: not initialised, wrong sizes, a solver error.
+  // seconds (increasing). Errors: not initialised (and no detector), wrong sizes, a solver error,
+  // and, with a detector but no tracked state yet, a frame in which it finds nobody (the caller
+  // may skip the frame and try the next).
   Status Track(double time, const std::vector<const DepthImage*>& depths,
                TrackerFrameResult* result);
   // As above, with the cameras' colour images for the "rgb" term (one per camera, nullptr for a
@@ -136,6 +150,12 @@ class Tracker {
   bool ready_ = false;
   bool initialised_ = false;
   void ApplyBackgrounds();
+
+  // Runs the detector on the frame and Initialise()s from its best candidate.
+  Status DetectAndInitialise(const std::vector<const DepthImage*>& depths,
+                             TrackerFrameResult* result);
+  PoseDetector* pose_detector_ = nullptr;
+  bool reinitialise_ = false;  // the last frame failed: detect again
 
   std::vector<FloatImage> backgrounds_;  // as set; empty = none
   bool backgrounds_pending_ = false;

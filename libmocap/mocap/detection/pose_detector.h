@@ -1,0 +1,64 @@
+#pragma once
+
+// Whole-body pose detection from one frame of one or more depth cameras (DESIGN.md §1.5,
+// docs/detection.md): per camera the forest labels the foreground pixels, the labelled points of
+// all cameras are fused into part proposals (mean shift), and the skeleton is fitted to them.
+// The result is a short list of candidate poses (the fit's headings, best first) for the tracker
+// to choose from by how well each explains the depth.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mocap/body/body_model.h"
+#include "mocap/core/camera.h"
+#include "mocap/core/image.h"
+#include "mocap/core/status.h"
+#include "mocap/detection/joint_proposals.h"
+#include "mocap/detection/part_forest.h"
+#include "mocap/detection/pose_initializer.h"
+
+namespace mocap {
+
+struct PoseDetectorOptions {
+  int stride = 2;  // classification and proposal pixel stride
+  JointProposalOptions proposals;
+  PoseInitOptions fit;
+
+  Status Validate() const;
+};
+
+struct PoseDetection {
+  // Fitted poses, lowest skeleton-fit cost first (at least one on success).
+  std::vector<BodyPose> candidates;
+  std::vector<double> costs;
+  JointProposals proposals;
+  int labelled_pixels = 0;  // over the cameras
+};
+
+// Not thread-safe (keeps per-camera buffers); the forest and the body must outlive it.
+class PoseDetector {
+ public:
+  PoseDetector(const PartForest* forest, const BodyModel* body, PoseDetectorOptions options = {});
+
+  // One depth image (metres, 0 = none) and person mask per camera, the cameras' calibration in
+  // `cameras`. Errors: sizes that differ from a camera's, too few labelled points or proposals
+  // for a fit (e.g. nobody in view).
+  Status Detect(const std::vector<Camera>& cameras, const std::vector<const FloatImage*>& depths,
+                const std::vector<const LabelImage*>& foregrounds, PoseDetection* detection);
+
+  // The labels of camera c from the last Detect (PartIndex per pixel on the stride grid).
+  const LabelImage& labels(int camera) const { return labels_[camera]; }
+
+ private:
+  const PartForest* forest_;
+  const BodyModel* body_;
+  PoseDetectorOptions options_;
+  PartCentres rest_centres_;
+  std::vector<std::unique_ptr<PartClassifier>> classifiers_;
+  std::vector<LabelImage> labels_;
+  std::vector<PartProbabilityImage> probabilities_;
+  JointProposer proposer_;
+};
+
+}  // namespace mocap
