@@ -1,4 +1,5 @@
 // mocap-eval --result RESULT --truth SEQ [--json FILE] [--align none|rigid] [--chart FILE.png]
+//            [--frames A:B]
 // Joint-position metrics of a tracking result against ground truth (DESIGN.md §6,
 // docs/metrics.md): a table on stdout, optionally the JSON and the per-joint chart.
 #include <iostream>
@@ -13,7 +14,7 @@ int main(int argc, char** argv) {
   InitTool(argv[0]);
   const std::string tool = "mocap-eval";
   CLI::App app("Compares a tracking result's joints with the ground truth of a sequence.", tool);
-  std::string result_dir, truth, json_path, chart_path, align_name = "none";
+  std::string result_dir, truth, json_path, chart_path, align_name = "none", frames_text;
   app.add_option("--result", result_dir, "result folder (joints.csv, summary.json)")->required();
   app.add_option("--truth", truth, "sequence folder with truth/joints.csv, or a joints.csv")
       ->required();
@@ -21,11 +22,17 @@ int main(int argc, char** argv) {
   app.add_option("--align", align_name, "none, or rigid: fit one rigid transform first")
       ->check(CLI::IsMember({"none", "rigid"}));
   app.add_option("--chart", chart_path, "write the per-joint error chart (PNG) to this file");
+  app.add_option("--frames", frames_text, "evaluate only the frames A:B (A <= frame < B)");
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
 
   EvalOptions options;
   AlignFromName(align_name, &options.align);  // checked by CLI11
+  if (!frames_text.empty() &&
+      !ParseFrameRange(frames_text, &options.begin_frame, &options.end_frame)) {
+    std::cerr << tool << ": --frames " << frames_text << ": expected A:B with A < B\n";
+    return kExitBadUsage;
+  }
   EvalReport report;
   const Status status = EvaluateRun(result_dir, truth, options, &report);
   if (!status.ok()) return ReportStatus(tool, status);

@@ -41,9 +41,11 @@ all_configs=(
   "two-none|--temporal none"
   "two-quadratic-rgb-silhouette|--weights rgb=0.0001,silhouette=0.00001"
   "two-quadratic-threads2|--threads 2"
+  "two-quadratic-temporal-term|--weights temporal=1"
+  "two-auto|--init auto"
 )
 # The rgb+silhouette configuration is not in the default list: the CPD adds ~400 ms per frame.
-selected=${CONFIGS:-two-quadratic one-quadratic two-linear two-none two-quadratic-threads2}
+selected=${CONFIGS:-two-quadratic one-quadratic two-linear two-none two-quadratic-threads2 two-quadratic-temporal-term two-auto}
 
 for tool in mocap-synth mocap-track mocap-eval; do
   [ -x "$bin/$tool" ] || { echo "tracking_results: $bin/$tool missing (run scripts/setup)" >&2; exit 1; }
@@ -67,8 +69,10 @@ for clip in "${clips[@]}"; do
     echo "== track $name $config_name"
     threads="--threads 1"
     case " $args " in *" --threads "*) threads="" ;; esac
+    init="--init truth"
+    case " $args " in *" --init "*) init="" ;; esac
     # shellcheck disable=SC2086  # args are word lists on purpose
-    "$bin/mocap-track" "$seq_dir" --out "$out" --body "$seq_dir/truth/body" --init truth \
+    "$bin/mocap-track" "$seq_dir" --out "$out" --body "$seq_dir/truth/body" $init \
       $threads $args
     "$bin/mocap-eval" --result "$out" --truth "$seq_dir" --json "$out/eval.json" >/dev/null
   done
@@ -94,7 +98,8 @@ for _, config in rows:
     if config not in configs:
         configs.append(config)
 order = ["two-quadratic", "one-quadratic", "two-linear", "two-none",
-         "two-quadratic-rgb-silhouette", "two-quadratic-threads2"]
+         "two-quadratic-temporal-term", "two-quadratic-rgb-silhouette", "two-quadratic-threads2",
+         "two-auto"]
 configs.sort(key=lambda c: order.index(c) if c in order else len(order))
 
 def fmt(v, digits=1):
@@ -124,8 +129,8 @@ lines += ["", "## Per configuration", "",
           "Means over the clips; effective ratio per camera (DESIGN §1.4); failed = share of frames the",
           "failure detector flagged; ms = median ms per frame of processing (median over clips of each",
           "run's median), stage means per frame; memory = peak resident set of a run.", "",
-          "| configuration | mpjpe mm | pck@10cm | eff. ratio per camera | failed % | ms/frame (median) | preprocess | render | terms | solve | peak MB |",
-          "|---|---|---|---|---|---|---|---|---|---|---|"]
+          "| configuration | mpjpe mm | pck@10cm | eff. ratio per camera | failed % | re-init % | ms/frame (median) | preprocess | render | terms | solve | peak MB |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
 for config in configs:
     rs = [rows[(c, config)] for c in clips if (c, config) in rows]
     if not rs:
@@ -136,12 +141,19 @@ for config in configs:
     ncam = len(rs[0][1]["effective_ratio"])
     ratios = [mean([su["effective_ratio"][k] for _, su in rs]) for k in range(ncam)]
     failed = mean([100.0 * len(su["failed_frames"]) / su["frames"] for _, su in rs])
+    reinit = mean([100.0 * len(su.get("reinit_frames", [])) / su["frames"] for _, su in rs])
     ms = statistics.median([su["ms_per_frame"]["median"] for _, su in rs])
     stage = {k: mean([su["stage_ms"][k] for _, su in rs]) for k in ("preprocess", "render", "terms", "solve")}
     mem = max(su.get("peak_memory_mb", 0) for _, su in rs)
     lines.append(f"| {config} | {fmt(mp)} | {fmt(pck, 3)} | " + " / ".join(f"{r:.3f}" for r in ratios) +
-                 f" | {fmt(failed)} | {fmt(ms)} | {fmt(stage['preprocess'])} | {fmt(stage['render'])} | "
+                 f" | {fmt(failed)} | {fmt(reinit, 2)} | {fmt(ms)} | {fmt(stage['preprocess'])} | {fmt(stage['render'])} | "
                  f"{fmt(stage['terms'])} | {fmt(stage['solve'])} | {mem:.0f} |")
+lines += ["", "Configurations: `two-*` both cameras, `one-*` camera 0 only; `quadratic` / `linear` /",
+          "`none` the prediction of each frame's starting state (`--temporal`); the tracker's default",
+          "terms (depth, extra, previous, camera prior) unless named: `temporal-term` adds the temporal",
+          "term at weight 1, `rgb-silhouette` the RGB and silhouette terms; `threads2` is `--threads 2`",
+          "(renders and normal equations on two threads); `auto` is `--init auto` (the shipped detector",
+          "forest initialises frame 0 and re-initialises after failed frames) instead of `--init truth`."]
 lines += ["", "## Per clip (default configuration)", ""]
 if any((c, "two-quadratic") in rows for c in clips):
     lines += ["| clip | mpjpe mm | mpjpe13 mm | offset-corrected mm | failed frames | ms/frame median |",

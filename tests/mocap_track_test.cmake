@@ -39,7 +39,8 @@ endfunction()
 expect(1 ${TMP}/missing_seq --out ${TMP}/r --init truth)
 expect(1 ${TMP}/seq --out ${TMP}/r --init truth --cameras 0,7)
 expect(1 ${TMP}/seq --out ${TMP}/r --init truth --frames 500:600)
-expect(1 ${TMP}/seq --out ${TMP}/r --init auto)
+expect(1 ${TMP}/seq --out ${TMP}/r --init auto --detector ${TMP}/no_forest.bin)
+expect(1 ${TMP}/seq --out ${TMP}/r --init auto --detector ${TMP}/seq/rig.yaml)  # not a forest
 expect(1 ${TMP}/seq --out ${TMP}/r --init truth --body ${TMP}/no_body)
 expect(2 ${TMP}/seq --out ${TMP}/r --init truth --frames 5)
 expect(2 ${TMP}/seq --out ${TMP}/r --init truth --frames 9:3)
@@ -80,6 +81,20 @@ if(NOT mpjpe LESS 10)
 endif()
 if(NOT ratio0 GREATER 0.7)
   message(FATAL_ERROR "effective ratio of camera 0 ${ratio0}, expected > 0.7")
+endif()
+
+# --init auto (the default) with the shipped detector: the same bound.
+expect(0 ${TMP}/seq --out ${TMP}/ra ${BODY} --threads 1)
+execute_process(COMMAND ${EVAL} --result ${TMP}/ra --truth ${TMP}/seq --json ${TMP}/eval_auto.json
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "mocap-eval failed (${rc}):\n${err}")
+endif()
+file(READ ${TMP}/eval_auto.json metrics)
+string(JSON mpjpe GET "${metrics}" mpjpe_mm)
+message(STATUS "--init auto: mpjpe ${mpjpe} mm")
+if(NOT mpjpe LESS 10)
+  message(FATAL_ERROR "--init auto: mean joint error ${mpjpe} mm, expected < 10 mm")
 endif()
 
 # One camera, a sub-range and the overlay pictures: still a complete result.

@@ -308,6 +308,23 @@ Status EvaluateRun(const std::string& result_dir, const std::string& truth,
     return Status::Error(truth_path + ": no such file (the sequence has no ground truth)");
   }
   MOCAP_RETURN_IF_ERROR(ReadJointsCsv(truth_path, &truth_track));
+  if (options.begin_frame > 0 || options.end_frame >= 0) {
+    JointTrack range;
+    range.joint_names = result_track.joint_names;
+    for (int k = 0; k < result_track.num_frames(); ++k) {
+      const int frame = result_track.frames[k];
+      if (frame < options.begin_frame || (options.end_frame >= 0 && frame >= options.end_frame)) {
+        continue;
+      }
+      range.AddFrame(frame, result_track.times[k], result_track.positions[k]);
+    }
+    if (range.num_frames() == 0) {
+      return Status::Error(result_path + ": no frame in the range " +
+                           std::to_string(options.begin_frame) + ":" +
+                           (options.end_frame >= 0 ? std::to_string(options.end_frame) : ""));
+    }
+    result_track = std::move(range);
+  }
   EvalReport out;
   MOCAP_RETURN_IF_ERROR(
       EvaluateNamed(result_track, truth_track, options, result_path, truth_path, &out));

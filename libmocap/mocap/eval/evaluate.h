@@ -25,6 +25,10 @@ struct EvalOptions {
   Align align = Align::kNone;
   // PCK threshold: a joint estimate counts as correct within this distance (DESIGN: 10 cm).
   double pck_threshold_m = 0.10;
+  // Only result frames with begin_frame <= frame < end_frame (end_frame < 0: no upper bound)
+  // are evaluated (EvaluateRun), e.g. the frames after a recovery.
+  int begin_frame = 0;
+  int end_frame = -1;
 };
 
 // What RESULT/summary.json holds (DESIGN.md §5); every part optional.

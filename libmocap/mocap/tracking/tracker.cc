@@ -5,6 +5,7 @@
 #include <cmath>
 #include <utility>
 
+#include <Eigen/SVD>
 #include <glog/logging.h>
 
 #include "mocap/detection/pose_detector.h"
@@ -29,6 +30,13 @@ TrackerOptions::TrackerOptions() : terms(DefaultTermConfigs()) {
   for (TermConfig& config : terms) {
     if (config.name == "previous" || config.name == "temporal") config.weight = 1.0;
   }
+  // The temporal term (q_{i+1} - 2 q_i + q_{i-1} against the predicted q_{i+1}) is left out:
+  // over the 7 clips of bench/tracking_results.sh it raised the mean error from 2.9 to 3.7 mm
+  // with quadratic prediction (the prediction itself, the frame's starting state, is what
+  // helps: 2.9 mm against 3.3 mm with none). `--weights temporal=W` adds it back.
+  terms.erase(std::remove_if(terms.begin(), terms.end(),
+                             [](const TermConfig& config) { return config.name == "temporal"; }),
+              terms.end());
   // The world floor (y = 0) through the calibrated extrinsics: exact for a calibrated rig, and
   // no RANSAC fit that a large person in view could mislead.
   preprocess.floor = FloorSource::kExtrinsics;
@@ -46,6 +54,9 @@ Status TrackerOptions::Validate() const {
     return Status::Error("expected_region_radius_m must be positive");
   }
   if (threads < 1) return Status::Error("threads must be at least 1");
+  if (!(min_detected_ratio >= 0.0 && min_detected_ratio <= 1.0) || redetect_frames < 0) {
+    return Status::Error("min_detected_ratio must be in [0, 1] and redetect_frames >= 0");
+  }
   if (terms.empty()) return Status::Error("no energy terms");
   TermRegistry registry;
   MOCAP_RETURN_IF_ERROR(RegisterBuiltinTerms(term_options, &registry));
@@ -101,8 +112,16 @@ Status Tracker::Init() {
   for (const auto& term : terms_) term_pointers_.push_back(term.get());
 
   preprocessors_.clear();
+  detection_preprocessors_.clear();
+  // Detection frames are preprocessed without temporal denoising (there is no history to trust)
+  // and with a wider floor margin: without a background, the floor's noisy far pixels rise a
+  // few centimetres above y = 0 and would join the feet into one large component.
+  PreprocessOptions detection_options = options_.preprocess;
+  detection_options.temporal_denoise = false;
+  detection_options.floor_margin_m = std::max(detection_options.floor_margin_m, 0.1);
   for (const Camera& camera : cameras_) {
     preprocessors_.push_back(std::make_unique<Preprocessor>(camera, options_.preprocess));
+    detection_preprocessors_.push_back(std::make_unique<Preprocessor>(camera, detection_options));
   }
   observations_.assign(cameras_.size(), PreprocessedFrame());
   final_maps_.assign(cameras_.size(), RenderMaps());
@@ -126,6 +145,25 @@ Status Tracker::Init() {
     predictor_options.rotation_vector_offsets.push_back(layout_.CameraOffset(c));
   }
   predictor_ = PolynomialPredictor(predictor_options);
+
+  // The point the cameras look at: nearest (least squares) to every optical axis; with one
+  // camera (or parallel axes) 2.5 m in front of the first.
+  {
+    Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    for (const Camera& camera : cameras_) {
+      const Eigen::Vector3d origin = camera.world_from_camera.translation();
+      const Eigen::Vector3d axis = camera.world_from_camera.linear().col(2).normalized();
+      const Eigen::Matrix3d projector = Eigen::Matrix3d::Identity() - axis * axis.transpose();
+      a += projector;
+      b += projector * origin;
+    }
+    const Eigen::Vector3d ahead = cameras_[0].world_from_camera * Eigen::Vector3d(0, 0, 2.5);
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const double condition = svd.singularValues()(2) / std::max(svd.singularValues()(0), 1e-12);
+    capture_centre_ = condition > 1e-3 ? Eigen::Vector3d(svd.solve(b)) : ahead;
+    if (!capture_centre_.allFinite()) capture_centre_ = ahead;
+  }
 
   context_ = EnergyContext();
   context_.body = &body_;
@@ -333,7 +371,14 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
     result->effective_ratio.push_back(counts[c].effective_ratio());
   }
   result->times.render += MillisecondsSince(check_start);
-  result->failure = detector_.Decide(counts, body_.skeleton, context_.pose);
+  // A camera that delivered no depth at all this frame (unplugged, dark) says nothing about the
+  // fit: the verdict comes from the others (unless none has depth).
+  std::vector<RegionCounts> seeing;
+  for (int c = 0; c < num_cameras(); ++c) {
+    if (observations_[c].num_valid > 0) seeing.push_back(counts[c]);
+  }
+  result->failure =
+      detector_.Decide(seeing.empty() ? counts : seeing, body_.skeleton, context_.pose);
 
   result->state = context_.state;
   result->joints.clear();
@@ -359,7 +404,13 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
     predictor_.Reset();
     context_.history.Clear();
   }
-  reinitialise_ = result->failure.failed && pose_detector_ != nullptr;
+  if (result->detected) frames_since_detection_ = 0;
+  ++frames_since_detection_;
+  double mean_ratio = 0.0;
+  for (double ratio : result->effective_ratio) mean_ratio += ratio / num_cameras();
+  reinitialise_ = pose_detector_ != nullptr &&
+                  (result->failure.failed || (frames_since_detection_ <= options_.redetect_frames &&
+                                              mean_ratio < options_.min_detected_ratio));
   Status added = predictor_.Add(time, context_.state);
   if (!added.ok()) return added.WithContext("prediction");
   context_.history.Push(time, context_.state, options_.prediction_window + 1);
@@ -368,39 +419,97 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   return Status::Ok();
 }
 
+Status Tracker::PreprocessForDetection(const std::vector<const DepthImage*>& depths,
+                                       bool learned_background) {
+  for (int c = 0; c < num_cameras(); ++c) {
+    const bool learned = learned_background && c < static_cast<int>(backgrounds_.size()) &&
+                         !backgrounds_[c].empty();
+    const CameraIntrinsics& k = cameras_[c].intrinsics;
+    Preprocessor& preprocessor = *detection_preprocessors_[c];
+    const Status set = preprocessor.SetBackground(
+        learned ? backgrounds_[c] : FloatImage(k.width, k.height, 0.0f));
+    CHECK(set.ok()) << set.message();  // the size was checked in SetBackground
+    if (learned_background) {
+      preprocessor.ClearExpectedRegion();
+    } else {
+      preprocessor.ClearExpectedRegion();
+    }
+    const DepthImage* depth = depths[c];
+    if (!learned_background) {
+      // Only what stands within the capture cylinder (detection_region_radius_m about the
+      // vertical through the point the cameras look at): the walls of a room go, the person
+      // stays.
+      masked_depth_ = *depths[c];
+      const double radius2 = options_.detection_region_radius_m *
+                             options_.detection_region_radius_m;
+      const Eigen::Isometry3d& world_from_camera = cameras_[c].world_from_camera;
+      for (int y = 0; y < k.height; ++y) {
+        uint16_t* row = masked_depth_.row(y);
+        for (int x = 0; x < k.width; ++x) {
+          if (row[x] == 0) continue;
+          const Eigen::Vector3d p =
+              world_from_camera * k.Unproject(Eigen::Vector2d(x, y), 0.001 * row[x]);
+          const double dx = p.x() - capture_centre_.x(), dz = p.z() - capture_centre_.z();
+          if (dx * dx + dz * dz > radius2) row[x] = 0;
+        }
+      }
+      depth = &masked_depth_;
+    }
+    const Status status = preprocessor.Process(*depth, &observations_[c]);
+    if (!status.ok()) return status.WithContext("camera " + cameras_[c].name);
+  }
+  return Status::Ok();
+}
+
 Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths,
                                     TrackerFrameResult* result) {
   const auto start = std::chrono::steady_clock::now();
-  // The learned backgrounds as they are (clearing them needs a pose; Initialise below has the
-  // next ApplyBackgrounds clear them around the chosen one). The person is wherever the largest
-  // foreground component is: there is no prediction to search near.
-  for (int c = 0; c < num_cameras() && c < static_cast<int>(backgrounds_.size()); ++c) {
-    if (backgrounds_[c].empty()) continue;
-    const Status status = preprocessors_[c]->SetBackground(backgrounds_[c]);
-    CHECK(status.ok()) << status.message();  // the size was checked in SetBackground
+  // Candidates from two foregrounds: without any background, the largest component within
+  // detection_region_radius_m of the point the cameras look at (everything off the floor and
+  // nearer than the walls), and with the learned backgrounds as they are (the largest
+  // component). The learned background holds the person wherever they stood still through most
+  // of the sequence, and the first misses a person away from the centre or next to clutter;
+  // each candidate is then scored against the first foreground, which holds all of a person in
+  // the middle of the rig, so the scores compare.
+  std::vector<BodyPose> candidates;
+  Status last_error = Status::Ok();
+  MOCAP_RETURN_IF_ERROR(PreprocessForDetection(depths, false));
+  reference_observations_ = observations_;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    if (attempt == 1) {
+      if (backgrounds_.empty()) break;
+      MOCAP_RETURN_IF_ERROR(PreprocessForDetection(depths, true));
+    }
+    std::vector<const FloatImage*> observed_depths;
+    std::vector<const LabelImage*> foregrounds;
+    for (int c = 0; c < num_cameras(); ++c) {
+      observed_depths.push_back(&observations_[c].depth);
+      foregrounds.push_back(&observations_[c].foreground);
+    }
+    PoseDetection detection;
+    const Status status =
+        pose_detector_->Detect(cameras_, observed_depths, foregrounds, &detection);
+    if (!status.ok()) {
+      last_error = status;
+      continue;
+    }
+    for (int k = 0; k < static_cast<int>(detection.candidates.size()) &&
+                    k < options_.detection_candidates;
+         ++k) {
+      candidates.push_back(detection.candidates[k]);
+    }
   }
-  std::vector<const FloatImage*> observed_depths;
-  std::vector<const LabelImage*> foregrounds;
-  for (int c = 0; c < num_cameras(); ++c) {
-    preprocessors_[c]->ClearExpectedRegion();
-    preprocessors_[c]->ResetTemporalFilter();
-    Status status = preprocessors_[c]->Process(*depths[c], &observations_[c]);
-    if (!status.ok()) return status.WithContext("camera " + cameras_[c].name);
-    observed_depths.push_back(&observations_[c].depth);
-    foregrounds.push_back(&observations_[c].foreground);
+  if (candidates.empty()) {
+    return last_error.ok() ? Status::Error("the pose detector found nobody") : last_error;
   }
-  PoseDetection detection;
-  MOCAP_RETURN_IF_ERROR(pose_detector_->Detect(cameras_, observed_depths, foregrounds, &detection));
 
-  // Solve from each candidate (with the prediction terms off: no history) and keep the one that
-  // explains the most of every camera's view.
-  const int max_candidates = 4;
+  // Solve from each candidate (no history: the prediction terms are off) against the reference
+  // foreground and keep the one that explains the most of every camera's view.
+  observations_ = reference_observations_;
   double best_ratio = -1.0;
   Eigen::VectorXd best_state;
   context_.history.Clear();
-  for (size_t k = 0; k < detection.candidates.size() && static_cast<int>(k) < max_candidates;
-       ++k) {
-    BodyPose pose = detection.candidates[k];
+  for (BodyPose pose : candidates) {
     body_.skeleton.ClampToLimits(&pose);
     const Eigen::VectorXd state = StateFromBodyPose(layout_, pose);
     context_.SetCorrectionPivot(state.head<3>());

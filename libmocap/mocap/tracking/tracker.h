@@ -30,9 +30,10 @@ class PoseDetector;
 struct TrackerOptions {
   TrackerOptions();
 
-  // The energy terms and their weights: DefaultTermConfigs (the paper's) with previous and
-  // temporal lowered to 1 (tuned, docs/tracking.md). A "temporal" entry is dropped when
-  // `temporal` is kNone, "camera_prior" with one camera.
+  // The energy terms and their weights: DefaultTermConfigs (the paper's) with previous lowered
+  // to 1 and the temporal term left out (tuned, docs/tracking.md; a "temporal" entry added back
+  // gets the polynomial's order). A "temporal" entry is dropped when `temporal` is kNone,
+  // "camera_prior" with one camera.
   std::vector<TermConfig> terms;
   // Options of the built-in terms; temporal.order is set from `temporal`.
   BuiltinTermOptions term_options;
@@ -56,6 +57,17 @@ struct TrackerOptions {
   double background_clear_depth_m = 0.3;
   // Radius around the predicted pelvis in which the person's foreground component is looked for.
   double expected_region_radius_m = 1.2;
+  // After a detection, while the tracked frames' mean effective ratio over the cameras stays
+  // below this, the detector runs again on the next frame, for at most redetect_frames frames:
+  // a poor first detection (wrong heading, limbs swapped) is replaced as soon as a better one
+  // comes, rather than tracked until it fails outright.
+  double min_detected_ratio = 0.5;
+  int redetect_frames = 10;
+  // Detection: the best detection_candidates fits of each of the two foregrounds tried are
+  // solved; the background-free foreground keeps only what stands within this horizontal
+  // radius of the point the cameras look at.
+  int detection_candidates = 2;
+  double detection_region_radius_m = 1.2;
   // Threads of the body renders (over image rows) and of the depth and extra terms'
   // normal equations (fixed chunks summed in order: results do not depend on scheduling);
   // 1 = single-threaded.
@@ -154,8 +166,17 @@ class Tracker {
   // Runs the detector on the frame and Initialise()s from its best candidate.
   Status DetectAndInitialise(const std::vector<const DepthImage*>& depths,
                              TrackerFrameResult* result);
+  // Preprocesses every camera for detection: with the learned backgrounds (no search region),
+  // or with none and the search region around capture_centre_.
+  Status PreprocessForDetection(const std::vector<const DepthImage*>& depths,
+                                bool learned_background);
+  std::vector<PreprocessedFrame> reference_observations_;
+  std::vector<std::unique_ptr<Preprocessor>> detection_preprocessors_;
+  DepthImage masked_depth_;
   PoseDetector* pose_detector_ = nullptr;
-  bool reinitialise_ = false;  // the last frame failed: detect again
+  Eigen::Vector3d capture_centre_ = Eigen::Vector3d::Zero();  // where the cameras look
+  bool reinitialise_ = false;  // the last frame failed (or fitted poorly after a detection)
+  int frames_since_detection_ = 1 << 30;
 
   std::vector<FloatImage> backgrounds_;  // as set; empty = none
   bool backgrounds_pending_ = false;

@@ -1,0 +1,58 @@
+# Automatic (re-)initialisation end to end (docs/tracking.md, issue: pose detection): with the
+# shipped detector forest and --init auto, a 3-s wave (Kinect v1 noise)
+#  - in which the person leaves every camera's view for a second (frames 30-59) is tracked again
+#    within 5 frames of coming back: frames 65-89 within a joint-error bound, a re-initialisation
+#    at frame 60 listed in summary.json;
+#  - in which camera cam1 goes dark for 20 frames (30-49) keeps being tracked by cam0 and is
+#    within the bound from frame 55 on.
+set(TRACK ${BINARY_DIR}/bin/mocap-track)
+set(SYNTH ${BINARY_DIR}/bin/mocap-synth)
+set(EVAL ${BINARY_DIR}/bin/mocap-eval)
+set(TMP ${BINARY_DIR}/tests/mocap_track_recovery_test)
+foreach(tool ${TRACK} ${SYNTH} ${EVAL})
+  if(NOT EXISTS ${tool})
+    message(FATAL_ERROR "${tool} is not built")
+  endif()
+endforeach()
+if(NOT EXISTS ${SOURCE_DIR}/data/detector/parts.forest)
+  message(FATAL_ERROR "the shipped detector forest data/detector/parts.forest is missing")
+endif()
+file(REMOVE_RECURSE ${TMP})
+file(MAKE_DIRECTORY ${TMP})
+
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${ARGN}: exit ${rc}\n${out}${err}")
+  endif()
+endfunction()
+
+function(check_recovery name from bound)
+  run(${TRACK} ${TMP}/${name} --out ${TMP}/${name}_result --body ${TMP}/${name}/truth/body
+      --init auto --threads 1)
+  run(${EVAL} --result ${TMP}/${name}_result --truth ${TMP}/${name} --frames ${from}:
+      --json ${TMP}/${name}_eval.json)
+  file(READ ${TMP}/${name}_eval.json metrics)
+  string(JSON mpjpe GET "${metrics}" mpjpe_mm)
+  file(READ ${TMP}/${name}_result/summary.json summary)
+  string(JSON reinit GET "${summary}" reinit_frames)
+  string(JSON failed GET "${summary}" failed_frames)
+  message(STATUS "${name}: frames ${from}-89 mpjpe ${mpjpe} mm; re-initialised ${reinit}")
+  if(NOT mpjpe LESS ${bound})
+    message(FATAL_ERROR "${name}: mean joint error ${mpjpe} mm from frame ${from}, expected < "
+                        "${bound} mm (failed frames ${failed}, re-initialised ${reinit})")
+  endif()
+  set(reinit "${reinit}" PARENT_SCOPE)
+endfunction()
+
+run(${SYNTH} --motion builtin:wave --out ${TMP}/absent --frames 90 --noise kinect-v1 --seed 4
+    --absent 30:60)
+check_recovery(absent 65 20)
+string(FIND "${reinit}" "60" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "absent: no re-initialisation at frame 60 (re-initialised ${reinit})")
+endif()
+
+run(${SYNTH} --motion builtin:wave --out ${TMP}/dark --frames 90 --noise kinect-v1 --seed 4
+    --dark cam1=30:50)
+check_recovery(dark 55 20)
