@@ -204,6 +204,7 @@ int Run(int argc, char** argv) {
   for (const TermConfig& config : options.terms) {
     if (config.name == "rgb" && config.weight > 0.0) source_options.read_color = true;
   }
+  if (!overlay_dir.empty()) source_options.read_color = true;  // the colour overlay
   SequenceFrameSource source;
   Status status = source.Open(seq, source_options);
   if (!status.ok()) return ReportStatus(kTool, status);
@@ -361,10 +362,17 @@ int Run(int argc, char** argv) {
     }
     for (size_t k = 0; k < selected.size() && !overlay_dir.empty(); ++k) {
       tracker.RenderOverlay(static_cast<int>(k), &overlay);
-      status = WriteColorPng(JoinPath(JoinPath(overlay_dir, rig.cameras[selected[k]].camera.name),
-                                      FrameFileName(frame.index)),
-                             overlay);
+      const std::string camera_dir =
+          JoinPath(overlay_dir, rig.cameras[selected[k]].camera.name);
+      status = WriteColorPng(JoinPath(camera_dir, FrameFileName(frame.index)), overlay);
       if (!status.ok()) return ReportStatus(kTool, status);
+      const CameraFrame& camera_frame = frame.cameras[selected[k]];
+      if (camera_frame.has_color && rig.cameras[selected[k]].color_registered) {
+        tracker.RenderColorOverlay(static_cast<int>(k), camera_frame.color, &overlay);
+        status = WriteColorPng(JoinPath(camera_dir, "color_" + FrameFileName(frame.index)),
+                               overlay);
+        if (!status.ok()) return ReportStatus(kTool, status);
+      }
     }
     joints.AddFrame(frame.index, time, result.joints);
     poses.AddFrame(frame.index, time, result.state);

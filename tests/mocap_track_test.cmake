@@ -100,8 +100,10 @@ endif()
 # One camera, a sub-range and the overlay pictures: still a complete result.
 expect(0 ${TMP}/seq --out ${TMP}/r1 ${BODY} --init truth --cameras 0 --frames 5:15 --temporal linear
        --overlay ${TMP}/overlay)
-if(NOT EXISTS ${TMP}/overlay/cam0/000014.png OR EXISTS ${TMP}/overlay/cam1)
-  message(FATAL_ERROR "--overlay: expected ${TMP}/overlay/cam0/000014.png only")
+if(NOT EXISTS ${TMP}/overlay/cam0/000014.png OR NOT EXISTS ${TMP}/overlay/cam0/color_000014.png
+   OR EXISTS ${TMP}/overlay/cam1)
+  message(FATAL_ERROR "--overlay: expected ${TMP}/overlay/cam0/000014.png and color_000014.png "
+                      "only")
 endif()
 file(READ ${TMP}/r1/summary.json summary)
 string(JSON frames GET "${summary}" frames)

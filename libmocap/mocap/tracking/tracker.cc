@@ -578,6 +578,40 @@ void Tracker::RenderOverlay(int camera, ColorImage* image) {
   }
 }
 
+void Tracker::RenderColorOverlay(int camera, const ColorImage& color, ColorImage* image) {
+  CHECK(ready_ && camera >= 0 && camera < num_cameras());
+  const int width = cameras_[camera].intrinsics.width, height = cameras_[camera].intrinsics.height;
+  CHECK(color.width() == width && color.height() == height);
+  body_renderer_->UpdateBody(context_.vertices);
+  body_renderer_->Render(context_.cameras[camera].render_camera, 1, &check_maps_);
+  // One colour per part, spread round the hue circle.
+  static const Rgb8 kPartColours[kNumParts] = {
+      {230, 25, 75},  {60, 180, 75},  {255, 225, 25}, {0, 130, 200},  {245, 130, 48},
+      {145, 30, 180}, {70, 240, 240}, {240, 50, 230}, {210, 245, 60}, {250, 190, 190},
+      {0, 128, 128},  {230, 190, 255}, {170, 110, 40}, {255, 250, 200}, {128, 0, 0},
+      {170, 255, 195}};
+  *image = color;
+  auto inside = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < width && y < height && check_maps_.silhouette(x, y) != 0;
+  };
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      if (!inside(x, y)) continue;
+      Rgb8& pixel = (*image)(x, y);
+      if (!inside(x - 1, y) || !inside(x + 1, y) || !inside(x, y - 1) || !inside(x, y + 1)) {
+        pixel = Rgb8{255, 255, 255};
+        continue;
+      }
+      const uint8_t part = check_maps_.part(x, y);
+      if (part >= kNumParts) continue;
+      const Rgb8& tint = kPartColours[part];
+      pixel.r = static_cast<uint8_t>((pixel.r + tint.r) / 2);
+      pixel.g = static_cast<uint8_t>((pixel.g + tint.g) / 2);
+      pixel.b = static_cast<uint8_t>((pixel.b + tint.b) / 2);
+    }
+  }
+}
+
 Status LearnBackgrounds(const SequenceReader& reader, const std::vector<int>& cameras,
                         const BackgroundModelOptions& options,
                         std::vector<FloatImage>* backgrounds) {

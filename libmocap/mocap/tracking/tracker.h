@@ -153,6 +153,9 @@ class Tracker {
   // tinted by region (DESIGN.md §1.4): 1 green, 2 yellow, 3 (rendered only) red, 4 (observed
   // only) blue.
   void RenderOverlay(int camera, ColorImage* image);
+  // The same over camera c's colour image (registered to depth, the camera's size; CHECKed): the
+  // model's parts tinted in, its outline drawn white, like the paper's Fig. 1d.
+  void RenderColorOverlay(int camera, const ColorImage& color, ColorImage* image);
 
  private:
   const BodyModel& body_;
