@@ -11,9 +11,9 @@
 namespace mocap {
 namespace {
 
-// Noise-free depth images (uint16 mm) of the body at `pose` in every camera.
-std::vector<DepthImage> RenderDepths(const BodyModel& body, const BodyPose& pose,
-                                     const std::vector<Camera>& cameras) {
+// The body at `pose` rendered (noise-free) into every camera.
+std::vector<RenderMaps> RenderAll(const BodyModel& body, const BodyPose& pose,
+                                  const std::vector<Camera>& cameras) {
   auto renderer = energy_test::MakeBodyRenderer(body);
   PosedSkeleton posed;
   posed.Compute(body.skeleton, pose);
@@ -21,12 +21,18 @@ std::vector<DepthImage> RenderDepths(const BodyModel& body, const BodyPose& pose
   SkinVertices(body, posed, &vertices);
   renderer->UpdateVertices(0, vertices);
   renderer->Commit();
-  std::vector<DepthImage> depths;
-  for (const Camera& camera : cameras) {
-    RenderMaps maps;
-    renderer->Render(camera, RenderOptions(), &maps);
-    depths.push_back(maps.depth_mm);
+  std::vector<RenderMaps> all(cameras.size());
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    renderer->Render(cameras[c], RenderOptions(), &all[c]);
   }
+  return all;
+}
+
+// Noise-free depth images (uint16 mm) of the body at `pose` in every camera.
+std::vector<DepthImage> RenderDepths(const BodyModel& body, const BodyPose& pose,
+                                     const std::vector<Camera>& cameras) {
+  std::vector<DepthImage> depths;
+  for (const RenderMaps& maps : RenderAll(body, pose, cameras)) depths.push_back(maps.depth_mm);
   return depths;
 }
 
@@ -34,18 +40,12 @@ std::vector<DepthImage> RenderDepths(const BodyModel& body, const BodyPose& pose
 // texture moves with the body and has corners to track), grey background.
 std::vector<ColorImage> RenderColors(const BodyModel& body, const BodyPose& pose,
                                      const std::vector<Camera>& cameras) {
-  auto renderer = energy_test::MakeBodyRenderer(body);
-  PosedSkeleton posed;
-  posed.Compute(body.skeleton, pose);
-  Eigen::Matrix3Xd vertices;
-  SkinVertices(body, posed, &vertices);
-  renderer->UpdateVertices(0, vertices);
-  renderer->Commit();
+  const std::vector<RenderMaps> all = RenderAll(body, pose, cameras);
   std::vector<ColorImage> colors;
-  for (const Camera& camera : cameras) {
-    RenderMaps maps;
-    renderer->Render(camera, RenderOptions(), &maps);
-    ColorImage image(camera.intrinsics.width, camera.intrinsics.height, Rgb8{90, 90, 90});
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    const RenderMaps& maps = all[c];
+    ColorImage image(cameras[c].intrinsics.width, cameras[c].intrinsics.height,
+                     Rgb8{90, 90, 90});
     for (int y = 0; y < image.height(); ++y) {
       for (int x = 0; x < image.width(); ++x) {
         const int triangle = maps.triangle(x, y);
