@@ -1,5 +1,5 @@
 # Benchmarks: Google Benchmark binaries in build/bin (never timed assertions in tests).
-foreach(bench render_bench body_pictures energy_bench part_forest_bench)
+foreach(bench render_bench body_pictures energy_bench part_forest_bench detection_bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${bench}.cc)
     add_executable(${bench} ${bench}.cc)
     target_compile_options(${bench} PRIVATE ${MOCAP_WARNING_FLAGS})

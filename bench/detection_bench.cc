@@ -1,0 +1,128 @@
+// Detection alone (issue "pose detection"): every Nth frame of a sequence detected independently
+// from both cameras — the background-free foreground inside the capture cylinder (as the tracker
+// prepares it for detection), the shipped forest, joint proposals and the skeleton fit, taking
+// the fit with the lowest cost (no tracking energy) — against the truth joints. Prints the mean
+// joint error and the median milliseconds per frame (preprocessing excluded, one thread).
+//
+//   build/bin/detection_bench SEQ [EVERY=5] [FOREST=data/detector/parts.forest]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mocap/body/body_io.h"
+#include "mocap/detection/pose_detector.h"
+#include "mocap/io/file_util.h"
+#include "mocap/io/motion_csv.h"
+#include "mocap/io/sequence.h"
+#include "mocap/preprocess/preprocessor.h"
+
+namespace {
+
+int Fail(const mocap::Status& status) {
+  std::fprintf(stderr, "detection_bench: %s\n", status.message().c_str());
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace mocap;
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: detection_bench SEQ [EVERY] [FOREST]\n");
+    return 2;
+  }
+  const std::string seq = argv[1];
+  const int every = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
+  const std::string forest_path = argc > 3 ? argv[3] : "data/detector/parts.forest";
+  SequenceReader reader;
+  Status status = reader.Open(seq);
+  if (!status.ok()) return Fail(status);
+  BodyModel body;
+  status = LoadBody(JoinPath(JoinPath(seq, "truth"), "body"), "", &body);
+  if (!status.ok()) return Fail(status);
+  PartForest forest;
+  status = forest.Read(forest_path);
+  if (!status.ok()) return Fail(status);
+  JointTrack truth;
+  status = reader.ReadTruth(&truth);
+  if (!status.ok()) return Fail(status);
+
+  std::vector<Camera> cameras;
+  std::vector<std::unique_ptr<Preprocessor>> preprocessors;
+  PreprocessOptions options;
+  options.temporal_denoise = false;
+  options.floor = FloorSource::kExtrinsics;
+  options.floor_margin_m = 0.1;
+  for (const RigCamera& camera : reader.rig().cameras) {
+    cameras.push_back(camera.camera);
+    preprocessors.push_back(std::make_unique<Preprocessor>(camera.camera, options));
+  }
+  // The point the cameras look at (the tracker's capture centre): their axes' midpoint here.
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const Camera& camera : cameras) {
+    centre += camera.world_from_camera * Eigen::Vector3d(0, 0, 2.5);
+  }
+  centre /= static_cast<double>(cameras.size());
+  const double radius = 1.2;
+
+  PoseDetector detector(&forest, &body);
+  std::vector<PreprocessedFrame> frames(cameras.size());
+  std::vector<double> errors, milliseconds;
+  DepthImage depth;
+  for (int f = 0; f < truth.num_frames(); f += every) {
+    std::vector<const FloatImage*> depths;
+    std::vector<const LabelImage*> masks;
+    for (size_t c = 0; c < cameras.size(); ++c) {
+      status = reader.ReadDepth(static_cast<int>(c), truth.frames[f], &depth);
+      if (!status.ok()) return Fail(status);
+      const CameraIntrinsics& k = cameras[c].intrinsics;
+      for (int y = 0; y < k.height; ++y) {
+        for (int x = 0; x < k.width; ++x) {
+          uint16_t& z = depth(x, y);
+          if (z == 0) continue;
+          const Eigen::Vector3d p =
+              cameras[c].world_from_camera * k.Unproject(Eigen::Vector2d(x, y), 0.001 * z);
+          const double dx = p.x() - centre.x(), dz = p.z() - centre.z();
+          if (dx * dx + dz * dz > radius * radius) z = 0;
+        }
+      }
+      status = preprocessors[c]->Process(depth, &frames[c]);
+      if (!status.ok()) return Fail(status);
+      depths.push_back(&frames[c].depth);
+      masks.push_back(&frames[c].foreground);
+    }
+    const auto start = std::chrono::steady_clock::now();
+    PoseDetection detection;
+    status = detector.Detect(cameras, depths, masks, &detection);
+    milliseconds.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
+    if (!status.ok()) {
+      std::fprintf(stderr, "frame %d: %s\n", truth.frames[f], status.message().c_str());
+      continue;
+    }
+    PosedSkeleton posed;
+    posed.Compute(body.skeleton, detection.candidates[0]);
+    double sum = 0.0;
+    for (size_t j = 0; j < truth.joint_names.size(); ++j) {
+      const int site = body.skeleton.SiteIndex(truth.joint_names[j]);
+      sum += (posed.SitePosition(body.skeleton.sites()[site]) - truth.positions[f][j]).norm();
+    }
+    errors.push_back(1000.0 * sum / truth.joint_names.size());
+  }
+  if (errors.empty()) return Fail(Status::Error(seq + ": no frame detected"));
+  std::vector<double> sorted = errors;
+  std::sort(sorted.begin(), sorted.end());
+  std::sort(milliseconds.begin(), milliseconds.end());
+  double mean = 0.0;
+  for (double e : errors) mean += e / errors.size();
+  std::printf("%s: %zu frames detected of %zu; mean joint error %.1f mm (median %.1f); "
+              "%.1f ms per frame (median, detection without preprocessing)\n",
+              seq.c_str(), errors.size(), milliseconds.size(), mean, sorted[sorted.size() / 2],
+              milliseconds[milliseconds.size() / 2]);
+  return 0;
+}
