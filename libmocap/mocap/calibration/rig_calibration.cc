@@ -86,6 +86,10 @@ bool RigCalibrationOptions::IsValid(std::string* error) const {
     *error = "frame range must have 0 <= begin < end";
     return false;
   }
+  if (!(max_icp_change_deg > 0) || !(max_icp_change_m > 0)) {
+    *error = "max_icp_change_deg and max_icp_change_m must be positive";
+    return false;
+  }
   if (icp_frames < 1) {
     *error = "icp_frames must be >= 1";
     return false;
@@ -101,14 +105,18 @@ std::string RigCalibrationReport::Text() const {
       text << camera.camera << ": reference\n";
       continue;
     }
-    const Eigen::Isometry3d change =
-        camera.reference_from_camera_skeleton.inverse() * camera.reference_from_camera;
     text << camera.camera << ": skeleton stage: " << camera.skeleton_frames << " frames, "
          << camera.skeleton.BriefReport() << "\n"
          << camera.camera << ": ICP stage: " << camera.icp_frames << " frames, "
-         << camera.icp.BriefReport() << "; moved the skeleton estimate by "
-         << AngleDeg(change.linear()) << " deg, " << 1000.0 * change.translation().norm()
-         << " mm\n";
+         << camera.icp.BriefReport();
+    if (camera.icp_accepted) {
+      const Eigen::Isometry3d change =
+          camera.reference_from_camera_skeleton.inverse() * camera.reference_from_camera;
+      text << "; moved the skeleton estimate by " << AngleDeg(change.linear()) << " deg, "
+           << 1000.0 * change.translation().norm() << " mm\n";
+    } else {
+      text << "; not used (did not converge or moved too far): the skeleton estimate stands\n";
+    }
   }
   if (world_frame_index >= 0) {
     text << "world frame: floor and hips of frame " << world_frame_index << "\n";
@@ -199,6 +207,12 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     camera_report.icp_frames = count;
     status = AlignPointToPlane(frames, options.icp, &estimate, &camera_report.icp);
     if (!status.ok()) return status.WithContext(where + "ICP stage");
+    const Eigen::Isometry3d change =
+        camera_report.reference_from_camera_skeleton.inverse() * estimate;
+    camera_report.icp_accepted = camera_report.icp.converged &&
+                                 AngleDeg(change.linear()) <= options.max_icp_change_deg &&
+                                 change.translation().norm() <= options.max_icp_change_m;
+    if (!camera_report.icp_accepted) estimate = camera_report.reference_from_camera_skeleton;
     camera_report.reference_from_camera = estimate;
     reference_from_camera[c] = estimate;
   }

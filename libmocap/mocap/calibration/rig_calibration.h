@@ -35,6 +35,12 @@ struct RigCalibrationOptions {
   DepthCloudOptions source_cloud;  // the camera being calibrated (stride 3 by default)
   DepthCloudOptions target_cloud;  // the reference (stride 2)
   IcpOptions icp;
+  // The ICP refinement is kept only when it converged and moved the skeleton estimate by at most
+  // this much (about twice the skeleton stage's error on biased joints): on rigs of 120 degrees
+  // and more, whole-view ICP was seen to slide far from an exact start without converging
+  // (docs/calibration.md), and then the skeleton estimate is the better answer.
+  double max_icp_change_deg = 5.0;
+  double max_icp_change_m = 0.15;
   // Fitted to the reference's up-facing pixels only; inliers within 1.5 cm, 1000 hypotheses.
   FloorFitOptions floor;
   WorldFrameOptions world;
@@ -51,7 +57,10 @@ struct CameraCalibrationReport {
   Eigen::Isometry3d reference_from_camera_skeleton = Eigen::Isometry3d::Identity();
   int icp_frames = 0;
   IcpSummary icp;
-  Eigen::Isometry3d reference_from_camera = Eigen::Isometry3d::Identity();  // after ICP
+  // False when the ICP result was not used: it did not converge, or it moved the skeleton
+  // estimate by more than max_icp_change_deg / max_icp_change_m.
+  bool icp_accepted = false;
+  Eigen::Isometry3d reference_from_camera = Eigen::Isometry3d::Identity();  // the result
 };
 
 struct RigCalibrationReport {

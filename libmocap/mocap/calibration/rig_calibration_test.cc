@@ -86,6 +86,7 @@ TEST_F(RigCalibrationTest, RecoversTheRigFromJointsAndDepth) {
   EXPECT_TRUE(report.cameras[0].reference);
   EXPECT_EQ(report.cameras[1].skeleton_frames, 120);
   EXPECT_GT(report.cameras[1].icp.num_correspondences, 1000);
+  EXPECT_TRUE(report.cameras[1].icp_accepted);
 
   // The relative pose: the skeleton stage within 3 deg / 50 mm, after ICP 0.5 deg / 10 mm.
   const Eigen::Isometry3d true_0_from_1 =
@@ -121,6 +122,21 @@ TEST_F(RigCalibrationTest, RecoversTheRigFromJointsAndDepth) {
                 truth.cameras[c].camera.world_from_camera.translation().y(), 0.01)
         << c;
   }
+}
+
+// An ICP refinement that moves the skeleton estimate further than allowed is not used.
+TEST_F(RigCalibrationTest, IcpMovingTooFarKeepsTheSkeletonEstimate) {
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(*dir_).ok());
+  RigCalibrationOptions options;
+  options.max_icp_change_m = 0.001;  // the biased joints leave ~4 cm for ICP to correct
+  CameraRig rig;
+  RigCalibrationReport report;
+  ASSERT_TRUE(CalibrateRig(reader, CameraJoints(reader, 3), options, &rig, &report).ok());
+  EXPECT_FALSE(report.cameras[1].icp_accepted);
+  EXPECT_TRUE(report.cameras[1].reference_from_camera.isApprox(
+      report.cameras[1].reference_from_camera_skeleton));
+  EXPECT_NE(report.Text().find("not used"), std::string::npos) << report.Text();
 }
 
 TEST_F(RigCalibrationTest, BadInputGivesAClearError) {
