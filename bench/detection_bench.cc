@@ -19,6 +19,7 @@
 #include "mocap/io/motion_csv.h"
 #include "mocap/io/sequence.h"
 #include "mocap/preprocess/preprocessor.h"
+#include "mocap/tracking/tracker.h"
 
 namespace {
 
@@ -61,13 +62,8 @@ int main(int argc, char** argv) {
     cameras.push_back(camera.camera);
     preprocessors.push_back(std::make_unique<Preprocessor>(camera.camera, options));
   }
-  // The point the cameras look at (the tracker's capture centre): their axes' midpoint here.
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (const Camera& camera : cameras) {
-    centre += camera.world_from_camera * Eigen::Vector3d(0, 0, 2.5);
-  }
-  centre /= static_cast<double>(cameras.size());
-  const double radius = 1.2;
+  const Eigen::Vector3d centre = CaptureCentre(cameras);  // as the tracker's detection
+  const double radius = TrackerOptions().detection_region_radius_m;
 
   PoseDetector detector(&forest, &body);
   std::vector<PreprocessedFrame> frames(cameras.size());
@@ -79,17 +75,7 @@ int main(int argc, char** argv) {
     for (size_t c = 0; c < cameras.size(); ++c) {
       status = reader.ReadDepth(static_cast<int>(c), truth.frames[f], &depth);
       if (!status.ok()) return Fail(status);
-      const CameraIntrinsics& k = cameras[c].intrinsics;
-      for (int y = 0; y < k.height; ++y) {
-        for (int x = 0; x < k.width; ++x) {
-          uint16_t& z = depth(x, y);
-          if (z == 0) continue;
-          const Eigen::Vector3d p =
-              cameras[c].world_from_camera * k.Unproject(Eigen::Vector2d(x, y), 0.001 * z);
-          const double dx = p.x() - centre.x(), dz = p.z() - centre.z();
-          if (dx * dx + dz * dz > radius * radius) z = 0;
-        }
-      }
+      KeepInsideCaptureCylinder(cameras[c], centre, radius, &depth);
       status = preprocessors[c]->Process(depth, &frames[c]);
       if (!status.ok()) return Fail(status);
       depths.push_back(&frames[c].depth);

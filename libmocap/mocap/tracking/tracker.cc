@@ -5,7 +5,8 @@
 #include <cmath>
 #include <utility>
 
-#include <Eigen/SVD>
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <glog/logging.h>
 
 #include "mocap/detection/pose_detector.h"
@@ -146,24 +147,7 @@ Status Tracker::Init() {
   }
   predictor_ = PolynomialPredictor(predictor_options);
 
-  // The point the cameras look at: nearest (least squares) to every optical axis; with one
-  // camera (or parallel axes) 2.5 m in front of the first.
-  {
-    Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
-    for (const Camera& camera : cameras_) {
-      const Eigen::Vector3d origin = camera.world_from_camera.translation();
-      const Eigen::Vector3d axis = camera.world_from_camera.linear().col(2).normalized();
-      const Eigen::Matrix3d projector = Eigen::Matrix3d::Identity() - axis * axis.transpose();
-      a += projector;
-      b += projector * origin;
-    }
-    const Eigen::Vector3d ahead = cameras_[0].world_from_camera * Eigen::Vector3d(0, 0, 2.5);
-    Eigen::JacobiSVD<Eigen::Matrix3d> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const double condition = svd.singularValues()(2) / std::max(svd.singularValues()(0), 1e-12);
-    capture_centre_ = condition > 1e-3 ? Eigen::Vector3d(svd.solve(b)) : ahead;
-    if (!capture_centre_.allFinite()) capture_centre_ = ahead;
-  }
+  capture_centre_ = CaptureCentre(cameras_);
 
   context_ = EnergyContext();
   context_.body = &body_;
@@ -436,23 +420,9 @@ Status Tracker::PreprocessForDetection(const std::vector<const DepthImage*>& dep
     }
     const DepthImage* depth = depths[c];
     if (!learned_background) {
-      // Only what stands within the capture cylinder (detection_region_radius_m about the
-      // vertical through the point the cameras look at): the walls of a room go, the person
-      // stays.
       masked_depth_ = *depths[c];
-      const double radius2 = options_.detection_region_radius_m *
-                             options_.detection_region_radius_m;
-      const Eigen::Isometry3d& world_from_camera = cameras_[c].world_from_camera;
-      for (int y = 0; y < k.height; ++y) {
-        uint16_t* row = masked_depth_.row(y);
-        for (int x = 0; x < k.width; ++x) {
-          if (row[x] == 0) continue;
-          const Eigen::Vector3d p =
-              world_from_camera * k.Unproject(Eigen::Vector2d(x, y), 0.001 * row[x]);
-          const double dx = p.x() - capture_centre_.x(), dz = p.z() - capture_centre_.z();
-          if (dx * dx + dz * dz > radius2) row[x] = 0;
-        }
-      }
+      KeepInsideCaptureCylinder(cameras_[c], capture_centre_, options_.detection_region_radius_m,
+                                &masked_depth_);
       depth = &masked_depth_;
     }
     const Status status = preprocessor.Process(*depth, &observations_[c]);
@@ -608,6 +578,43 @@ void Tracker::RenderColorOverlay(int camera, const ColorImage& color, ColorImage
       pixel.r = static_cast<uint8_t>((pixel.r + tint.r) / 2);
       pixel.g = static_cast<uint8_t>((pixel.g + tint.g) / 2);
       pixel.b = static_cast<uint8_t>((pixel.b + tint.b) / 2);
+    }
+  }
+}
+
+Eigen::Vector3d CaptureCentre(const std::vector<Camera>& cameras) {
+  CHECK(!cameras.empty());
+  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (const Camera& camera : cameras) {
+    const Eigen::Vector3d origin = camera.world_from_camera.translation();
+    const Eigen::Vector3d axis = camera.world_from_camera.linear().col(2).normalized();
+    const Eigen::Matrix3d projector = Eigen::Matrix3d::Identity() - axis * axis.transpose();
+    a += projector;
+    b += projector * origin;
+  }
+  const Eigen::Vector3d ahead = cameras[0].world_from_camera * Eigen::Vector3d(0, 0, 2.5);
+  // a is symmetric positive semi-definite: singular (one camera, parallel axes) when its smallest
+  // eigenvalue vanishes against the largest.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(a, Eigen::EigenvaluesOnly);
+  const double condition = eigen.eigenvalues()(0) / std::max(eigen.eigenvalues()(2), 1e-12);
+  const Eigen::Vector3d centre = condition > 1e-3 ? Eigen::Vector3d(a.ldlt().solve(b)) : ahead;
+  return centre.allFinite() ? centre : ahead;
+}
+
+void KeepInsideCaptureCylinder(const Camera& camera, const Eigen::Vector3d& centre,
+                               double radius_m, DepthImage* depth_mm) {
+  const CameraIntrinsics& k = camera.intrinsics;
+  CHECK(depth_mm->width() == k.width && depth_mm->height() == k.height);
+  const double radius2 = radius_m * radius_m;
+  for (int y = 0; y < k.height; ++y) {
+    uint16_t* row = depth_mm->row(y);
+    for (int x = 0; x < k.width; ++x) {
+      if (row[x] == 0) continue;
+      const Eigen::Vector3d p =
+          camera.world_from_camera * k.Unproject(Eigen::Vector2d(x, y), 0.001 * row[x]);
+      const double dx = p.x() - centre.x(), dz = p.z() - centre.z();
+      if (dx * dx + dz * dz > radius2) row[x] = 0;
     }
   }
 }

@@ -205,6 +205,16 @@ class Tracker {
   double last_time_ = 0.0;
 };
 
+// The point the cameras look at: nearest (least squares) to every optical axis; with one camera
+// (or parallel axes) 2.5 m in front of the first. Detection looks for the person around it.
+Eigen::Vector3d CaptureCentre(const std::vector<Camera>& cameras);
+
+// Zeroes the depth (uint16 mm, the camera's size) of every pixel whose world point lies farther
+// than radius_m from the vertical through `centre`: the walls of a room go, a person standing
+// near the centre stays. The background-free foreground of detection.
+void KeepInsideCaptureCylinder(const Camera& camera, const Eigen::Vector3d& centre,
+                               double radius_m, DepthImage* depth_mm);
+
 // Learns each camera's background from the sequence itself (docs/tracking.md): up to
 // options.max_frames depth frames sampled evenly over all the camera's frames, "the farthest
 // stable depth" per pixel (BackgroundModel). `cameras` are rig camera indices. Errors: unreadable frames.
