@@ -149,7 +149,7 @@ int Run(int argc, char** argv) {
                  "render and data-term pixel stride (default 2; 1 = every pixel)")
       ->check(CLI::Range(1, 16));
   app.add_option("--cost-tolerance", cost_tolerance,
-                 "stop when a step lowers the energy by less than this fraction (default 1e-6)")
+                 "stop when a step lowers the energy by less than this fraction (default 1e-3)")
       ->check(CLI::Range(0.0, 1.0));
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;

@@ -455,4 +455,21 @@ void PosedSkeleton::AddJacobian(Part part, const Eigen::Vector3d& world_point, d
   }
 }
 
+Twist PosedSkeleton::DofTwist(int dof) const {
+  CHECK(skeleton_ != nullptr) << "PosedSkeleton::Compute() was not called";
+  CHECK(dof >= 0 && dof < kNumBodyDofs) << dof;
+  Twist twist;
+  if (dof < 3) {
+    twist << Eigen::Vector3d::Zero(), Eigen::Vector3d::Unit(dof);
+  } else if (dof < kNumRootDofs) {
+    // dx/dw_i = -Skew(x - t) J_l e_i = w_i x (x - t) with w_i = J_l e_i.
+    const Eigen::Vector3d angular = root_left_jacobian_.col(dof - 3);
+    twist << angular, joint_world_[0].cross(angular);
+  } else {
+    const Eigen::Vector3d& angular = dof_world_axis_[dof];
+    twist << angular, joint_world_[PartIndex(skeleton_->dof(dof).part)].cross(angular);
+  }
+  return twist;
+}
+
 }  // namespace mocap

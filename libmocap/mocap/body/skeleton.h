@@ -39,6 +39,8 @@ constexpr int kNumBodyDofs = kNumRootDofs + kNumJointDofs;  // 36
 
 using BodyPose = Eigen::Matrix<double, kNumBodyDofs, 1>;
 using PointJacobian = Eigen::Matrix<double, 3, kNumBodyDofs>;
+// (angular, linear) velocity of a rigid motion per unit of a DoF: see PosedSkeleton::DofTwist.
+using Twist = Eigen::Matrix<double, 6, 1>;
 
 inline int PartIndex(Part part) { return static_cast<int>(part); }
 inline Part PartFromIndex(int index) { return static_cast<Part>(index); }
@@ -176,6 +178,12 @@ class PosedSkeleton {
   // The same, adding weight * Jacobian into *jacobian (for linear-blend skinning).
   void AddJacobian(Part part, const Eigen::Vector3d& world_point, double weight,
                    PointJacobian* jacobian) const;
+
+  // The motion a DoF gives every point rigidly attached to a part it moves, as a twist
+  // (angular w, linear v): d(world_point)/dq = w x world_point + v (Jacobian columns without
+  // the point, so a sum over many points can be formed once: docs/energy.md, "Twists").
+  // Translations: (0, axis); root rotation: (J_l e_i, t x J_l e_i); hinges: (axis, c x axis).
+  Twist DofTwist(int dof) const;
 
   // DoF indices that move a part (its chain up to the root), ascending.
   const std::vector<int>& DofsMoving(Part part) const { return dofs_moving_[PartIndex(part)]; }

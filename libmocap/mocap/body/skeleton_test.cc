@@ -429,6 +429,13 @@ TEST(Skeleton, JacobiansMatchCentralDifferences) {
           posed.Jacobian(part, world, &analytic);
           const PointJacobian numeric = NumericJacobian(skeleton, pose, part, rest);
           ExpectJacobianNear(analytic, numeric, PartName(part));
+          // The twists of the DoFs moving the part give the same columns: w x x + v.
+          for (int i : posed.DofsMoving(part)) {
+            const Twist twist = posed.DofTwist(i);
+            const Eigen::Vector3d column =
+                twist.head<3>().cross(world) + twist.tail<3>();
+            EXPECT_LT((column - numeric.col(i)).norm(), 1e-6) << PartName(part) << " DoF " << i;
+          }
           // Columns outside the part's chain are exactly zero.
           const std::vector<int>& moving = posed.DofsMoving(part);
           for (int i = 0; i < kNumBodyDofs; ++i) {

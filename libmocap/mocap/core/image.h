@@ -23,6 +23,15 @@ class Image {
     data_.assign(static_cast<size_t>(width) * height, fill);
   }
   void Fill(T value) { std::fill(data_.begin(), data_.end(), value); }
+  // Resizes leaving the pixels as they are (new ones value-initialised): for per-frame buffers
+  // whose every pixel that is read is written first. No work when the size is unchanged.
+  void ResizeKeep(int width, int height) {
+    CHECK_GE(width, 0);
+    CHECK_GE(height, 0);
+    width_ = width;
+    height_ = height;
+    data_.resize(static_cast<size_t>(width) * height);
+  }
 
   int width() const { return width_; }
   int height() const { return height_; }

@@ -13,12 +13,12 @@ bool SameIntrinsics(const CameraIntrinsics& a, const CameraIntrinsics& b) {
          a.cx == b.cx && a.cy == b.cy && a.distortion == b.distortion;
 }
 
-// The triangle's vertices in the camera frame.
-inline void TriangleInCamera(const EnergyContext& context, const CameraTransform& transform,
-                             int triangle, int vertices[3], Eigen::Vector3d corners[3]) {
+// The triangle's vertices in the camera frame, from the camera's transformed vertices.
+inline void TriangleInCamera(const Eigen::Matrix3Xi& triangles, const Eigen::Matrix3Xd& vertices,
+                             int triangle, int indices[3], Eigen::Vector3d corners[3]) {
   for (int k = 0; k < 3; ++k) {
-    vertices[k] = context.body->triangles(k, triangle);
-    corners[k] = transform.Apply(context.vertices.col(vertices[k]));
+    indices[k] = triangles(k, triangle);
+    corners[k] = vertices.col(indices[k]);
   }
 }
 
@@ -81,10 +81,21 @@ Status DepthTerm::BeginFrame(const EnergyContext& context) {
   return Status::Ok();
 }
 
+void DepthTerm::TransformVertices(const EnergyContext& context) {
+  camera_vertices_.resize(context.cameras.size());
+  for (size_t c = 0; c < context.cameras.size(); ++c) {
+    const CameraTransform& transform = context.cameras[c].transform;
+    camera_vertices_[c].noalias() = transform.rotation * context.vertices;
+    camera_vertices_[c].colwise() += transform.translation;
+  }
+}
+
 void DepthTerm::Associate(const EnergyContext& context) {
   samples_.clear();
   CHECK_EQ(rays_.size(), context.cameras.size()) << "BeginFrame() was not called";
-  const double min_cos = options_.min_cos_incidence;
+  TransformVertices(context);
+  // |cos incidence| >= min_cos without square roots: (n . d)^2 >= min_cos^2 |n|^2 |d|^2.
+  const double min_cos2 = options_.min_cos_incidence * options_.min_cos_incidence;
   for (int c = 0; c < static_cast<int>(context.cameras.size()); ++c) {
     const CameraData& camera = context.cameras[c];
     CHECK(camera.observation != nullptr);
@@ -107,11 +118,13 @@ void DepthTerm::Associate(const EnergyContext& context) {
         const Eigen::Vector2d& ray = rays_[c](x, y);
         int vertices[3];
         Eigen::Vector3d corners[3];
-        TriangleInCamera(context, camera.transform, triangle, vertices, corners);
+        TriangleInCamera(context.body->triangles, camera_vertices_[c], triangle, vertices,
+                         corners);
         const Eigen::Vector3d normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
         const Eigen::Vector3d direction(ray.x(), ray.y(), 1.0);
-        const double norms = normal.norm() * direction.norm();
-        if (!(std::abs(normal.dot(direction)) >= min_cos * norms) || norms == 0) continue;
+        const double norms2 = normal.squaredNorm() * direction.squaredNorm();
+        const double dot = normal.dot(direction);
+        if (!(dot * dot >= min_cos2 * norms2) || norms2 == 0) continue;
         Sample sample;
         sample.ray = ray;
         sample.observed = observed_row[x];
@@ -126,6 +139,7 @@ void DepthTerm::Associate(const EnergyContext& context) {
 
 void DepthTerm::Accumulate(const EnergyContext& context, NormalEquations* system) {
   CHECK_EQ(system->size(), context.layout.size());
+  TransformVertices(context);
   accumulator_.Run(
       static_cast<int>(samples_.size()), context.threads, system,
       [&](int begin, int end, NormalEquations* partial, AccumulateScratch* scratch) {
@@ -135,7 +149,8 @@ void DepthTerm::Accumulate(const EnergyContext& context, NormalEquations* system
 
 void DepthTerm::AccumulateSamples(const EnergyContext& context, int begin, int end,
                                   NormalEquations* system, AccumulateScratch* scratch) const {
-  PointJacobian& world_jacobian = scratch->jacobian;
+  TwistAccumulator& twists = scratch->twists;
+  if (!system->cost_only) twists.Begin(context);
   for (int i = begin; i < end; ++i) {
     const Sample& sample = samples_[i];
     const CameraData& camera = context.cameras[sample.camera];
@@ -143,7 +158,8 @@ void DepthTerm::AccumulateSamples(const EnergyContext& context, int begin, int e
     const double weight = this->weight() * stride * stride;
     int vertices[3];
     Eigen::Vector3d corners[3];
-    TriangleInCamera(context, camera.transform, sample.triangle, vertices, corners);
+    TriangleInCamera(context.body->triangles, camera_vertices_[sample.camera], sample.triangle,
+                     vertices, corners);
     const Eigen::Vector3d e1 = corners[1] - corners[0], e2 = corners[2] - corners[0];
     const Eigen::Vector3d normal = e1.cross(e2);
     const Eigen::Vector3d direction(sample.ray.x(), sample.ray.y(), 1.0);
@@ -161,15 +177,18 @@ void DepthTerm::AccumulateSamples(const EnergyContext& context, int begin, int e
     const double u = (hit - corners[0]).cross(e2).dot(normal) * inverse_area2;
     const double v = e1.cross(hit - corners[0]).dot(normal) * inverse_area2;
     const double barycentric[3] = {1.0 - u - v, u, v};
-    SurfacePointJacobian(*context.body, context.posed, vertices, barycentric, 3,
-                         &world_jacobian);
+    SurfacePointShares(*context.body, context.posed, vertices, barycentric, 3, &scratch->shares);
     // dr/dx = -dz/dx = -n / (n . ray).
-    const Eigen::Vector3d a = -normal / normal_dot_ray;
-    CameraPointRow(camera.transform, a, camera.transform.Unapply(hit), world_jacobian,
-                   scratch->row.data());
-    system->AddDenseResidual(residual, weight, scratch->row.data(), scratch->indices.data(),
-                             scratch->values.data());
+    const Eigen::Vector3d gradient = -normal / normal_dot_ray;
+    if (system->recorder != nullptr) {
+      twists.Row(sample.camera, gradient, scratch->shares, scratch->row.data());
+      system->AddDenseResidual(residual, weight, scratch->row.data(), scratch->indices.data(),
+                               scratch->values.data());
+    } else {
+      twists.Add(sample.camera, residual, weight, gradient, scratch->shares);
+    }
   }
+  if (!system->cost_only) twists.AddTo(system);
 }
 
 }  // namespace mocap

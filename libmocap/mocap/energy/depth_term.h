@@ -63,7 +63,10 @@ class DepthTerm : public Term {
   // Per camera: undistorted rays (x/z, y/z) of every pixel, rebuilt when the intrinsics change.
   std::vector<CameraIntrinsics> ray_intrinsics_;
   std::vector<Image<Eigen::Vector2d>> rays_;
-  // Scratch of the state's size.
+  // Per camera: the skinned vertices as the camera sees them at the state of the last
+  // Associate / Accumulate (each triangle lookup then costs three loads, not three transforms).
+  std::vector<Eigen::Matrix3Xd> camera_vertices_;
+  void TransformVertices(const EnergyContext& context);
   ParallelAccumulator accumulator_;
   void AccumulateSamples(const EnergyContext& context, int begin, int end,
                          NormalEquations* system, AccumulateScratch* scratch) const;

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include <flann/flann.hpp>
 #include <glog/logging.h>
+#include <flann/flann.hpp>
 
 #include "mocap/body/skinning.h"
 
@@ -33,6 +33,10 @@ bool ExtraTermOptions::IsValid(std::string* error) const {
   }
   if (!(max_distance_m > 0) || !std::isfinite(max_distance_m)) {
     *error = "extra term: max_distance_m must be positive";
+    return false;
+  }
+  if (!(tree_rebuild_distance_m >= 0) || !std::isfinite(tree_rebuild_distance_m)) {
+    *error = "extra term: tree_rebuild_distance_m must be finite and >= 0";
     return false;
   }
   return true;
@@ -94,8 +98,7 @@ void ExtraTerm::Associate(const EnergyContext& context) {
         const float observed = observation.depth(x, y);
         if (std::abs(observed - maps.depth(x, y)) < options_.min_difference_m) continue;
       }
-      const Eigen::Vector3d world =
-          camera.transform.Unapply(observation.points[k].cast<double>());
+      const Eigen::Vector3d world = camera.transform.Unapply(observation.points[k].cast<double>());
       queries_.push_back(static_cast<float>(world.x()));
       queries_.push_back(static_cast<float>(world.y()));
       queries_.push_back(static_cast<float>(world.z()));
@@ -106,20 +109,41 @@ void ExtraTerm::Associate(const EnergyContext& context) {
   num_candidates_ = static_cast<int>(query_point_.size());
   if (num_candidates_ == 0) return;
 
-  // The tree over the skinned vertices that have a normal.
-  tree_points_.clear();
-  tree_vertices_.clear();
-  for (int v = 0; v < context.vertices.cols(); ++v) {
-    if (context.normals.col(v).squaredNorm() == 0) continue;
-    for (int k = 0; k < 3; ++k) tree_points_.push_back(static_cast<float>(context.vertices(k, v)));
-    tree_vertices_.push_back(v);
+  // The tree over the skinned vertices that have a normal, kept while no vertex has moved more
+  // than tree_rebuild_distance_m since its build (tree_points_ holds the positions it has).
+  bool rebuild = !index_->tree || tree_body_vertices_ != context.vertices.cols() ||
+                 options_.tree_rebuild_distance_m == 0.0;
+  if (!rebuild) {
+    const float limit2 =
+        static_cast<float>(options_.tree_rebuild_distance_m * options_.tree_rebuild_distance_m);
+    for (size_t i = 0; i < tree_vertices_.size() && !rebuild; ++i) {
+      const int v = tree_vertices_[i];
+      const float dx = static_cast<float>(context.vertices(0, v)) - tree_points_[3 * i];
+      const float dy = static_cast<float>(context.vertices(1, v)) - tree_points_[3 * i + 1];
+      const float dz = static_cast<float>(context.vertices(2, v)) - tree_points_[3 * i + 2];
+      rebuild = !(dx * dx + dy * dy + dz * dz <= limit2);
+    }
+  }
+  if (rebuild) {
+    index_->tree.reset();
+    tree_points_.clear();
+    tree_vertices_.clear();
+    tree_body_vertices_ = static_cast<int>(context.vertices.cols());
+    for (int v = 0; v < context.vertices.cols(); ++v) {
+      if (context.normals.col(v).squaredNorm() == 0) continue;
+      for (int k = 0; k < 3; ++k)
+        tree_points_.push_back(static_cast<float>(context.vertices(k, v)));
+      tree_vertices_.push_back(v);
+    }
+    if (tree_vertices_.empty()) return;
+    const flann::Matrix<float> dataset(tree_points_.data(), tree_vertices_.size(), 3);
+    index_->tree = std::make_unique<flann::Index<flann::L2_Simple<float>>>(
+        dataset, flann::KDTreeSingleIndexParams(12));
+    index_->tree->buildIndex();
+    ++num_tree_builds_;
   }
   const int num_tree = static_cast<int>(tree_vertices_.size());
   if (num_tree == 0) return;
-  const flann::Matrix<float> dataset(tree_points_.data(), num_tree, 3);
-  index_->tree = std::make_unique<flann::Index<flann::L2_Simple<float>>>(
-      dataset, flann::KDTreeSingleIndexParams(12));
-  index_->tree->buildIndex();
 
   const int k = std::min(options_.neighbours, num_tree);
   knn_indices_.resize(static_cast<size_t>(num_candidates_) * k);
@@ -157,16 +181,17 @@ void ExtraTerm::Associate(const EnergyContext& context) {
 
 void ExtraTerm::Accumulate(const EnergyContext& context, NormalEquations* system) {
   CHECK_EQ(system->size(), context.layout.size());
-  accumulator_.Run(
-      static_cast<int>(matches_.size()), context.threads, system,
-      [&](int begin, int end, NormalEquations* partial, AccumulateScratch* scratch) {
-        AccumulateMatches(context, begin, end, partial, scratch);
-      });
+  accumulator_.Run(static_cast<int>(matches_.size()), context.threads, system,
+                   [&](int begin, int end, NormalEquations* partial, AccumulateScratch* scratch) {
+                     AccumulateMatches(context, begin, end, partial, scratch);
+                   });
 }
 
 void ExtraTerm::AccumulateMatches(const EnergyContext& context, int begin, int end,
                                   NormalEquations* system, AccumulateScratch* scratch) const {
-  PointJacobian& world_jacobian = scratch->jacobian;
+  TwistAccumulator& twists = scratch->twists;
+  if (!system->cost_only) twists.Begin(context);
+  const double one = 1.0;
   for (int i = begin; i < end; ++i) {
     const Match& match = matches_[i];
     const CameraData& camera = context.cameras[match.camera];
@@ -178,11 +203,17 @@ void ExtraTerm::AccumulateMatches(const EnergyContext& context, int begin, int e
       system->AddResidual(residual, weight, nullptr, nullptr, 0);
       continue;
     }
-    SkinnedVertexJacobian(*context.body, context.posed, match.vertex, &world_jacobian);
-    CameraPointRow(camera.transform, match.normal, world, world_jacobian, scratch->row.data());
-    system->AddDenseResidual(residual, weight, scratch->row.data(), scratch->indices.data(),
-                             scratch->values.data());
+    const int vertex = match.vertex;
+    SurfacePointShares(*context.body, context.posed, &vertex, &one, 1, &scratch->shares);
+    if (system->recorder != nullptr) {
+      twists.Row(match.camera, match.normal, scratch->shares, scratch->row.data());
+      system->AddDenseResidual(residual, weight, scratch->row.data(), scratch->indices.data(),
+                               scratch->values.data());
+    } else {
+      twists.Add(match.camera, residual, weight, match.normal, scratch->shares);
+    }
   }
+  if (!system->cost_only) twists.AddTo(system);
 }
 
 }  // namespace mocap

@@ -16,9 +16,15 @@ struct ExtraTermOptions {
   // Use the observed points whose pixel x and y are multiples of this; it must be a multiple of
   // the render stride (0 = the render stride). Residuals are weighted by stride^2.
   int stride = 0;
-  // Nearest model vertices examined per point (a FLANN kd-tree over the skinned vertices, rebuilt
-  // at every Associate); the nearest whose normal is compatible is taken.
+  // Nearest model vertices examined per point (a FLANN kd-tree over the skinned vertices); the
+  // nearest whose normal is compatible is taken.
   int neighbours = 8;
+  // The tree is rebuilt at an Associate only when some vertex has moved more than this (metres)
+  // since it was built; otherwise the neighbours are searched among the vertices' positions at
+  // the build, so a found vertex is at most 2x this farther than the true nearest one. 0 =
+  // rebuild every time. Within a frame the solver's later steps move the body by millimetres,
+  // so this saves most builds (docs/energy.md).
+  double tree_rebuild_distance_m = 0.0;
   // Compatible: the model normal (seen in the camera) and the observed normal (towards the
   // camera) differ by at most this angle, which keeps points off the far side of a limb.
   double max_normal_angle_deg = 60.0;
@@ -51,6 +57,8 @@ class ExtraTerm : public Term {
   int num_points(int camera) const;
   // Points of the extra term's regions examined at the last Associate (associated or not).
   int num_candidates() const { return num_candidates_; }
+  // kd-tree builds since construction (for tests and tuning).
+  int num_tree_builds() const { return num_tree_builds_; }
 
  private:
   struct Match {
@@ -66,9 +74,11 @@ class ExtraTerm : public Term {
   std::unique_ptr<Index> index_;
   std::vector<Match> matches_;
   int num_candidates_ = 0;
+  int num_tree_builds_ = 0;
   // Reused buffers: tree points and their vertex ids, queries, and results.
   std::vector<float> tree_points_;
   std::vector<int> tree_vertices_;
+  int tree_body_vertices_ = -1;  // the body's vertex count at the build
   std::vector<float> queries_;
   std::vector<int> query_camera_, query_point_;
   std::vector<int> knn_indices_;

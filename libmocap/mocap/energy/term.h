@@ -20,6 +20,7 @@
 #include "mocap/core/image.h"
 #include "mocap/core/status.h"
 #include "mocap/energy/tracking_state.h"
+#include "mocap/energy/twist_accumulator.h"
 #include "mocap/preprocess/preprocessor.h"
 #include "mocap/render/renderer.h"
 
@@ -147,11 +148,13 @@ struct EnergyContext {
 };
 
 // Per-chunk scratch of ParallelAccumulator: a dense row and the sparse buffers of
-// AddDenseResidual, and a world point Jacobian.
+// AddDenseResidual, a world point Jacobian, and the twist sums of body-point residuals.
 struct AccumulateScratch {
   std::vector<double> row, values;
   std::vector<int> indices;
   PointJacobian jacobian;
+  PartShares shares;
+  TwistAccumulator twists;
 };
 
 // Runs a term's per-residual loop over items [0, count) in fixed contiguous chunks, each into its

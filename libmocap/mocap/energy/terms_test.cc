@@ -233,6 +233,81 @@ TEST(ExtraTermTest, JacobianMatchesNumericDifferences) {
   EXPECT_LT(JacobianError(&term, &scene.context), 1e-5);
 }
 
+// With tree_rebuild_distance_m set, the kd-tree over the model is kept while the body moves
+// less than that.
+TEST(ExtraTermTest, TreeIsRebuiltOnlyWhenTheBodyHasMoved) {
+  Scene scene(27);
+  ExtraTermOptions options;
+  options.tree_rebuild_distance_m = 0.005;
+  ExtraTerm term(options);
+  ASSERT_TRUE(term.BeginFrame(scene.context).ok());
+  term.Associate(scene.context);
+  ASSERT_GT(term.num_points(), 20);
+  EXPECT_EQ(term.num_tree_builds(), 1);
+  const Eigen::VectorXd state = scene.context.state;
+  Eigen::VectorXd moved = state;
+  moved[0] += 0.002;  // 2 mm: within the 5 mm
+  scene.context.SetState(moved);
+  term.Associate(scene.context);
+  EXPECT_EQ(term.num_tree_builds(), 1);
+  const int kept_points = term.num_points();
+  moved[0] += 0.02;
+  scene.context.SetState(moved);
+  term.Associate(scene.context);
+  EXPECT_EQ(term.num_tree_builds(), 2);
+  // With the tree kept, the 2 mm move found (nearly) the same matches as a fresh tree.
+  ExtraTermOptions always;
+  always.tree_rebuild_distance_m = 0.0;
+  ExtraTerm fresh(always);
+  ASSERT_TRUE(fresh.BeginFrame(scene.context).ok());
+  moved[0] = state[0] + 0.002;
+  scene.context.SetState(moved);
+  fresh.Associate(scene.context);
+  fresh.Associate(scene.context);
+  EXPECT_EQ(fresh.num_tree_builds(), 2);
+  EXPECT_NEAR(fresh.num_points(), kept_points, 0.02 * kept_points);
+  scene.context.SetState(state);
+}
+
+// The depth and extra terms sum their normal equations in twist form (per part pair); the
+// system must equal the one built from the dense rows they record, over every state entry
+// (body and camera correction).
+TEST(TwistAccumulatorTest, TwistSumsGiveTheSystemOfTheRecordedRows) {
+  Scene scene(25);
+  ASSERT_EQ(scene.context.layout.num_cameras, 2);
+  Eigen::VectorXd state = scene.context.state;
+  state.tail<6>() << 0.02, -0.01, 0.015, 0.03, -0.02, 0.01;  // a correction away from zero
+  scene.context.SetState(state);
+  DepthTerm depth;
+  ExtraTerm extra;
+  const int size = scene.context.layout.size();
+  for (Term* term : std::vector<Term*>{&depth, &extra}) {
+    ASSERT_TRUE(term->BeginFrame(scene.context).ok());
+    term->Associate(scene.context);
+    const ResidualRecorder recorder = Record(term, scene.context);
+    ASSERT_GT(recorder.residuals.size(), 20u) << term->name();
+    Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(size, size);
+    Eigen::VectorXd jtr = Eigen::VectorXd::Zero(size);
+    double cost = 0.0;
+    for (size_t i = 0; i < recorder.residuals.size(); ++i) {
+      const double w = recorder.weights[i], r = recorder.residuals[i];
+      jtj += w * recorder.rows[i] * recorder.rows[i].transpose();
+      jtr += w * r * recorder.rows[i];
+      cost += w * r * r;
+    }
+    NormalEquations system;
+    system.Reset(size);
+    term->Accumulate(scene.context, &system);
+    system.Symmetrize();
+    EXPECT_EQ(system.residuals, static_cast<int>(recorder.residuals.size())) << term->name();
+    EXPECT_NEAR(system.cost, cost, 1e-12 * cost) << term->name();
+    EXPECT_LT((system.jtj - jtj).norm(), 1e-10 * jtj.norm()) << term->name();
+    EXPECT_LT((system.jtr - jtr).norm(), 1e-10 * jtr.norm()) << term->name();
+    // The camera correction columns are in it (camera 1 sees residuals of both terms).
+    EXPECT_GT(system.jtj.bottomRightCorner(6, 6).norm(), 0.0) << term->name();
+  }
+}
+
 // The chunked multi-threaded accumulation gives the serial system up to rounding, and the same
 // bits on every run with the same thread count.
 TEST(ParallelAccumulatorTest, ThreadsGiveTheSerialSystemDeterministically) {

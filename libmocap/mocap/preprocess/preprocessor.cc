@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 
 #include <glog/logging.h>
 
@@ -38,6 +40,10 @@ bool PreprocessOptions::IsValid(std::string* error) const {
   }
   if (!(max_normal_angle_deg >= 0.0 && max_normal_angle_deg <= 180.0)) {
     *error = "preprocess: max_normal_angle_deg must be in [0, 180]";
+    return false;
+  }
+  if (point_stride < 1) {
+    *error = "preprocess: point_stride must be >= 1";
     return false;
   }
   return true;
@@ -98,6 +104,15 @@ Status Preprocessor::SetBackground(const FloatImage& background_m) {
                          std::to_string(camera_.intrinsics.height));
   }
   background_ = background_m;
+  background_limit_.ResizeKeep(background_.width(), background_.height());
+  for (size_t i = 0; i < background_.size(); ++i) {
+    const float background = background_.data()[i];
+    const double margin =
+        std::max(options_.background_margin_m,
+                 options_.background_margin_sigmas * KinectAxialNoiseSigma(background));
+    background_limit_.data()[i] = background > 0.0f ? static_cast<float>(background - margin)
+                                                    : std::numeric_limits<float>::infinity();
+  }
   if (options_.floor == FloorSource::kFit) {
     floor_state_ = FloorState::kUnknown;
     TryFitFloor(background_);
@@ -105,7 +120,10 @@ Status Preprocessor::SetBackground(const FloatImage& background_m) {
   return Status::Ok();
 }
 
-void Preprocessor::ClearBackground() { background_ = FloatImage(); }
+void Preprocessor::ClearBackground() {
+  background_ = FloatImage();
+  background_limit_ = FloatImage();
+}
 
 void Preprocessor::SetFloorPlane(const Plane& plane_in_camera) {
   const double norm = plane_in_camera.head<3>().norm();
@@ -140,7 +158,7 @@ Status Preprocessor::Process(const DepthImage& depth_mm, PreprocessedFrame* fram
                          std::to_string(depth_mm.height()) + ", camera " + camera_.name + " is " +
                          std::to_string(width) + "x" + std::to_string(height));
   }
-  metres_.Resize(width, height);
+  metres_.ResizeKeep(width, height);
   const float min_z = static_cast<float>(options_.min_depth_m);
   const float max_z = static_cast<float>(options_.max_depth_m);
   for (size_t i = 0; i < depth_mm.size(); ++i) {
@@ -185,15 +203,7 @@ void Preprocessor::FindCandidates(const FloatImage& depth, PreprocessedFrame* fr
       const float z = depth(x, y);
       if (!(z > 0.0f)) continue;
       ++valid;
-      if (use_background) {
-        const float background = background_(x, y);
-        if (background > 0.0f) {
-          const double margin =
-              std::max(options_.background_margin_m,
-                       options_.background_margin_sigmas * KinectAxialNoiseSigma(background));
-          if (z >= background - margin) continue;
-        }
-      }
+      if (use_background && z >= background_limit_(x, y)) continue;
       if (use_floor && floor_normal.dot(PointAt(x, y, z)) + floor_offset < floor_margin) continue;
       labels_(x, y) = -2;  // a candidate not yet in a component
       ++candidates;
@@ -278,27 +288,51 @@ void Preprocessor::ComputeNormals(const FloatImage& depth, PreprocessedFrame* fr
   const int width = depth.width();
   const int height = depth.height();
   const LabelImage& mask = frame->foreground;
-  frame->normals.Resize(width, height, Eigen::Vector3f::Zero());
+  // Zero everywhere; a byte fill (all-zero bits are 0.0f) is several times faster than
+  // assigning Vector3f::Zero() pixel by pixel.
+  frame->normals.ResizeKeep(width, height);
+  std::memset(static_cast<void*>(frame->normals.data()), 0,
+              frame->normals.size() * sizeof(Eigen::Vector3f));
   if (frame->num_foreground == 0) return;
 
   // Smoothed points: the mean of the foreground points of the window that lie at a similar
-  // depth. A mean of coplanar points stays on their plane, so planes keep exact normals.
-  smoothed_.Resize(width, height, Eigen::Vector3f::Zero());
-  const int s = options_.normal_smoothing_radius;
-  const float jump = static_cast<float>(options_.normal_max_depth_jump_m);
+  // depth. A mean of coplanar points stays on their plane, so planes keep exact normals. Only
+  // foreground pixels of pixel_points_ and smoothed_ are written, and only those are read.
+  smoothed_.ResizeKeep(width, height);
+  pixel_points_.ResizeKeep(width, height);
   for (int y = 0; y < height; ++y) {
+    const uint8_t* mask_row = mask.row(y);
+    const float* depth_row = depth.row(y);
+    Eigen::Vector3f* points_row = pixel_points_.row(y);
     for (int x = 0; x < width; ++x) {
-      if (!mask(x, y)) continue;
+      if (mask_row[x]) points_row[x] = PointAt(x, y, depth_row[x]);
+    }
+  }
+  const int s = options_.normal_smoothing_radius;
+  const int r = options_.normal_radius;
+  const int point_stride = options_.point_stride;
+  // The normals at the point grid read smoothed points at +-r: on the grid too when r is a
+  // multiple of the stride.
+  const int smooth_stride = r % point_stride == 0 ? point_stride : 1;
+  const float jump = static_cast<float>(options_.normal_max_depth_jump_m);
+  for (int y = 0; y < height; y += smooth_stride) {
+    const uint8_t* mask_row = mask.row(y);
+    for (int x = 0; x < width; x += smooth_stride) {
+      if (!mask_row[x]) continue;
       const float z = depth(x, y);
       Eigen::Vector3f sum = Eigen::Vector3f::Zero();
       int count = 0;
+      const int u_begin = std::max(0, x - s), u_end = std::min(width - 1, x + s);
       for (int v = std::max(0, y - s); v <= std::min(height - 1, y + s); ++v) {
-        for (int u = std::max(0, x - s); u <= std::min(width - 1, x + s); ++u) {
-          if (!mask(u, v)) continue;
-          const float zn = depth(u, v);
-          const int steps = std::max(std::abs(u - x), std::abs(v - y));
-          if (std::abs(zn - z) >= jump * std::max(1, steps)) continue;
-          sum += PointAt(u, v, zn);
+        const uint8_t* window_mask = mask.row(v);
+        const float* window_depth = depth.row(v);
+        const Eigen::Vector3f* window_points = pixel_points_.row(v);
+        const int dy = std::abs(v - y);
+        for (int u = u_begin; u <= u_end; ++u) {
+          if (!window_mask[u]) continue;
+          const int steps = std::max(std::abs(u - x), dy);
+          if (std::abs(window_depth[u] - z) >= jump * std::max(1, steps)) continue;
+          sum += window_points[u];
           ++count;
         }
       }
@@ -306,14 +340,13 @@ void Preprocessor::ComputeNormals(const FloatImage& depth, PreprocessedFrame* fr
     }
   }
 
-  const int r = options_.normal_radius;
   // The neighbour at offset (dx, dy) * r if usable, else the centre itself.
   auto usable = [&](int x, int y, int u, int v) {
     if (u < 0 || v < 0 || u >= width || v >= height || !mask(u, v)) return false;
     return std::abs(depth(u, v) - depth(x, y)) < jump * r;
   };
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
+  for (int y = 0; y < height; y += point_stride) {
+    for (int x = 0; x < width; x += point_stride) {
       if (!mask(x, y)) continue;
       const bool right = usable(x, y, x + r, y);
       const bool left = usable(x, y, x - r, y);

@@ -69,6 +69,11 @@ struct PreprocessOptions {
   // depth is unreliable (Kinect noise grows past 60 degrees of incidence).
   double max_normal_angle_deg = 90.0;
 
+  // 3-D points and normals only at pixels whose x and y are multiples of this (the smoothing
+  // still averages over every foreground pixel of its window): a tracker whose terms look at
+  // every second pixel needs no others, and normals are the costliest step.
+  int point_stride = 1;
+
   bool IsValid(std::string* error) const;
 };
 
@@ -77,9 +82,9 @@ struct PreprocessOptions {
 struct PreprocessedFrame {
   FloatImage depth;                // metres after range check and denoising, 0 = none
   LabelImage foreground;           // 1 = the person, 0 = not
-  Image<Eigen::Vector3f> normals;  // unit normals (camera frame) at foreground pixels,
-                                   // before the normal filter; zero elsewhere or where
-                                   // undefined
+  Image<Eigen::Vector3f> normals;  // unit normals (camera frame) at foreground pixels (of the
+                                   // point stride), before the normal filter; zero elsewhere
+                                   // or where undefined
   // Foreground pixels with a normal that passed the normal filter, in the camera frame.
   std::vector<Eigen::Vector3f> points;
   std::vector<Eigen::Vector3f> point_normals;
@@ -144,6 +149,10 @@ class Preprocessor {
   TemporalFilter temporal_filter_;
   Image<Eigen::Vector2f> rays_;  // undistorted (x/z, y/z) of every pixel
   FloatImage background_;
+  // Per pixel, the depth from which an observation is background: background - max(margin,
+  // sigmas * noise(background)); +inf where the background is unknown (precomputed once).
+  FloatImage background_limit_;
+  Image<Eigen::Vector3f> pixel_points_;  // ComputeNormals: the foreground's 3-D points
   FloorState floor_state_ = FloorState::kUnknown;
   Plane floor_plane_ = Plane::Zero();
   bool has_expected_region_ = false;

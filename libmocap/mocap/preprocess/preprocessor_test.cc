@@ -183,6 +183,43 @@ TEST(PreprocessorTest, ForegroundRecoversTheMovingPerson) {
   }
 }
 
+// With point_stride 2 the points and normals are exactly those of the full computation at
+// the pixels whose x and y are even, and nothing else.
+TEST(PreprocessorTest, PointStrideKeepsTheFullNormalsOnItsGrid) {
+  std::mt19937 rng(17);
+  const Camera camera = TestCamera();
+  Scene scene;
+  scene.walls = false;
+  DepthImage depth;
+  LabelImage hits;
+  Render(scene, camera, 1.0, &rng, &depth, &hits);
+  PreprocessOptions options;
+  options.temporal_denoise = false;
+  Preprocessor full(camera, options);
+  options.point_stride = 2;
+  Preprocessor strided(camera, options);
+  PreprocessedFrame all, grid;
+  ASSERT_TRUE(full.Process(depth, &all).ok());
+  ASSERT_TRUE(strided.Process(depth, &grid).ok());
+  const int width = camera.intrinsics.width;
+  std::vector<int> expected;
+  for (size_t i = 0; i < all.point_pixels.size(); ++i) {
+    const int pixel = all.point_pixels[i];
+    if ((pixel % width) % 2 == 0 && (pixel / width) % 2 == 0)
+      expected.push_back(static_cast<int>(i));
+  }
+  ASSERT_GT(expected.size(), 500u);
+  ASSERT_EQ(grid.point_pixels.size(), expected.size());
+  for (size_t k = 0; k < expected.size(); ++k) {
+    const int i = expected[k];
+    ASSERT_EQ(grid.point_pixels[k], all.point_pixels[i]);
+    EXPECT_EQ(grid.points[k], all.points[i]);
+    EXPECT_EQ(grid.point_normals[k], all.point_normals[i]);
+  }
+  EXPECT_TRUE(std::equal(grid.foreground.data(), grid.foreground.data() + grid.foreground.size(),
+                         all.foreground.data()));
+}
+
 TEST(PreprocessorTest, FittedFloorMatchesTheExtrinsics) {
   std::mt19937 rng(8);
   const Camera camera = TestCamera();

@@ -6,11 +6,6 @@
 
 namespace mocap {
 
-double KinectAxialNoiseSigma(double z) {
-  const double d = z - 0.4;
-  return 0.0012 + 0.0019 * d * d;
-}
-
 bool TemporalFilterOptions::IsValid(std::string* error) const {
   if (!(min_threshold_m >= 0.0) || !(sigma_factor >= 0.0)) {
     *error = "temporal filter thresholds must be >= 0";
@@ -26,6 +21,8 @@ bool TemporalFilterOptions::IsValid(std::string* error) const {
 TemporalFilter::TemporalFilter(TemporalFilterOptions options) : options_(options) {
   std::string error;
   CHECK(options_.IsValid(&error)) << error;
+  inverse_count_.resize(options_.max_frames + 1, 0.0f);
+  for (int c = 1; c <= options_.max_frames; ++c) inverse_count_[c] = 1.0f / static_cast<float>(c);
 }
 
 void TemporalFilter::Reset() {
@@ -62,7 +59,7 @@ void TemporalFilter::Apply(const FloatImage& depth, FloatImage* filtered) {
           std::max(options_.min_threshold_m, options_.sigma_factor * KinectAxialNoiseSigma(z));
       if (std::abs(z - mean[i]) < threshold) {
         const uint16_t c = std::min<uint16_t>(count[i] + 1, max_frames);
-        mean[i] += (z - mean[i]) / c;
+        mean[i] += (z - mean[i]) * inverse_count_[c];
         count[i] = c;
         out[i] = mean[i];
         continue;

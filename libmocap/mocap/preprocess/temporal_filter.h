@@ -11,7 +11,10 @@ namespace mocap {
 
 // Axial depth noise of a Kinect v1 at depth z (metres): 0.0012 + 0.0019 (z - 0.4)^2 (Nguyen,
 // Izadi, Lovell 2012; DESIGN.md §8). Used to scale thresholds with depth.
-double KinectAxialNoiseSigma(double z);
+inline double KinectAxialNoiseSigma(double z) {
+  const double d = z - 0.4;
+  return 0.0012 + 0.0019 * d * d;
+}
 
 struct TemporalFilterOptions {
   // A pixel is averaged with its history while the new measurement stays within
@@ -43,6 +46,7 @@ class TemporalFilter {
 
  private:
   TemporalFilterOptions options_;
+  std::vector<float> inverse_count_;  // 1 / c for the running means
   FloatImage mean_;        // filtered depth of the previous frame
   Image<uint16_t> count_;  // frames in the running mean, capped at max_frames
 };

@@ -33,7 +33,8 @@ template <typename Depth>
 Status CountRegionsImpl(const LabelImage& observed_mask, const Image<Depth>& observed_depth,
                         double to_metres, const FloatImage& rendered_depth_m,
                         const LabelImage& rendered_silhouette, double depth_tolerance_m,
-                        RegionCounts* counts) {
+                        RegionCounts* counts, int stride) {
+  CHECK_GE(stride, 1);
   const int width = observed_mask.width();
   const int height = observed_mask.height();
   auto same_size = [&](int w, int h) { return w == width && h == height; };
@@ -51,27 +52,34 @@ Status CountRegionsImpl(const LabelImage& observed_mask, const Image<Depth>& obs
   }
   RegionCounts c;
   const bool has_silhouette = !rendered_silhouette.empty();
-  const size_t n = observed_mask.size();
-  for (size_t i = 0; i < n; ++i) {
-    const double observed_z = to_metres * static_cast<double>(observed_depth.data()[i]);
-    const float rendered_z = rendered_depth_m.data()[i];
-    // A mask pixel without depth carries nothing to compare: it is not an observation.
-    const bool observed =
-        observed_mask.data()[i] != 0 && observed_z > 0.0 && std::isfinite(observed_z);
-    const bool rendered =
-        has_silhouette ? rendered_silhouette.data()[i] != 0 && rendered_z > 0 : rendered_z > 0;
-    if (observed && rendered) {
-      if (std::abs(observed_z - rendered_z) < depth_tolerance_m) {
-        ++c.r1;
-      } else {
-        ++c.r2;
+  for (int y = 0; y < height; y += stride) {
+    for (int x = 0; x < width; x += stride) {
+      const size_t i = static_cast<size_t>(y) * width + x;
+      const double observed_z = to_metres * static_cast<double>(observed_depth.data()[i]);
+      const float rendered_z = rendered_depth_m.data()[i];
+      // A mask pixel without depth carries nothing to compare: it is not an observation.
+      const bool observed =
+          observed_mask.data()[i] != 0 && observed_z > 0.0 && std::isfinite(observed_z);
+      const bool rendered =
+          has_silhouette ? rendered_silhouette.data()[i] != 0 && rendered_z > 0 : rendered_z > 0;
+      if (observed && rendered) {
+        if (std::abs(observed_z - rendered_z) < depth_tolerance_m) {
+          ++c.r1;
+        } else {
+          ++c.r2;
+        }
+      } else if (rendered) {
+        ++c.r3;
+      } else if (observed) {
+        ++c.r4;
       }
-    } else if (rendered) {
-      ++c.r3;
-    } else if (observed) {
-      ++c.r4;
     }
   }
+  const int64_t scale = static_cast<int64_t>(stride) * stride;
+  c.r1 *= scale;
+  c.r2 *= scale;
+  c.r3 *= scale;
+  c.r4 *= scale;
   *counts = c;
   return Status::Ok();
 }
@@ -86,16 +94,16 @@ std::string FormatNumber(double value) {
 
 Status CountRegions(const LabelImage& observed_mask, const FloatImage& observed_depth_m,
                     const FloatImage& rendered_depth_m, const LabelImage& rendered_silhouette,
-                    double depth_tolerance_m, RegionCounts* counts) {
+                    double depth_tolerance_m, RegionCounts* counts, int stride) {
   return CountRegionsImpl(observed_mask, observed_depth_m, 1.0, rendered_depth_m,
-                          rendered_silhouette, depth_tolerance_m, counts);
+                          rendered_silhouette, depth_tolerance_m, counts, stride);
 }
 
 Status CountRegions(const LabelImage& observed_mask, const DepthImage& observed_depth_mm,
                     const FloatImage& rendered_depth_m, const LabelImage& rendered_silhouette,
-                    double depth_tolerance_m, RegionCounts* counts) {
+                    double depth_tolerance_m, RegionCounts* counts, int stride) {
   return CountRegionsImpl(observed_mask, observed_depth_mm, 0.001, rendered_depth_m,
-                          rendered_silhouette, depth_tolerance_m, counts);
+                          rendered_silhouette, depth_tolerance_m, counts, stride);
 }
 
 FailureDetector::FailureDetector(FailureDetectorOptions options) : options_(options) {

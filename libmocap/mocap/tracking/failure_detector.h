@@ -65,12 +65,14 @@ struct FailureReport {
 // `rendered_silhouette` may be empty (then the rendered depth alone decides). Observed depth in
 // metres (0 = none) or, in the overload, uint16 millimetres as the sensor gives it. Rendered
 // depth is RenderMaps::depth (metres along z, 0 = none) and the silhouette RenderMaps::silhouette.
+// With `stride` > 1 only pixels whose x and y are multiples of it are compared (maps rendered at
+// that stride) and each counts for stride^2 pixels, so the counts keep their scale.
 Status CountRegions(const LabelImage& observed_mask, const FloatImage& observed_depth_m,
                     const FloatImage& rendered_depth_m, const LabelImage& rendered_silhouette,
-                    double depth_tolerance_m, RegionCounts* counts);
+                    double depth_tolerance_m, RegionCounts* counts, int stride = 1);
 Status CountRegions(const LabelImage& observed_mask, const DepthImage& observed_depth_mm,
                     const FloatImage& rendered_depth_m, const LabelImage& rendered_silhouette,
-                    double depth_tolerance_m, RegionCounts* counts);
+                    double depth_tolerance_m, RegionCounts* counts, int stride = 1);
 
 class FailureDetector {
  public:

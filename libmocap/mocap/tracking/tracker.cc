@@ -5,9 +5,9 @@
 #include <cmath>
 #include <utility>
 
+#include <glog/logging.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
-#include <glog/logging.h>
 
 #include "mocap/detection/pose_detector.h"
 #include "mocap/energy/tracking_state.h"
@@ -38,6 +38,11 @@ TrackerOptions::TrackerOptions() : terms(DefaultTermConfigs()) {
   terms.erase(std::remove_if(terms.begin(), terms.end(),
                              [](const TermConfig& config) { return config.name == "temporal"; }),
               terms.end());
+  // A frame's solve stops once a step lowers the energy by less than 0.1 %: on the 7 clips of
+  // bench/tracking_results.sh the solver otherwise ran its 10 iterations on nearly every frame
+  // for sub-millimetre gains (docs/tracking.md, "Speed").
+  solver.cost_tolerance = 1e-3;
+  term_options.extra.stride = 4;
   // The world floor (y = 0) through the calibrated extrinsics: exact for a calibrated rig, and
   // no RANSAC fit that a large person in view could mislead.
   preprocess.floor = FloorSource::kExtrinsics;
@@ -50,6 +55,7 @@ Status TrackerOptions::Validate() const {
   if (!preprocess.IsValid(&error)) return Status::Error("preprocess options: " + error);
   if (!background.IsValid(&error)) return Status::Error("background options: " + error);
   if (!failure.IsValid(&error)) return Status::Error("failure options: " + error);
+  if (failure_check_stride < 1) return Status::Error("failure_check_stride must be >= 1");
   if (prediction_window < 1) return Status::Error("prediction_window must be at least 1");
   if (!(expected_region_radius_m > 0.0)) {
     return Status::Error("expected_region_radius_m must be positive");
@@ -120,8 +126,13 @@ Status Tracker::Init() {
   PreprocessOptions detection_options = options_.preprocess;
   detection_options.temporal_denoise = false;
   detection_options.floor_margin_m = std::max(detection_options.floor_margin_m, 0.1);
+  // The tracked frames need points and normals only where the extra term looks (its stride).
+  PreprocessOptions tracking_options = options_.preprocess;
+  tracking_options.point_stride =
+      term_options.extra.stride > 0 ? term_options.extra.stride : options_.solver.render_stride;
+  detection_options.point_stride = 1;
   for (const Camera& camera : cameras_) {
-    preprocessors_.push_back(std::make_unique<Preprocessor>(camera, options_.preprocess));
+    preprocessors_.push_back(std::make_unique<Preprocessor>(camera, tracking_options));
     detection_preprocessors_.push_back(std::make_unique<Preprocessor>(camera, detection_options));
   }
   observations_.assign(cameras_.size(), PreprocessedFrame());
@@ -130,8 +141,8 @@ Status Tracker::Init() {
   have_previous_color_.assign(cameras_.size(), false);
 
   renderer_ = std::make_unique<Renderer>();
-  const int mesh = renderer_->AddMesh(body_.rest_vertices, body_.triangles, MeshKind::kDynamic,
-                                      &body_.labels);
+  const int mesh =
+      renderer_->AddMesh(body_.rest_vertices, body_.triangles, MeshKind::kDynamic, &body_.labels);
   renderer_->Commit();
   RenderOptions render_options;
   render_options.threads = options_.threads;
@@ -189,8 +200,7 @@ void Tracker::ApplyBackgrounds() {
     FloatImage background = backgrounds_[c];
     body_renderer_->Render(context_.cameras[c].render_camera, 1, &check_maps_);
     const int width = background.width(), height = background.height();
-    const int radius = std::max(
-        1, options_.background_clear_dilation_px * width / 640);
+    const int radius = std::max(1, options_.background_clear_dilation_px * width / 640);
     float farthest = 0.0f;
     for (int y = 0; y < height; ++y) {
       for (int x = 0; x < width; ++x) {
@@ -273,11 +283,10 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
     const CameraIntrinsics& intrinsics = cameras_[c].intrinsics;
     if (colors[c] != nullptr &&
         (colors[c]->width() != intrinsics.width || colors[c]->height() != intrinsics.height)) {
-      return Status::Error("camera " + cameras_[c].name + ": colour image is " +
-                           std::to_string(colors[c]->width()) + "x" +
-                           std::to_string(colors[c]->height()) + ", the camera " +
-                           std::to_string(intrinsics.width) + "x" +
-                           std::to_string(intrinsics.height));
+      return Status::Error(
+          "camera " + cameras_[c].name + ": colour image is " + std::to_string(colors[c]->width()) +
+          "x" + std::to_string(colors[c]->height()) + ", the camera " +
+          std::to_string(intrinsics.width) + "x" + std::to_string(intrinsics.height));
     }
   }
   if (context_.history.size() > 0 && !(time > last_time_)) {
@@ -336,22 +345,29 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
     camera.previous_maps = camera.previous_color != nullptr ? &final_maps_[c] : nullptr;
   }
 
-  MOCAP_RETURN_IF_ERROR(SolvePose(options_.solver, term_pointers_, body_renderer_.get(),
-                                  &context_, &result->solver));
+  MOCAP_RETURN_IF_ERROR(
+      SolvePose(options_.solver, term_pointers_, body_renderer_.get(), &context_, &result->solver));
   result->times.render = result->solver.render_ms;
   result->times.terms = result->solver.terms_ms;
   result->times.solve = result->solver.solve_ms + result->solver.skin_ms;
 
-  // Failure check on a full-resolution render of the final state (the solver's maps are strided).
+  // Failure check on a render of the final state at the check stride (every pixel when the rgb
+  // term will look features up in it next frame). The solver leaves its maps rendered at the
+  // final state, so at the solver's stride they serve as they are.
   const auto check_start = std::chrono::steady_clock::now();
-  body_renderer_->UpdateBody(context_.vertices);
   std::vector<RegionCounts> counts(cameras_.size());
+  const int check_stride = uses_color_ ? 1 : options_.failure_check_stride;
+  const bool reuse_solver_maps = check_stride == options_.solver.render_stride;
+  if (!reuse_solver_maps) body_renderer_->UpdateBody(context_.vertices);
   for (int c = 0; c < num_cameras(); ++c) {
-    RenderMaps& maps = final_maps_[c];
-    body_renderer_->Render(context_.cameras[c].render_camera, 1, &maps);
-    MOCAP_RETURN_IF_ERROR(CountRegions(observations_[c].foreground, observations_[c].depth,
-                                       maps.depth, maps.silhouette,
-                                       options_.failure.depth_tolerance_m, &counts[c]));
+    RenderMaps* maps = &context_.cameras[c].maps;
+    if (!reuse_solver_maps) {
+      maps = &final_maps_[c];
+      body_renderer_->Render(context_.cameras[c].render_camera, check_stride, maps);
+    }
+    MOCAP_RETURN_IF_ERROR(CountRegions(
+        observations_[c].foreground, observations_[c].depth, maps->depth, maps->silhouette,
+        options_.failure.depth_tolerance_m, &counts[c], check_stride));
     result->effective_ratio.push_back(counts[c].effective_ratio());
   }
   result->times.render += MillisecondsSince(check_start);
@@ -406,12 +422,12 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
 Status Tracker::PreprocessForDetection(const std::vector<const DepthImage*>& depths,
                                        bool learned_background) {
   for (int c = 0; c < num_cameras(); ++c) {
-    const bool learned = learned_background && c < static_cast<int>(backgrounds_.size()) &&
-                         !backgrounds_[c].empty();
+    const bool learned =
+        learned_background && c < static_cast<int>(backgrounds_.size()) && !backgrounds_[c].empty();
     const CameraIntrinsics& k = cameras_[c].intrinsics;
     Preprocessor& preprocessor = *detection_preprocessors_[c];
-    const Status set = preprocessor.SetBackground(
-        learned ? backgrounds_[c] : FloatImage(k.width, k.height, 0.0f));
+    const Status set =
+        preprocessor.SetBackground(learned ? backgrounds_[c] : FloatImage(k.width, k.height, 0.0f));
     CHECK(set.ok()) << set.message();  // the size was checked in SetBackground
     if (learned_background) {
       preprocessor.ClearExpectedRegion();
@@ -463,8 +479,8 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
       last_error = status;
       continue;
     }
-    for (int k = 0; k < static_cast<int>(detection.candidates.size()) &&
-                    k < options_.detection_candidates;
+    for (int k = 0;
+         k < static_cast<int>(detection.candidates.size()) && k < options_.detection_candidates;
          ++k) {
       candidates.push_back(detection.candidates[k]);
     }
@@ -486,8 +502,8 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
     context_.SetState(state);
     context_.predicted_state = context_.state;
     SolverSummary summary;
-    MOCAP_RETURN_IF_ERROR(SolvePose(options_.solver, term_pointers_, body_renderer_.get(),
-                                    &context_, &summary));
+    MOCAP_RETURN_IF_ERROR(
+        SolvePose(options_.solver, term_pointers_, body_renderer_.get(), &context_, &summary));
     body_renderer_->UpdateBody(context_.vertices);
     double ratio = 0.0;
     for (int c = 0; c < num_cameras(); ++c) {
@@ -556,10 +572,10 @@ void Tracker::RenderColorOverlay(int camera, const ColorImage& color, ColorImage
   body_renderer_->Render(context_.cameras[camera].render_camera, 1, &check_maps_);
   // One colour per part, spread round the hue circle.
   static const Rgb8 kPartColours[kNumParts] = {
-      {230, 25, 75},  {60, 180, 75},  {255, 225, 25}, {0, 130, 200},  {245, 130, 48},
-      {145, 30, 180}, {70, 240, 240}, {240, 50, 230}, {210, 245, 60}, {250, 190, 190},
-      {0, 128, 128},  {230, 190, 255}, {170, 110, 40}, {255, 250, 200}, {128, 0, 0},
-      {170, 255, 195}};
+      {230, 25, 75},  {60, 180, 75},   {255, 225, 25}, {0, 130, 200},
+      {245, 130, 48}, {145, 30, 180},  {70, 240, 240}, {240, 50, 230},
+      {210, 245, 60}, {250, 190, 190}, {0, 128, 128},  {230, 190, 255},
+      {170, 110, 40}, {255, 250, 200}, {128, 0, 0},    {170, 255, 195}};
   *image = color;
   auto inside = [&](int x, int y) {
     return x >= 0 && y >= 0 && x < width && y < height && check_maps_.silhouette(x, y) != 0;
@@ -602,8 +618,8 @@ Eigen::Vector3d CaptureCentre(const std::vector<Camera>& cameras) {
   return centre.allFinite() ? centre : ahead;
 }
 
-void KeepInsideCaptureCylinder(const Camera& camera, const Eigen::Vector3d& centre,
-                               double radius_m, DepthImage* depth_mm) {
+void KeepInsideCaptureCylinder(const Camera& camera, const Eigen::Vector3d& centre, double radius_m,
+                               DepthImage* depth_mm) {
   const CameraIntrinsics& k = camera.intrinsics;
   CHECK(depth_mm->width() == k.width && depth_mm->height() == k.height);
   const double radius2 = radius_m * radius_m;
@@ -633,10 +649,10 @@ Status LearnBackgrounds(const SequenceReader& reader, const std::vector<int>& ca
     DepthImage depth;
     for (int k = 0; k < samples; ++k) {
       // Evenly over the whole sequence, so that the person has moved between samples.
-      const int position = samples > 1 ? static_cast<int>(
-                                             std::lround(static_cast<double>(k) * (count - 1) /
-                                                         (samples - 1)))
-                                       : 0;
+      const int position =
+          samples > 1
+              ? static_cast<int>(std::lround(static_cast<double>(k) * (count - 1) / (samples - 1)))
+              : 0;
       MOCAP_RETURN_IF_ERROR(reader.ReadDepthAt(camera, position, &depth));
       MOCAP_RETURN_IF_ERROR(model.AddFrame(depth));
     }

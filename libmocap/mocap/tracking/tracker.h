@@ -49,6 +49,9 @@ struct TrackerOptions {
   int prediction_window = 5;
   // Failure detection (effective ratio below 15 % in any camera, joint limits).
   FailureDetectorOptions failure;
+  // Pixel stride of the failure check's render of the final state (its counts are scaled by
+  // stride^2). 1 when the rgb term is on: its next frame needs every pixel of that render.
+  int failure_check_stride = 2;
   // The learned background is the person wherever the person stood in (nearly) every sampled
   // frame. At (re)initialisation the background is therefore cleared inside the initial pose's
   // rendered silhouette dilated by this many pixels (at 640 wide; scaled with the width) where it
