@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 
 #include <glog/logging.h>
@@ -288,11 +287,6 @@ void Preprocessor::ComputeNormals(const FloatImage& depth, PreprocessedFrame* fr
   const int width = depth.width();
   const int height = depth.height();
   const LabelImage& mask = frame->foreground;
-  // Zero everywhere; a byte fill (all-zero bits are 0.0f) is several times faster than
-  // assigning Vector3f::Zero() pixel by pixel.
-  frame->normals.ResizeKeep(width, height);
-  std::memset(static_cast<void*>(frame->normals.data()), 0,
-              frame->normals.size() * sizeof(Eigen::Vector3f));
   if (frame->num_foreground == 0) return;
 
   // Smoothed points: the mean of the foreground points of the window that lie at a similar
@@ -368,7 +362,6 @@ void Preprocessor::ComputeNormals(const FloatImage& depth, PreprocessedFrame* fr
         continue;
       }
       normal /= norm;
-      frame->normals(x, y) = normal;
       frame->points.push_back(PointAt(x, y, depth(x, y)));
       frame->point_normals.push_back(normal);
       frame->point_pixels.push_back(y * width + x);

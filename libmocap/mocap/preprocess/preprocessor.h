@@ -82,10 +82,9 @@ struct PreprocessOptions {
 struct PreprocessedFrame {
   FloatImage depth;                // metres after range check and denoising, 0 = none
   LabelImage foreground;           // 1 = the person, 0 = not
-  Image<Eigen::Vector3f> normals;  // unit normals (camera frame) at foreground pixels (of the
-                                   // point stride), before the normal filter; zero elsewhere
-                                   // or where undefined
-  // Foreground pixels with a normal that passed the normal filter, in the camera frame.
+  // Foreground pixels (of the point stride) with a normal that passed the normal filter, in the
+  // camera frame, with their unit normals. (No per-pixel normal image: nothing needed one, and
+  // writing it cost more than computing the normals.)
   std::vector<Eigen::Vector3f> points;
   std::vector<Eigen::Vector3f> point_normals;
   std::vector<int32_t> point_pixels;  // y * width + x of each point

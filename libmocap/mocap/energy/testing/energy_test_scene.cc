@@ -81,7 +81,6 @@ void RenderObservation(const BodyModel& body, const BodyPose& pose, const Camera
   *frame = PreprocessedFrame();
   frame->depth.Resize(width, height, 0.0f);
   frame->foreground.Resize(width, height, 0);
-  frame->normals.Resize(width, height, Eigen::Vector3f::Zero());
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       if (!maps.silhouette(x, y)) continue;
@@ -92,7 +91,6 @@ void RenderObservation(const BodyModel& body, const BodyPose& pose, const Camera
       if (normal.dot(point) > 0) normal = -normal;  // towards the camera
       frame->depth(x, y) = z;
       frame->foreground(x, y) = 1;
-      frame->normals(x, y) = normal;
       frame->points.push_back(point);
       frame->point_normals.push_back(normal);
       frame->point_pixels.push_back(y * width + x);
