@@ -4,7 +4,7 @@
 // the fit with the lowest cost (no tracking energy) — against the truth joints. Prints the mean
 // joint error and the median milliseconds per frame (preprocessing excluded, one thread).
 //
-//   build/bin/detection_bench SEQ [EVERY=5] [FOREST=data/detector/parts.forest]
+//   build/bin/detection_bench SEQ [EVERY=5] [FOREST=data/detector/parts.forest] [STRIDE=2]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -33,7 +33,7 @@ int Fail(const mocap::Status& status) {
 int main(int argc, char** argv) {
   using namespace mocap;
   if (argc < 2) {
-    std::fprintf(stderr, "usage: detection_bench SEQ [EVERY] [FOREST]\n");
+    std::fprintf(stderr, "usage: detection_bench SEQ [EVERY] [FOREST] [STRIDE]\n");
     return 2;
   }
   const std::string seq = argv[1];
@@ -65,9 +65,11 @@ int main(int argc, char** argv) {
   const Eigen::Vector3d centre = CaptureCentre(cameras);  // as the tracker's detection
   const double radius = TrackerOptions().detection_region_radius_m;
 
-  PoseDetector detector(&forest, &body);
+  PoseDetectorOptions detector_options;
+  if (argc > 4) detector_options.stride = std::max(1, std::atoi(argv[4]));
+  PoseDetector detector(&forest, &body, detector_options);
   std::vector<PreprocessedFrame> frames(cameras.size());
-  std::vector<double> errors, milliseconds;
+  std::vector<double> errors, milliseconds, classify_ms, propose_ms, fit_ms;
   DepthImage depth;
   for (int f = 0; f < truth.num_frames(); f += every) {
     std::vector<const FloatImage*> depths;
@@ -91,6 +93,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "frame %d: %s\n", truth.frames[f], status.message().c_str());
       continue;
     }
+    classify_ms.push_back(detection.classify_ms);
+    propose_ms.push_back(detection.propose_ms);
+    fit_ms.push_back(detection.fit_ms);
     PosedSkeleton posed;
     posed.Compute(body.skeleton, detection.candidates[0]);
     double sum = 0.0;
@@ -106,9 +111,15 @@ int main(int argc, char** argv) {
   std::sort(milliseconds.begin(), milliseconds.end());
   double mean = 0.0;
   for (double e : errors) mean += e / errors.size();
+  const auto median = [](std::vector<double> values) {
+    std::sort(values.begin(), values.end());
+    return values[values.size() / 2];
+  };
   std::printf("%s: %zu frames detected of %zu; mean joint error %.1f mm (median %.1f); "
-              "%.1f ms per frame (median, detection without preprocessing)\n",
+              "%.1f ms per frame (median, detection without preprocessing: classify %.1f, "
+              "proposals %.1f, fit %.1f)\n",
               seq.c_str(), errors.size(), milliseconds.size(), mean, sorted[sorted.size() / 2],
-              milliseconds[milliseconds.size() / 2]);
+              milliseconds[milliseconds.size() / 2], median(classify_ms), median(propose_ms),
+              median(fit_ms));
   return 0;
 }

@@ -127,10 +127,9 @@ Status CheckView(const LabelledView& view, size_t index) {
   return Status::Ok();
 }
 
-// Unit-less camera ray through a pixel with z = 1 (fast path without distortion).
-inline Eigen::Vector3d PixelRay(const CameraIntrinsics& k, bool distorted, int x, int y) {
-  if (distorted) return k.Unproject(Eigen::Vector2d(x, y), 1.0);
-  return Eigen::Vector3d((x - k.cx) / k.fx, (y - k.cy) / k.fy, 1.0);
+bool SameIntrinsics(const CameraIntrinsics& a, const CameraIntrinsics& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy && a.distortion == b.distortion;
 }
 
 // Mean shift of one part's points from a seed; returns the mode and its density (sum w K).
@@ -173,10 +172,25 @@ Status JointProposer::Gather(const std::vector<LabelledView>& views,
                              const JointProposalOptions& options) {
   for (auto& points : points_) points.clear();
   for (size_t v = 0; v < views.size(); ++v) MOCAP_RETURN_IF_ERROR(CheckView(views[v], v));
+  ray_intrinsics_.resize(views.size());
+  rays_.resize(views.size());
 
-  for (const LabelledView& view : views) {
+  for (size_t v = 0; v < views.size(); ++v) {
+    const LabelledView& view = views[v];
     const CameraIntrinsics& k = view.camera->intrinsics;
-    const bool distorted = k.HasDistortion();
+    Image<Eigen::Vector3f>& rays = rays_[v];
+    if (rays.empty() || !SameIntrinsics(ray_intrinsics_[v], k)) {
+      ray_intrinsics_[v] = k;
+      rays.Resize(k.width, k.height, Eigen::Vector3f::Zero());
+      const bool distorted = k.HasDistortion();
+      for (int y = 0; y < k.height; ++y) {
+        for (int x = 0; x < k.width; ++x) {
+          rays(x, y) = (distorted ? k.Unproject(Eigen::Vector2d(x, y), 1.0)
+                                  : Eigen::Vector3d((x - k.cx) / k.fx, (y - k.cy) / k.fy, 1.0))
+                           .cast<float>();
+        }
+      }
+    }
     const Eigen::Matrix3f world_rotation = view.camera->world_from_camera.linear().cast<float>();
     const Eigen::Vector3f world_origin = view.camera->world_from_camera.translation().cast<float>();
     const FloatImage& depth = *view.depth;
@@ -192,7 +206,7 @@ Status JointProposer::Gather(const std::vector<LabelledView>& views,
       if (!depth.Contains(x, y)) return false;
       const float zn = depth(x, y);
       if (!(zn > 0.0f) || std::abs(zn - z) > max_jump) return false;
-      *point = PixelRay(k, distorted, x, y) * zn;
+      *point = rays(x, y).cast<double>() * zn;
       return true;
     };
     // The derivative of the surface along one image axis: central, else one-sided.
@@ -227,7 +241,7 @@ Status JointProposer::Gather(const std::vector<LabelledView>& views,
             !((*distribution)[label] > 0.0f && (*distribution)[label] >= options.min_probability)) {
           continue;
         }
-        const Eigen::Vector3d centre = PixelRay(k, distorted, x, y) * z;
+        const Eigen::Vector3d centre = rays(x, y).cast<double>() * z;
         Eigen::Vector3d tx, ty;
         if (!tangent(x, y, step, 0, z, centre, &tx) || !tangent(x, y, 0, step, z, centre, &ty)) {
           continue;

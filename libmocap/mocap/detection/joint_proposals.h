@@ -137,6 +137,10 @@ class JointProposer {
  private:
   Status Gather(const std::vector<LabelledView>& views, const JointProposalOptions& options);
   std::array<std::vector<Point>, kNumParts> points_;
+  // Per view: the camera ray (z = 1) of every pixel, rebuilt when the intrinsics change
+  // (undistortion is iterative, and every labelled pixel needs five rays).
+  std::vector<CameraIntrinsics> ray_intrinsics_;
+  std::vector<Image<Eigen::Vector3f>> rays_;
   std::vector<Point> thinned_;
   std::vector<std::pair<float, Eigen::Vector3f>> modes_;  // (density, mode) per seed
 };

@@ -1,11 +1,21 @@
 #include "mocap/detection/pose_detector.h"
 
 #include <algorithm>
+#include <chrono>
 #include <numeric>
 
 #include <glog/logging.h>
 
 namespace mocap {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MillisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+}  // namespace
 
 Status PoseDetectorOptions::Validate() const {
   if (stride < 1) return Status::Error("pose detector: stride must be >= 1");
@@ -48,8 +58,10 @@ Status PoseDetector::Detect(const std::vector<Camera>& cameras,
       return Status::Error("pose detector: camera " + cameras[c].name +
                            ": depth or mask missing or not the camera's size");
     }
+    const Clock::time_point classify_start = Clock::now();
     classifiers_[c]->ClassifyPixels(*depths[c], *foregrounds[c], options_.stride, &labels_[c],
                                     &probabilities_[c]);
+    detection->classify_ms += MillisecondsSince(classify_start);
     for (size_t i = 0; i < labels_[c].size(); ++i) {
       detection->labelled_pixels += labels_[c].data()[i] != 255;  // kNoPart (render/renderer.h)
     }
@@ -58,11 +70,15 @@ Status PoseDetector::Detect(const std::vector<Camera>& cameras,
     views[c].labels = &labels_[c];
     views[c].probabilities = &probabilities_[c];
   }
+  const Clock::time_point propose_start = Clock::now();
   MOCAP_RETURN_IF_ERROR(proposer_.Propose(views, options_.proposals, &detection->proposals));
+  detection->propose_ms = MillisecondsSince(propose_start);
+  const Clock::time_point fit_start = Clock::now();
   BodyPose pose;
   PoseInitSummary summary;
   MOCAP_RETURN_IF_ERROR(InitialisePose(body_->skeleton, rest_centres_, detection->proposals,
                                        options_.fit, &pose, &summary));
+  detection->fit_ms = MillisecondsSince(fit_start);
   // Every heading's fit, lowest cost first (the chosen one is among them).
   std::vector<int> order(summary.candidate_poses.size());
   std::iota(order.begin(), order.end(), 0);

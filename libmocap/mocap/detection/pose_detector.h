@@ -21,7 +21,10 @@
 namespace mocap {
 
 struct PoseDetectorOptions {
-  int stride = 2;  // classification and proposal pixel stride
+  // Classification and proposal pixel stride. 3 rather than 2: on the 7 tracking clips the mean
+  // detection error was the same (56.6 against 56.8 mm) at two thirds of the time
+  // (docs/detection.md).
+  int stride = 3;
   JointProposalOptions proposals;
   PoseInitOptions fit;
 
@@ -34,6 +37,11 @@ struct PoseDetection {
   std::vector<double> costs;
   JointProposals proposals;
   int labelled_pixels = 0;  // over the cameras
+  // Milliseconds per stage: the forest over every camera's pixels, the joint proposals (mean
+  // shift), the skeleton fit (every heading tried).
+  double classify_ms = 0.0;
+  double propose_ms = 0.0;
+  double fit_ms = 0.0;
 };
 
 // Not thread-safe (keeps per-camera buffers); the forest and the body must outlive it.

@@ -249,7 +249,7 @@ Status InitialisePose(const Skeleton& skeleton, const PartCentres& rest_part_cen
     }
 
     ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::DENSE_QR;
+    solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
     solver_options.max_num_iterations = options.max_iterations;
     solver_options.num_threads = 1;
     solver_options.logging_type = ceres::SILENT;
