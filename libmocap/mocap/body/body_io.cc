@@ -463,6 +463,48 @@ Status ReadSkinningCsv(const std::string& path, std::vector<SkinWeights>* weight
 }
 
 // ---------------------------------------------------------------------------------------------
+// confidence.csv
+
+std::string ConfidenceCsv(const std::vector<float>& confidence) {
+  CsvWriter writer({"vertex", "confidence"});
+  for (size_t v = 0; v < confidence.size(); ++v) {
+    writer.Add(static_cast<int>(v)).Add(std::string_view(FloatText(confidence[v])));
+    writer.EndRow();
+  }
+  return writer.contents();
+}
+
+Status ReadConfidenceCsv(const std::string& path, std::vector<float>* confidence) {
+  CsvReader reader;
+  MOCAP_RETURN_IF_ERROR(reader.Open(path));
+  int vertex_column = 0, value_column = 0;
+  MOCAP_RETURN_IF_ERROR(reader.RequireColumn("vertex", &vertex_column));
+  MOCAP_RETURN_IF_ERROR(reader.RequireColumn("confidence", &value_column));
+  confidence->clear();
+  while (true) {
+    bool end = false;
+    MOCAP_RETURN_IF_ERROR(reader.Next(&end));
+    if (end) break;
+    int64_t vertex = 0;
+    MOCAP_RETURN_IF_ERROR(reader.GetInt(vertex_column, &vertex));
+    if (vertex != static_cast<int64_t>(confidence->size())) {
+      return reader.ColumnError(vertex_column, "vertex " + std::to_string(vertex) + " where " +
+                                                   std::to_string(confidence->size()) +
+                                                   " was expected (one row per vertex, in order)");
+    }
+    double value = 0;
+    MOCAP_RETURN_IF_ERROR(reader.GetDouble(value_column, &value));
+    if (value < 0 || value > 1) {
+      return reader.ColumnError(value_column,
+                                "confidence " + FormatDouble(value) + " is outside [0, 1]");
+    }
+    confidence->push_back(static_cast<float>(value));
+  }
+  if (confidence->empty()) return Status::Error(path + ": no rows (one per mesh vertex expected)");
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------------------------------------
 // PLY
 
 enum class PlyType { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFloat64 };
@@ -828,7 +870,8 @@ fs::path NormalisedFolder(const std::string& dir) {
 }
 
 bool IsBodyFileName(const std::string& name) {
-  return name == kSkeletonFileName || name == kMeshFileName || name == kSkinningFileName;
+  return name == kSkeletonFileName || name == kMeshFileName || name == kSkinningFileName ||
+         name == kConfidenceFileName;
 }
 
 // Ok when `dir` may be replaced: absent, an empty folder, or a body folder.
@@ -979,6 +1022,10 @@ Status WriteBodyFolder(const std::string& dir, const BodyModel& body) {
         WritePlyMesh((temporary / kMeshFileName).string(), body.rest_vertices, body.triangles));
     MOCAP_RETURN_IF_ERROR(
         WriteFileAtomically((temporary / kSkinningFileName).string(), SkinningCsv(body)));
+    if (!body.confidence.empty()) {
+      MOCAP_RETURN_IF_ERROR(WriteFileAtomically((temporary / kConfidenceFileName).string(),
+                                                ConfidenceCsv(body.confidence)));
+    }
     return MoveIntoPlace(temporary, target, exists);
   };
   const Status status = write_all();
@@ -1011,6 +1058,15 @@ Status ReadBodyFolder(const std::string& dir, BodyModel* body) {
     return Status::Error(skinning_path + ": " + std::to_string(result.labels.size()) +
                          " rows for the " + std::to_string(result.num_vertices()) +
                          " vertices of " + kMeshFileName);
+  }
+  const std::string confidence_path = JoinPath(dir, kConfidenceFileName);
+  if (fs::exists(confidence_path, error)) {
+    MOCAP_RETURN_IF_ERROR(ReadConfidenceCsv(confidence_path, &result.confidence));
+    if (static_cast<int>(result.confidence.size()) != result.num_vertices()) {
+      return Status::Error(confidence_path + ": " + std::to_string(result.confidence.size()) +
+                           " rows for the " + std::to_string(result.num_vertices()) +
+                           " vertices of " + kMeshFileName);
+    }
   }
   MOCAP_RETURN_IF_ERROR(result.Validate().WithContext(dir));
   *body = std::move(result);

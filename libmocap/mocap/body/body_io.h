@@ -8,6 +8,8 @@
 //                  with double coordinates, vertices and triangles in BodyModel order
 //   skinning.csv   vertex,label,part0,weight0,...,part3,weight3 with part names, one row per
 //                  vertex in order
+//   confidence.csv optional: vertex,confidence (in [0, 1]), one row per vertex in order
+//                  (BodyModel::confidence; absent = empty, every vertex 1)
 // Writing then reading a body gives it back exactly (doubles and floats bit for bit).
 
 #include <string>
@@ -23,6 +25,7 @@ namespace mocap {
 constexpr const char* kSkeletonFileName = "skeleton.yaml";
 constexpr const char* kMeshFileName = "mesh.ply";
 constexpr const char* kSkinningFileName = "skinning.csv";
+constexpr const char* kConfidenceFileName = "confidence.csv";  // optional
 // The skeleton.yaml format version this build writes and reads.
 constexpr int kBodyFolderVersion = 1;
 

@@ -141,6 +141,7 @@ void ExpectSameBody(const BodyModel& a, const BodyModel& b) {
     ASSERT_EQ(a.weights[v].weights, b.weights[v].weights) << v;
   }
   EXPECT_EQ(a.labels, b.labels);
+  EXPECT_EQ(a.confidence, b.confidence);  // bit for bit
 }
 
 TEST(BodyIoTest, RoundTripIsExact) {
@@ -177,6 +178,61 @@ TEST(BodyIoTest, RoundTripKeepsEditedSkeleton) {
   ASSERT_TRUE(status.ok()) << status.message();
   ExpectSameBody(body, read);
   EXPECT_NE(Slurp(dir + "/skeleton.yaml").find("lower: -.inf"), std::string::npos);
+}
+
+// The optional confidence.csv: written only when the body has confidences, read back bit for
+// bit, absent = empty; a bad file is an error naming it.
+TEST(BodyIoTest, ConfidenceRoundTripAndErrors) {
+  const std::string root = testing::MakeTempDir("body_io_confidence");
+  ASSERT_TRUE(WriteBodyFolder(root + "/plain", SmallBody()).ok());
+  EXPECT_FALSE(fs::exists(root + "/plain/confidence.csv"));
+  BodyModel read;
+  ASSERT_TRUE(ReadBodyFolder(root + "/plain", &read).ok());
+  EXPECT_TRUE(read.confidence.empty());
+  EXPECT_EQ(read.VertexConfidence(3), 1.0f);
+
+  BodyModel body = SmallBody();
+  std::mt19937 random(3);
+  std::uniform_real_distribution<float> uniform(0.0f, 1.0f);
+  for (int v = 0; v < body.num_vertices(); ++v) body.confidence.push_back(uniform(random));
+  body.confidence[0] = 0.0f;
+  body.confidence[1] = 1.0f;
+  body.confidence[2] = 0.1f + 0.2f;
+  ASSERT_TRUE(body.Validate().ok());
+  const std::string dir = root + "/scanned";
+  ASSERT_TRUE(WriteBodyFolder(dir, body).ok());
+  ASSERT_TRUE(fs::is_regular_file(dir + "/confidence.csv"));
+  Status status = ReadBodyFolder(dir, &read);
+  ASSERT_TRUE(status.ok()) << status.message();
+  ExpectSameBody(body, read);
+  // Rewriting a scanned folder with a plain body replaces it (confidence.csv is a body file).
+  ASSERT_TRUE(WriteBodyFolder(dir, SmallBody()).ok());
+  EXPECT_FALSE(fs::exists(dir + "/confidence.csv"));
+  ASSERT_TRUE(WriteBodyFolder(dir, body).ok());
+
+  const std::string good = Slurp(dir + "/confidence.csv");
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {ReplaceOnce(good, "\n1,", "\n7,"), "was expected"},
+      {ReplaceOnce(good, "\n0,0\n", "\n0,1.5\n"), "outside [0, 1]"},
+      {ReplaceOnce(good, "\n0,0\n", "\n0,nan\n"), "confidence.csv"},
+      {"vertex,confidence\n0,0.5\n", "rows for the"},
+      {"vertex,value\n", "confidence"}};
+  for (const auto& [text, expected] : bad) {
+    Spit(dir + "/confidence.csv", text);
+    status = ReadBodyFolder(dir, &read);
+    ASSERT_FALSE(status.ok()) << text.substr(0, 40);
+    EXPECT_NE(status.message().find("confidence.csv"), std::string::npos) << status.message();
+    EXPECT_NE(status.message().find(expected), std::string::npos) << status.message();
+  }
+
+  body.confidence.pop_back();
+  EXPECT_FALSE(body.Validate().ok());
+  body.confidence.push_back(std::numeric_limits<float>::quiet_NaN());
+  status = body.Validate();
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("confidence"), std::string::npos) << status.message();
+  body.confidence.back() = -0.1f;
+  EXPECT_FALSE(body.Validate().ok());
 }
 
 TEST(BodyIoTest, ReplacesBodyFolderAndLeavesNoTemporaries) {

@@ -49,6 +49,18 @@ Status BodyModel::Validate() const {
       return Status::Error(out.str());
     }
   }
+  if (!confidence.empty() && static_cast<int>(confidence.size()) != num_v) {
+    return Status::Error("there are " + std::to_string(confidence.size()) +
+                         " confidence values for " + std::to_string(num_v) +
+                         " vertices (one per vertex, or none)");
+  }
+  for (size_t v = 0; v < confidence.size(); ++v) {
+    if (!(confidence[v] >= 0.0f && confidence[v] <= 1.0f)) {  // also catches NaN
+      std::ostringstream out;
+      out << "vertex " << v << " has confidence " << confidence[v] << " (must be in [0, 1])";
+      return Status::Error(out.str());
+    }
+  }
   for (int f = 0; f < num_triangles(); ++f) {
     for (int k = 0; k < 3; ++k) {
       const int index = triangles(k, f);

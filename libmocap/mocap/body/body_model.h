@@ -26,9 +26,17 @@ struct BodyModel {
   Eigen::Matrix3Xi triangles;              // 3 x F, counter-clockwise seen from outside
   std::vector<SkinWeights> weights;        // V
   std::vector<uint8_t> labels;             // V, PartIndex of each vertex
+  // Optional per-vertex confidence in [0, 1] (V values, or empty = every vertex 1): how much a
+  // subject scan (mocap-scan, docs/shape.md) trusts the vertex's shape, from the sensor's depth
+  // error where a camera faced it; template-only vertices get a low value.
+  std::vector<float> confidence;
 
   int num_vertices() const { return static_cast<int>(rest_vertices.cols()); }
   int num_triangles() const { return static_cast<int>(triangles.cols()); }
+  // The confidence of a vertex (1 when none is stored).
+  float VertexConfidence(int vertex) const {
+    return confidence.empty() ? 1.0f : confidence[vertex];
+  }
 
   // Sizes agree, indices in range, weights normalised, values finite; the message says what is
   // wrong.

@@ -131,6 +131,12 @@ void DepthTerm::Associate(const EnergyContext& context) {
         sample.camera = c;
         sample.triangle = triangle;
         sample.pixel = y * width + x;
+        if (!context.body->confidence.empty()) {
+          sample.confidence = (context.body->confidence[vertices[0]] +
+                               context.body->confidence[vertices[1]] +
+                               context.body->confidence[vertices[2]]) /
+                              3.0f;
+        }
         samples_.push_back(sample);
       }
     }
@@ -155,7 +161,7 @@ void DepthTerm::AccumulateSamples(const EnergyContext& context, int begin, int e
     const Sample& sample = samples_[i];
     const CameraData& camera = context.cameras[sample.camera];
     const int stride = Stride(camera);
-    const double weight = this->weight() * stride * stride;
+    const double weight = this->weight() * stride * stride * sample.confidence;
     int vertices[3];
     Eigen::Vector3d corners[3];
     TriangleInCamera(context.body->triangles, camera_vertices_[sample.camera], sample.triangle,

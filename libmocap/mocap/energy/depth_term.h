@@ -49,6 +49,8 @@ class DepthTerm : public Term {
     int32_t camera = 0;
     int32_t triangle = 0;
     int32_t pixel = 0;  // y * width + x
+    // Mean BodyModel confidence of the triangle's vertices (1 without one): scales the weight.
+    float confidence = 1.0f;
   };
   // The pixels associated at the last Associate(), in the order of the residuals.
   const std::vector<Sample>& samples() const { return samples_; }

@@ -173,6 +173,7 @@ void ExtraTerm::Associate(const EnergyContext& context) {
       match.normal = normal;
       match.camera = query_camera_[q];
       match.vertex = vertex;
+      match.confidence = context.body->VertexConfidence(vertex);
       matches_.push_back(match);
       break;
     }
@@ -196,7 +197,7 @@ void ExtraTerm::AccumulateMatches(const EnergyContext& context, int begin, int e
     const Match& match = matches_[i];
     const CameraData& camera = context.cameras[match.camera];
     const int stride = Stride(camera);
-    const double weight = this->weight() * stride * stride;
+    const double weight = this->weight() * stride * stride * match.confidence;
     const Eigen::Vector3d world = context.vertices.col(match.vertex);
     const double residual = match.normal.dot(camera.transform.Apply(world) - match.point);
     if (system->cost_only) {

@@ -66,6 +66,7 @@ class ExtraTerm : public Term {
     Eigen::Vector3d normal;  // model vertex normal at association, camera frame
     int32_t camera = 0;
     int32_t vertex = 0;
+    float confidence = 1.0f;  // BodyModel::VertexConfidence of the vertex: scales the weight
   };
   struct Index;  // FLANN, kept out of the header
   int Stride(const CameraData& camera) const;

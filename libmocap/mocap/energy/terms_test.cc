@@ -233,6 +233,37 @@ TEST(ExtraTermTest, JacobianMatchesNumericDifferences) {
   EXPECT_LT(JacobianError(&term, &scene.context), 1e-5);
 }
 
+// A body with per-vertex confidence (a subject scan) scales the depth and extra residuals'
+// weights: confidence 0.5 everywhere halves the cost and the system, associations unchanged.
+TEST(ConfidenceTest, VertexConfidenceScalesTheDataTerms) {
+  Scene scene(29);
+  BodyModel half = SharedTestBody();
+  half.confidence.assign(half.num_vertices(), 0.5f);
+  ASSERT_TRUE(half.Validate().ok());
+  const int size = scene.context.layout.size();
+  DepthTerm depth;
+  ExtraTerm extra;
+  for (Term* term : std::vector<Term*>{&depth, &extra}) {
+    const auto accumulate = [&](const BodyModel* body) {
+      scene.context.body = body;
+      EXPECT_TRUE(term->BeginFrame(scene.context).ok());
+      term->Associate(scene.context);
+      NormalEquations system;
+      system.Reset(size);
+      term->Accumulate(scene.context, &system);
+      return system;
+    };
+    const NormalEquations full = accumulate(&SharedTestBody());
+    const NormalEquations halved = accumulate(&half);
+    ASSERT_GT(full.cost, 0.0) << term->name();
+    EXPECT_EQ(halved.residuals, full.residuals) << term->name();
+    EXPECT_NEAR(halved.cost, 0.5 * full.cost, 1e-9 * full.cost) << term->name();
+    EXPECT_LT((halved.jtj - 0.5 * full.jtj).norm(), 1e-9 * full.jtj.norm()) << term->name();
+    EXPECT_NEAR(term->Cost(scene.context), 0.5 * full.cost, 1e-9 * full.cost) << term->name();
+  }
+  scene.context.body = &SharedTestBody();
+}
+
 // With tree_rebuild_distance_m set, the kd-tree over the model is kept while the body moves
 // less than that.
 TEST(ExtraTermTest, TreeIsRebuiltOnlyWhenTheBodyHasMoved) {

@@ -19,6 +19,7 @@
 #include "mocap/energy/solver.h"
 #include "mocap/energy/term.h"
 #include "mocap/preprocess/background_model.h"
+#include "mocap/preprocess/capture_cylinder.h"
 #include "mocap/preprocess/preprocessor.h"
 #include "mocap/tracking/failure_detector.h"
 
@@ -93,7 +94,7 @@ struct TrackerFrameResult {
   Eigen::VectorXd state;  // the tracked state (36 body DoFs + 6 per extra camera)
   // World positions of the 15 evaluation joints (EvaluationJointNames order).
   std::vector<Eigen::Vector3d> joints;
-  FailureReport failure;               // per-camera region counts and the verdict
+  FailureReport failure;                // per-camera region counts and the verdict
   std::vector<double> effective_ratio;  // per camera
   SolverSummary solver;
   StageTimes times;
@@ -208,20 +209,12 @@ class Tracker {
   double last_time_ = 0.0;
 };
 
-// The point the cameras look at: nearest (least squares) to every optical axis; with one camera
-// (or parallel axes) 2.5 m in front of the first. Detection looks for the person around it.
-Eigen::Vector3d CaptureCentre(const std::vector<Camera>& cameras);
-
-// Zeroes the depth (uint16 mm, the camera's size) of every pixel whose world point lies farther
-// than radius_m from the vertical through `centre`: the walls of a room go, a person standing
-// near the centre stays. The background-free foreground of detection.
-void KeepInsideCaptureCylinder(const Camera& camera, const Eigen::Vector3d& centre,
-                               double radius_m, DepthImage* depth_mm);
-
 // Learns each camera's background from the sequence itself (docs/tracking.md): up to
 // options.max_frames depth frames sampled evenly over all the camera's frames, "the farthest
-// stable depth" per pixel (BackgroundModel). `cameras` are rig camera indices. Errors: unreadable frames.
+// stable depth" per pixel (BackgroundModel). `cameras` are rig camera indices. Errors: unreadable
+// frames.
 Status LearnBackgrounds(const SequenceReader& reader, const std::vector<int>& cameras,
-                        const BackgroundModelOptions& options, std::vector<FloatImage>* backgrounds);
+                        const BackgroundModelOptions& options,
+                        std::vector<FloatImage>* backgrounds);
 
 }  // namespace mocap

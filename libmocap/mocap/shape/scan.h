@@ -1,0 +1,74 @@
+#pragma once
+
+// The whole subject scan (mocap-scan, docs/shape.md): still frames -> fused cloud -> shape
+// vector and pose of the template -> non-rigid deformation -> rest pose by inverse skinning,
+// joints moved with the surface -> per-vertex confidence.
+
+#include <string>
+#include <vector>
+
+#include "mocap/body/body_model.h"
+#include "mocap/body/body_shape.h"
+#include "mocap/core/status.h"
+#include "mocap/shape/nonrigid_fit.h"
+#include "mocap/shape/scan_cloud.h"
+#include "mocap/shape/shape_fit.h"
+#include "mocap/shape/still_frames.h"
+
+namespace mocap {
+
+class SequenceReader;
+
+struct ScanOptions {
+  // Frames begin_frame <= index < end_frame (end < 0: to the end) are used as they are when
+  // use_range is set; otherwise the still frames are detected over the whole sequence.
+  bool use_range = false;
+  int begin_frame = 0;
+  int end_frame = -1;
+  StillFrameOptions still;
+  ScanCloudOptions cloud;
+  ShapeFitOptions shape;
+  // Pose refinement on the full-resolution template before the deformation.
+  int refine_rounds = 3;
+  NonrigidFitOptions nonrigid;
+  // Vertices of the scanned body (the full template of the fitted shape).
+  int template_vertices = 12000;
+  // Joint centres follow the mean displacement of their band of blended vertices (or of this
+  // many nearest rest vertices), rest_pose.h.
+  double joint_band_weight = 0.2;
+  int joint_neighbours = 48;
+  // Confidence of a seen vertex: 1 / (1 + (sigma / reference_sigma_m)^2), sigma the sensor's
+  // axial depth error at the matched point divided by the cosine of its incidence (at least
+  // min_cos_incidence); vertices no camera saw get unseen_confidence.
+  double reference_sigma_m = 0.01;
+  double min_cos_incidence = 0.25;
+  double unseen_confidence = 0.2;
+  int num_threads = 0;  // template generation; 0 = TBB's default
+
+  bool IsValid(std::string* error) const;
+};
+
+struct ScanSummary {
+  std::vector<int> frames;  // frame indices fused
+  bool detected_still = false;
+  int cloud_points = 0;
+  ShapeFitSummary shape_fit;
+  // The scanned body's pose in the fused frames (its own skeleton).
+  BodyPose pose = BodyPose::Zero();
+  double refine_rms_m = 0.0;
+  double mean_distance_before_m = 0.0;  // deformation, over the vertices the cameras saw
+  double mean_distance_after_m = 0.0;
+  double seen_fraction = 0.0;  // of the vertices
+  std::string Text() const;
+};
+
+// Scans the subject of the sequence. The cloud is returned for pictures when `cloud` is set.
+// Errors: invalid options, unreadable or missing frames, no still frames, nobody in view.
+Status ScanSubject(const SequenceReader& reader, const ScanOptions& options, BodyModel* body,
+                   ScanSummary* summary, ScanCloud* cloud = nullptr);
+
+// The steps after the cloud (for tests and callers with a cloud of their own).
+Status ScanFromCloud(const ScanCloud& cloud, const ScanOptions& options, BodyModel* body,
+                     ScanSummary* summary);
+
+}  // namespace mocap

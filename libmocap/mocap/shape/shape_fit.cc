@@ -1,0 +1,502 @@
+#include "mocap/shape/shape_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+
+#include "mocap/body/skinning.h"
+#include "mocap/body/template_body.h"
+#include "mocap/shape/kd_index.h"
+
+namespace mocap {
+namespace {
+
+struct ShapeField {
+  const char* name;
+  double BodyShape::*member;
+  double lower, upper;  // BodyShape::Validate's ranges
+};
+const ShapeField kShapeFields[] = {
+    {"height", &BodyShape::height, 1.2, 2.2},
+    {"shoulder_width", &BodyShape::shoulder_width, 0.75, 1.3},
+    {"hip_width", &BodyShape::hip_width, 0.75, 1.35},
+    {"arm_length", &BodyShape::arm_length, 0.8, 1.2},
+    {"leg_length", &BodyShape::leg_length, 0.8, 1.2},
+    {"torso_girth", &BodyShape::torso_girth, 0.75, 1.4},
+    {"belly", &BodyShape::belly, 0.5, 2.0},
+    {"arm_girth", &BodyShape::arm_girth, 0.7, 1.4},
+    {"leg_girth", &BodyShape::leg_girth, 0.7, 1.4},
+    {"head_size", &BodyShape::head_size, 0.8, 1.2},
+};
+
+const ShapeField* FindField(const std::string& name) {
+  for (const ShapeField& field : kShapeFields) {
+    if (name == field.name) return &field;
+  }
+  return nullptr;
+}
+
+// Evenly spread cloud indices, at most max_points.
+std::vector<int> Subsample(int n, int max_points) {
+  std::vector<int> indices;
+  const int count = std::min(n, max_points);
+  indices.reserve(count);
+  for (int i = 0; i < count; ++i) {
+    indices.push_back(static_cast<int>(static_cast<int64_t>(i) * n / count));
+  }
+  return indices;
+}
+
+struct Match {
+  int point;               // cloud index
+  int vertex;              // body vertex
+  Eigen::Vector3d normal;  // the vertex's normal at the round's pose
+  double weight;
+};
+
+// Point-to-plane residuals n . (x_v(q) - c) of a round's matches, with analytic Jacobians.
+class PointToPlaneCost : public ceres::CostFunction {
+ public:
+  PointToPlaneCost(const BodyModel& body, const ScanCloud& cloud, const std::vector<Match>& matches)
+      : body_(body), cloud_(cloud), matches_(matches) {
+    set_num_residuals(static_cast<int>(matches.size()));
+    mutable_parameter_block_sizes()->push_back(kNumBodyDofs);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const BodyPose q = Eigen::Map<const BodyPose>(parameters[0]);
+    posed_.Compute(body_.skeleton, q);
+    for (size_t i = 0; i < matches_.size(); ++i) {
+      const Match& m = matches_[i];
+      const double s = std::sqrt(m.weight);
+      const Eigen::Vector3d x = SkinVertex(body_, posed_, m.vertex);
+      residuals[i] = s * m.normal.dot(x - cloud_.points.col(m.point));
+      if (jacobians != nullptr && jacobians[0] != nullptr) {
+        SkinnedVertexJacobian(body_, posed_, m.vertex, &jacobian_);
+        Eigen::Map<Eigen::Matrix<double, 1, kNumBodyDofs>> row(jacobians[0] + i * kNumBodyDofs);
+        row = s * m.normal.transpose() * jacobian_;
+      }
+    }
+    return true;
+  }
+
+ private:
+  const BodyModel& body_;
+  const ScanCloud& cloud_;
+  const std::vector<Match>& matches_;
+  mutable PosedSkeleton posed_;
+  mutable PointJacobian jacobian_;
+};
+
+// weight * (q_joint - q0_joint) for the 30 joint DoFs.
+class JointPriorCost : public ceres::SizedCostFunction<kNumJointDofs, kNumBodyDofs> {
+ public:
+  JointPriorCost(const BodyPose& start, double weight) : start_(start), weight_(weight) {}
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    for (int j = 0; j < kNumJointDofs; ++j) {
+      residuals[j] = weight_ * (parameters[0][kNumRootDofs + j] - start_[kNumRootDofs + j]);
+    }
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, kNumJointDofs, kNumBodyDofs, Eigen::RowMajor>> J(
+          jacobians[0]);
+      J.setZero();
+      for (int j = 0; j < kNumJointDofs; ++j) J(j, kNumRootDofs + j) = weight_;
+    }
+    return true;
+  }
+
+ private:
+  BodyPose start_;
+  double weight_;
+};
+
+// How well a posed body explains the cloud, comparable between poses and shapes: the mean of
+// two capped distances (unmatched count at the cap): from the used cloud points to the body
+// (point-to-plane at the nearest vertex), and from the body vertices that face a camera to the
+// nearest cloud point. The second term is what penalises a limb too long or too wide: the surface
+// it adds is not in the cloud.
+class FitCost {
+ public:
+  FitCost(const ScanCloud& cloud, const std::vector<int>& used, const PoseFitOptions& options)
+      : cloud_(cloud), used_(used), options_(options), queries_(3, used.size()) {
+    for (size_t i = 0; i < used.size(); ++i) queries_.col(i) = cloud.points.col(used[i]);
+    cloud_index_.Build(cloud.points);
+  }
+
+  double operator()(const BodyModel& body, const BodyPose& pose) const {
+    posed_.Compute(body.skeleton, pose);
+    SkinVertices(body, posed_, &vertices_);
+    ComputeVertexNormals(vertices_, body.triangles, &normals_);
+    index_.Build(vertices_);
+    index_.NearestOfAll(queries_, &nearest_, &d2_);
+    const double min_cos = std::cos(options_.max_normal_angle_deg * M_PI / 180.0);
+    const double cap = options_.max_distance_m;
+    double to_body = 0;
+    for (size_t i = 0; i < used_.size(); ++i) {
+      const int v = nearest_[i];
+      double d = cap;
+      if (d2_[i] <= cap * cap && normals_.col(v).dot(cloud_.normals.col(used_[i])) >= min_cos) {
+        d = std::min(cap, std::abs(normals_.col(v).dot(queries_.col(i) - vertices_.col(v))));
+      }
+      to_body += d;
+    }
+    to_body /= std::max<size_t>(1, used_.size());
+    // Vertices facing a camera within 60 degrees (every 4th, for speed).
+    int count = 0;
+    facing_.resize(3, (vertices_.cols() + 3) / 4);
+    for (int v = 0; v < vertices_.cols(); v += 4) {
+      for (const Eigen::Vector3d& centre : cloud_.camera_centres) {
+        if (normals_.col(v).dot((centre - vertices_.col(v)).normalized()) > 0.5) {
+          facing_.col(count++) = vertices_.col(v);
+          break;
+        }
+      }
+    }
+    facing_.conservativeResize(3, count);
+    if (count == 0) return to_body;
+    cloud_index_.NearestOfAll(facing_, &nearest_, &d2_);
+    double to_cloud = 0;
+    for (int i = 0; i < count; ++i) to_cloud += std::min<double>(cap, std::sqrt(d2_[i]));
+    to_cloud /= count;
+    return 0.5 * (to_body + to_cloud);
+  }
+
+ private:
+  const ScanCloud& cloud_;
+  const std::vector<int>& used_;
+  PoseFitOptions options_;
+  Eigen::Matrix3Xd queries_;
+  PointIndex cloud_index_;
+  mutable PosedSkeleton posed_;
+  mutable Eigen::Matrix3Xd vertices_, normals_, facing_;
+  mutable PointIndex index_;
+  mutable std::vector<int> nearest_;
+  mutable std::vector<float> d2_;
+};
+
+}  // namespace
+
+Status MakeShapeTemplate(const BodyShape& shape, int vertices, int num_threads, BodyModel* body) {
+  Status status = Status::Ok();
+  for (double factor : {1.0, 1.15, 0.87, 1.3, 0.77}) {
+    TemplateBodyOptions options;
+    options.target_vertices = static_cast<int>(std::lround(factor * vertices));
+    options.num_threads = num_threads;
+    status = MakeTemplateBody(shape, options, body);
+    if (status.ok()) return status;
+  }
+  return status;
+}
+
+const std::vector<std::string>& BodyShapeParameterNames() {
+  static const std::vector<std::string>* names = [] {
+    auto* list = new std::vector<std::string>;
+    for (const ShapeField& field : kShapeFields) list->push_back(field.name);
+    return list;
+  }();
+  return *names;
+}
+
+bool PoseFitOptions::IsValid(std::string* error) const {
+  if (rounds < 1 || solver_iterations < 1) {
+    return *error = "rounds and solver_iterations must be at least 1", false;
+  }
+  if (!(max_distance_m > 0 && huber_m > 0 && max_normal_angle_deg > 0 &&
+        max_normal_angle_deg <= 180)) {
+    return *error = "max_distance_m and huber_m must be positive, the angle in (0, 180]", false;
+  }
+  if (!(prior_weight >= 0)) return *error = "prior_weight must be >= 0", false;
+  if (max_points < 10) return *error = "max_points must be at least 10", false;
+  return true;
+}
+
+Status FitPoseToCloud(const BodyModel& body, const ScanCloud& cloud, const PoseFitOptions& options,
+                      BodyPose* pose, PoseFitSummary* summary) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("pose fit options: " + error);
+  if (cloud.size() == 0) return Status::Error("the scan cloud is empty");
+  const std::vector<int> used = Subsample(cloud.size(), options.max_points);
+  Eigen::Matrix3Xd queries(3, used.size());
+  for (size_t i = 0; i < used.size(); ++i) queries.col(i) = cloud.points.col(used[i]);
+  const BodyPose start = *pose;
+  BodyPose q = *pose;
+  const double min_cos = std::cos(options.max_normal_angle_deg * M_PI / 180.0);
+  PosedSkeleton posed;
+  Eigen::Matrix3Xd vertices, normals;
+  PointIndex index;
+  std::vector<int> nearest;
+  std::vector<float> d2;
+  std::vector<Match> matches;
+  for (int round = 0; round < options.rounds; ++round) {
+    posed.Compute(body.skeleton, q);
+    SkinVertices(body, posed, &vertices);
+    ComputeVertexNormals(vertices, body.triangles, &normals);
+    index.Build(vertices);
+    index.NearestOfAll(queries, &nearest, &d2);
+    matches.clear();
+    const double max_d2 = options.max_distance_m * options.max_distance_m;
+    for (size_t i = 0; i < used.size(); ++i) {
+      const int v = nearest[i];
+      if (d2[i] > max_d2 || normals.col(v).dot(cloud.normals.col(used[i])) < min_cos) continue;
+      const double r = std::abs(normals.col(v).dot(queries.col(i) - vertices.col(v)));
+      const double weight = r <= options.huber_m ? 1.0 : options.huber_m / r;  // IRLS
+      matches.push_back({used[i], v, normals.col(v), weight});
+    }
+    if (matches.size() < 50) {
+      return Status::Error("the body and the scan cloud do not overlap (" +
+                           std::to_string(matches.size()) + " correspondences)");
+    }
+    ceres::Problem problem;
+    problem.AddResidualBlock(new PointToPlaneCost(body, cloud, matches), nullptr, q.data());
+    if (options.prior_weight > 0) {
+      problem.AddResidualBlock(new JointPriorCost(start, options.prior_weight), nullptr, q.data());
+    }
+    for (int i = kNumRootDofs; i < kNumBodyDofs; ++i) {
+      const Dof& dof = body.skeleton.dof(i);
+      if (std::isfinite(dof.lower)) problem.SetParameterLowerBound(q.data(), i, dof.lower);
+      if (std::isfinite(dof.upper)) problem.SetParameterUpperBound(q.data(), i, dof.upper);
+    }
+    ceres::Solver::Options solver_options;
+    solver_options.linear_solver_type = ceres::DENSE_QR;
+    solver_options.max_num_iterations = options.solver_iterations;
+    solver_options.logging_type = ceres::SILENT;
+    ceres::Solver::Summary solver_summary;
+    ceres::Solve(solver_options, &problem, &solver_summary);
+    body.skeleton.ClampToLimits(&q);
+  }
+  // Report on the final pose.
+  posed.Compute(body.skeleton, q);
+  SkinVertices(body, posed, &vertices);
+  ComputeVertexNormals(vertices, body.triangles, &normals);
+  index.Build(vertices);
+  index.NearestOfAll(queries, &nearest, &d2);
+  double sum2 = 0, sum = 0;
+  int count = 0;
+  for (size_t i = 0; i < used.size(); ++i) {
+    const int v = nearest[i];
+    if (d2[i] > options.max_distance_m * options.max_distance_m ||
+        normals.col(v).dot(cloud.normals.col(used[i])) < min_cos) {
+      continue;
+    }
+    const double r = normals.col(v).dot(queries.col(i) - vertices.col(v));
+    sum2 += r * r;
+    sum += std::abs(r);
+    ++count;
+  }
+  *pose = q;
+  if (summary != nullptr) {
+    summary->correspondences = count;
+    summary->rms_m = count > 0 ? std::sqrt(sum2 / count) : 0.0;
+    summary->mean_abs_m = count > 0 ? sum / count : 0.0;
+  }
+  return Status::Ok();
+}
+
+ShapeFitOptions::ShapeFitOptions() { parameters = BodyShapeParameterNames(); }
+
+bool ShapeFitOptions::IsValid(std::string* error) const {
+  for (const std::string& name : parameters) {
+    if (FindField(name) == nullptr) return *error = "unknown shape parameter '" + name + "'", false;
+  }
+  if (sweeps < 0 || candidate_pose_rounds < 1) {
+    return *error = "sweeps must be >= 0 and candidate_pose_rounds >= 1", false;
+  }
+  if (coarse_vertices < 2000 || coarse_vertices > 100000) {
+    return *error = "coarse_vertices must be in [2000, 100000]", false;
+  }
+  if (!(shape_prior_m >= 0)) return *error = "shape_prior_m must be >= 0", false;
+  if (!(initial_step > 0 && initial_step < 0.3)) {
+    return *error = "initial_step must be in (0, 0.3)", false;
+  }
+  if (initial_yaws_deg.empty()) return *error = "no initial yaw", false;
+  if (num_threads < 0) return *error = "num_threads must be >= 0", false;
+  return pose.IsValid(error);
+}
+
+namespace {
+
+// Builds (and remembers the last few) coarse templates by shape.
+class TemplateCache {
+ public:
+  TemplateCache(int vertices, int threads) : vertices_(vertices), threads_(threads) {}
+  Status Get(const BodyShape& shape, const BodyModel** body) {
+    const std::string key = shape.ToString();
+    for (auto& entry : entries_) {
+      if (entry.first == key) {
+        if (entry.second == nullptr) return Status::Error("the generator rejects " + key);
+        *body = entry.second.get();
+        return Status::Ok();
+      }
+    }
+    auto model = std::make_unique<BodyModel>();
+    ++builds_;
+    const Status status = MakeShapeTemplate(shape, vertices_, threads_, model.get());
+    if (!status.ok()) {
+      entries_.emplace_back(key, nullptr);
+      if (entries_.size() > 8) entries_.erase(entries_.begin());
+      return status;
+    }
+    entries_.emplace_back(key, std::move(model));
+    if (entries_.size() > 8) entries_.erase(entries_.begin());
+    *body = entries_.back().second.get();
+    return Status::Ok();
+  }
+  int builds() const { return builds_; }
+
+ private:
+  int vertices_;
+  int threads_;
+  std::vector<std::pair<std::string, std::unique_ptr<BodyModel>>> entries_;
+  int builds_ = 0;
+};
+
+}  // namespace
+
+Status FitShapeAndPose(const ScanCloud& cloud, const BodyShape& start,
+                       const ShapeFitOptions& options, ShapeFitSummary* summary) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("shape fit options: " + error);
+  MOCAP_RETURN_IF_ERROR(start.Validate());
+  if (cloud.size() < 100) {
+    return Status::Error("the scan cloud has " + std::to_string(cloud.size()) +
+                         " points (too few to fit a body)");
+  }
+  std::vector<const ShapeField*> fields;
+  for (const std::string& name : options.parameters) fields.push_back(FindField(name));
+
+  BodyShape shape = start;
+  Eigen::Vector3d centroid = cloud.points.rowwise().mean();
+  const double top = cloud.points.row(1).maxCoeff();
+  if (std::find(options.parameters.begin(), options.parameters.end(), "height") !=
+      options.parameters.end()) {
+    // The cameras see the top of the head at a grazing angle: the highest points lie ~1 cm low.
+    shape.height = std::clamp(top + 0.01, 1.2, 2.2);
+  }
+  TemplateCache cache(options.coarse_vertices, options.num_threads);
+  const BodyModel* body = nullptr;
+  MOCAP_RETURN_IF_ERROR(cache.Get(shape, &body));
+
+  // Facing the cameras: the mean direction from the cloud to the cameras that saw it is
+  // approximated by the mean normal of the cloud (horizontal part).
+  Eigen::Vector3d facing = cloud.normals.rowwise().sum();
+  facing.y() = 0;
+  const double base_yaw = facing.norm() > 1e-9 ? std::atan2(facing.x(), facing.z()) : 0.0;
+  const std::vector<int> used = Subsample(cloud.size(), options.pose.max_points);
+  const FitCost fit_cost(cloud, used, options.pose);
+
+  double best_score = std::numeric_limits<double>::infinity();
+  BodyPose best_pose = BodyPose::Zero();
+  for (double yaw_deg : options.initial_yaws_deg) {
+    const double yaw = base_yaw + yaw_deg * M_PI / 180.0;
+    BodyPose q = body->skeleton.RestPose();
+    const Eigen::Vector3d pelvis = body->skeleton.rest_joint_centre(Part::kPelvis);
+    q[0] = centroid.x() - 0.1 * std::sin(yaw);  // the seen front lies ~10 cm before the axis
+    q[1] = pelvis.y();
+    q[2] = centroid.z() - 0.1 * std::cos(yaw);
+    q[3] = 0;
+    q[4] = yaw;
+    q[5] = 0;
+    PoseFitOptions quick = options.pose;
+    quick.rounds = std::min(quick.rounds, 5);
+    MOCAP_RETURN_IF_ERROR(FitPoseToCloud(*body, cloud, quick, &q, nullptr));
+    const double score = fit_cost(*body, q);
+    VLOG(1) << "initial yaw " << yaw_deg << ": mean capped distance " << score;
+    if (score < best_score) {
+      best_score = score;
+      best_pose = q;
+      summary->initial_yaw_deg = yaw_deg;
+    }
+  }
+  BodyPose pose = best_pose;
+  PoseFitSummary pose_summary;
+  MOCAP_RETURN_IF_ERROR(FitPoseToCloud(*body, cloud, options.pose, &pose, &pose_summary));
+  auto prior = [&](const BodyShape& candidate) {
+    double sum = 0;
+    for (const ShapeField* field : fields) {
+      if (std::string(field->name) == "height") continue;
+      const double deviation = candidate.*(field->member) - 1.0;
+      sum += deviation * deviation;
+    }
+    return options.shape_prior_m * sum;
+  };
+  double cost = fit_cost(*body, pose) + prior(shape);
+
+  // Coordinate search: each parameter tried at +-step (with the pose refitted briefly), then at
+  // the vertex of the parabola through the three costs; the best is kept. Shapes the generator
+  // rejects are skipped. The step halves after each sweep.
+  PoseFitOptions quick = options.pose;
+  quick.rounds = options.candidate_pose_rounds;
+  auto evaluate = [&](const BodyShape& candidate, BodyPose* candidate_pose, double* value) {
+    const BodyModel* candidate_body = nullptr;
+    if (!cache.Get(candidate, &candidate_body).ok()) return false;
+    *candidate_pose = pose;
+    if (!FitPoseToCloud(*candidate_body, cloud, quick, candidate_pose, nullptr).ok()) return false;
+    *value = fit_cost(*candidate_body, *candidate_pose) + prior(candidate);
+    return true;
+  };
+  double step = options.initial_step;
+  for (int sweep = 0; sweep < options.sweeps; ++sweep, step *= 0.5) {
+    for (const ShapeField* field : fields) {
+      if (std::string(field->name) == "height") continue;  // from the cloud's top
+      const double x0 = shape.*(field->member);
+      double costs[2] = {std::numeric_limits<double>::infinity(),
+                         std::numeric_limits<double>::infinity()};
+      BodyShape best_shape = shape;
+      BodyPose best_candidate_pose = pose;
+      double best_cost = cost;
+      for (int side = 0; side < 2; ++side) {
+        BodyShape candidate = shape;
+        candidate.*(field->member) =
+            std::clamp(x0 + (side == 0 ? -step : step), field->lower, field->upper);
+        if (candidate.*(field->member) == x0) continue;
+        BodyPose candidate_pose;
+        double value;
+        if (!evaluate(candidate, &candidate_pose, &value)) continue;
+        costs[side] = value;
+        if (value < best_cost) {
+          best_cost = value;
+          best_shape = candidate;
+          best_candidate_pose = candidate_pose;
+        }
+      }
+      if (std::isfinite(costs[0]) && std::isfinite(costs[1])) {
+        const double curvature = costs[0] - 2 * cost + costs[1];
+        if (curvature > 1e-12) {
+          const double offset =
+              std::clamp(0.5 * step * (costs[0] - costs[1]) / curvature, -step, step);
+          BodyShape candidate = shape;
+          candidate.*(field->member) = std::clamp(x0 + offset, field->lower, field->upper);
+          BodyPose candidate_pose;
+          double value;
+          if (std::abs(offset) > 0.1 * step && evaluate(candidate, &candidate_pose, &value) &&
+              value < best_cost) {
+            best_cost = value;
+            best_shape = candidate;
+            best_candidate_pose = candidate_pose;
+          }
+        }
+      }
+      VLOG(1) << field->name << ": " << x0 << " -> " << best_shape.*(field->member) << " (cost "
+              << 1000 * cost << " -> " << 1000 * best_cost << " mm)";
+      shape = best_shape;
+      pose = best_candidate_pose;
+      cost = best_cost;
+    }
+  }
+  MOCAP_RETURN_IF_ERROR(cache.Get(shape, &body));
+  MOCAP_RETURN_IF_ERROR(FitPoseToCloud(*body, cloud, options.pose, &pose, &pose_summary));
+  summary->shape = shape;
+  summary->pose = pose;
+  summary->rms_m = pose_summary.rms_m;
+  summary->template_builds = cache.builds();
+  summary->cost_m = cost;
+  return Status::Ok();
+}
+
+}  // namespace mocap

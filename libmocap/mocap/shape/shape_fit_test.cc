@@ -1,0 +1,119 @@
+#include "mocap/shape/shape_fit.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "mocap/body/skinning.h"
+#include "mocap/body/template_body.h"
+
+namespace mocap {
+namespace {
+
+// The vertices of a posed template that face one of two cameras (front-left and front-right,
+// 2.5 m away, as the two-Kinect rig), as a scan cloud.
+ScanCloud SyntheticCloud(const BodyModel& body, const BodyPose& pose) {
+  PosedSkeleton posed;
+  posed.Compute(body.skeleton, pose);
+  Eigen::Matrix3Xd vertices, normals;
+  SkinVertices(body, posed, &vertices);
+  ComputeVertexNormals(vertices, body.triangles, &normals);
+  const Eigen::Vector3d cameras[2] = {{1.77, 1.0, 1.77}, {-1.77, 1.0, 1.77}};
+  ScanCloud cloud;
+  cloud.points.resize(3, vertices.cols());
+  cloud.normals.resize(3, vertices.cols());
+  int n = 0;
+  for (int v = 0; v < vertices.cols(); ++v) {
+    for (int c = 0; c < 2; ++c) {
+      const Eigen::Vector3d to_camera = (cameras[c] - vertices.col(v)).normalized();
+      const double cos_incidence = normals.col(v).dot(to_camera);
+      if (cos_incidence < 0.3) continue;
+      cloud.points.col(n) = vertices.col(v);
+      cloud.normals.col(n) = normals.col(v);
+      cloud.camera.push_back(c);
+      cloud.depth_sigma.push_back(0.01f);
+      cloud.cos_incidence.push_back(static_cast<float>(cos_incidence));
+      ++n;
+      break;
+    }
+  }
+  cloud.points.conservativeResize(3, n);
+  cloud.normals.conservativeResize(3, n);
+  cloud.camera_centres = {cameras[0], cameras[1]};
+  return cloud;
+}
+
+TEST(ShapeFitTest, PoseFitRecoversRootAndArm) {
+  BodyModel body;
+  TemplateBodyOptions template_options;
+  template_options.target_vertices = 5000;
+  ASSERT_TRUE(MakeTemplateBody(BodyShape(), template_options, &body).ok());
+  BodyPose truth = body.skeleton.RestPose();
+  truth[0] += 0.05;
+  truth[2] -= 0.04;
+  truth[4] = 0.15;  // yaw
+  truth[body.skeleton.DofIndex("left_shoulder_abduction")] += 0.2;
+  truth[body.skeleton.DofIndex("right_elbow_flexion")] = 0.3;
+  const ScanCloud cloud = SyntheticCloud(body, truth);
+  BodyPose pose = body.skeleton.RestPose();
+  PoseFitSummary summary;
+  ASSERT_TRUE(FitPoseToCloud(body, cloud, PoseFitOptions(), &pose, &summary).ok());
+  EXPECT_LT(summary.rms_m, 0.002);
+  EXPECT_NEAR(pose[0], truth[0], 0.005);
+  EXPECT_NEAR(pose[2], truth[2], 0.005);
+  EXPECT_NEAR(pose[4], truth[4], 0.02);
+  const int abduction = body.skeleton.DofIndex("left_shoulder_abduction");
+  EXPECT_NEAR(pose[abduction], truth[abduction], 0.05);
+  const int elbow = body.skeleton.DofIndex("right_elbow_flexion");
+  EXPECT_NEAR(pose[elbow], truth[elbow], 0.08);
+}
+
+// A subject of another build, seen from the front only, as a cloud of a template of a different
+// resolution: the fit recovers the shape parameters and where the subject stands.
+TEST(ShapeFitTest, RecoversShapeVectorAndPose) {
+  BodyShape truth_shape;
+  truth_shape.height = 1.86;
+  truth_shape.torso_girth = 1.15;
+  truth_shape.leg_girth = 0.9;
+  BodyModel subject;
+  TemplateBodyOptions template_options;
+  template_options.target_vertices = 6000;
+  ASSERT_TRUE(MakeTemplateBody(truth_shape, template_options, &subject).ok());
+  BodyPose truth = subject.skeleton.RestPose();
+  truth[0] = 0.1;
+  truth[2] = -0.05;
+  truth[4] = 0.2;
+  const ScanCloud cloud = SyntheticCloud(subject, truth);
+
+  ShapeFitOptions options;
+  options.parameters = {"height", "torso_girth", "leg_girth"};
+  options.initial_yaws_deg = {0.0, 180.0};
+  options.sweeps = 2;
+  ShapeFitSummary summary;
+  const Status status = FitShapeAndPose(cloud, BodyShape(), options, &summary);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_NEAR(summary.shape.height, truth_shape.height, 0.015);
+  EXPECT_NEAR(summary.shape.torso_girth, truth_shape.torso_girth, 0.05);
+  EXPECT_NEAR(summary.shape.leg_girth, truth_shape.leg_girth, 0.06);
+  EXPECT_EQ(summary.initial_yaw_deg, 0.0);
+  EXPECT_NEAR(summary.pose[0], truth[0], 0.01);
+  EXPECT_NEAR(summary.pose[2], truth[2], 0.01);
+  EXPECT_NEAR(summary.pose[4], truth[4], 0.03);
+  EXPECT_LT(summary.rms_m, 0.004);
+}
+
+TEST(ShapeFitTest, RejectsBadInput) {
+  ShapeFitOptions options;
+  options.parameters = {"height", "nose_length"};
+  ShapeFitSummary summary;
+  ScanCloud cloud;
+  Status status = FitShapeAndPose(cloud, BodyShape(), options, &summary);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("nose_length"), std::string::npos) << status.message();
+  status = FitShapeAndPose(cloud, BodyShape(), ShapeFitOptions(), &summary);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("too few"), std::string::npos) << status.message();
+}
+
+}  // namespace
+}  // namespace mocap
