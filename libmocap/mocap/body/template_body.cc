@@ -1148,6 +1148,14 @@ void ComputeWeights(const BodySdf& sdf, const Eigen::Matrix3Xd& vertices,
     for (int i = 0; i < kNumParts; ++i) order[i] = i;
     std::partial_sort(order.begin(), order.begin() + 4, order.end(),
                       [&](int a, int b) { return w[v][a] != w[v][b] ? w[v][a] > w[v][b] : a < b; });
+    // Weights below kMinSkinWeight of the largest are dropped: the diffusion leaves traces of
+    // every part within a few rings, which move nothing visibly (< 2 % of a part's motion) but
+    // make each surface point depend on up to 4 parts and every Jacobian that much denser.
+    constexpr double kMinSkinWeight = 0.02;
+    const double floor = kMinSkinWeight * w[v][order[0]];
+    for (int k = 1; k < 4; ++k) {
+      if (w[v][order[k]] < floor) w[v][order[k]] = 0.0;
+    }
     double total = 0.0;
     for (int k = 0; k < 4; ++k) total += w[v][order[k]];
     SkinWeights& sw = (*weights)[v];

@@ -196,7 +196,8 @@ TEST(CalibrationPipeline, SkeletonThenIcpThenWorldFrame) {
     EXPECT_LT(up_error, 0.2);
     EXPECT_NEAR(world_from_camera[i].translation().y(), expected.translation().y(), 0.005);
     EXPECT_LT(angle, 3.0);    // the heading from two hips 5 mm noisy
-    EXPECT_LT(offset, 0.04);  // mostly the heading error times the 2.5 m to the camera
+    // The position error is the heading error swung over the camera's distance, plus little.
+    EXPECT_LT(offset, angle * M_PI / 180 * expected.translation().norm() + 0.01);
   }
 }
 

@@ -57,6 +57,27 @@ int DepthTerm::num_pixels(int camera) const {
 }
 
 Status DepthTerm::BeginFrame(const EnergyContext& context) {
+  const BodyModel& body = *context.body;
+  if (rigid_part_body_ != &body || static_cast<int>(rigid_part_.size()) != body.num_triangles()) {
+    rigid_part_body_ = &body;
+    rigid_part_.assign(body.num_triangles(), -1);
+    for (int t = 0; t < body.num_triangles(); ++t) {
+      int part = -1;
+      bool rigid = true;
+      for (int k = 0; k < 3 && rigid; ++k) {
+        const SkinWeights& w = body.weights[body.triangles(k, t)];
+        int only = -1;
+        for (int i = 0; i < 4; ++i) {
+          if (w.weights[i] == 0) continue;
+          rigid &= only < 0 || only == w.parts[i];
+          only = w.parts[i];
+        }
+        rigid &= only >= 0 && (part < 0 || part == only);
+        part = only;
+      }
+      if (rigid) rigid_part_[t] = static_cast<int8_t>(part);
+    }
+  }
   const int n = static_cast<int>(context.cameras.size());
   ray_intrinsics_.resize(n);
   rays_.resize(n);
@@ -177,13 +198,24 @@ void DepthTerm::AccumulateSamples(const EnergyContext& context, int begin, int e
       system->AddResidual(residual, weight, nullptr, nullptr, 0);
       continue;
     }
-    // Barycentrics of the hit (hit - c0 = u e1 + v e2), for the surface point's motion.
+    // The surface point's motion: its part shares at the hit's barycentrics.
     const Eigen::Vector3d hit = z * direction;
-    const double inverse_area2 = 1.0 / normal.squaredNorm();
-    const double u = (hit - corners[0]).cross(e2).dot(normal) * inverse_area2;
-    const double v = e1.cross(hit - corners[0]).dot(normal) * inverse_area2;
-    const double barycentric[3] = {1.0 - u - v, u, v};
-    SurfacePointShares(*context.body, context.posed, vertices, barycentric, 3, &scratch->shares);
+    PartShares& shares = scratch->shares;
+    const int rigid_part = rigid_part_[sample.triangle];
+    if (rigid_part >= 0) {
+      // One part moves the whole triangle: the hit itself, one share.
+      shares.count = 1;
+      shares.part[0] = rigid_part;
+      shares.weight[0] = 1.0;
+      shares.point[0] = camera.transform.Unapply(hit);
+    } else {
+      // Barycentrics of the hit: hit - c0 = u e1 + v e2.
+      const double inverse_area2 = 1.0 / normal.squaredNorm();
+      const double u = (hit - corners[0]).cross(e2).dot(normal) * inverse_area2;
+      const double v = e1.cross(hit - corners[0]).dot(normal) * inverse_area2;
+      const double barycentric[3] = {1.0 - u - v, u, v};
+      SurfacePointShares(*context.body, context.posed, vertices, barycentric, 3, &shares);
+    }
     // dr/dx = -dz/dx = -n / (n . ray).
     const Eigen::Vector3d gradient = -normal / normal_dot_ray;
     if (system->recorder != nullptr) {

@@ -68,6 +68,10 @@ class DepthTerm : public Term {
   // Per camera: the skinned vertices as the camera sees them at the state of the last
   // Associate / Accumulate (each triangle lookup then costs three loads, not three transforms).
   std::vector<Eigen::Matrix3Xd> camera_vertices_;
+  // Per triangle of the body: the part that alone moves all three of its vertices, or -1 when
+  // skinning blends parts there (then the surface point's part shares are computed per sample).
+  std::vector<int8_t> rigid_part_;
+  const BodyModel* rigid_part_body_ = nullptr;
   void TransformVertices(const EnergyContext& context);
   ParallelAccumulator accumulator_;
   void AccumulateSamples(const EnergyContext& context, int begin, int end,

@@ -42,6 +42,8 @@ TrackerOptions::TrackerOptions() : terms(DefaultTermConfigs()) {
   // bench/tracking_results.sh the solver otherwise ran its 10 iterations on nearly every frame
   // for sub-millimetre gains (docs/tracking.md, "Speed").
   solver.cost_tolerance = 1e-3;
+  // The extra term on every 4th pixel (the depth term keeps every 2nd): its kd-tree queries were
+  // a third of the terms' time, and the 7 clips' mean error did not change (docs/tracking.md).
   term_options.extra.stride = 4;
   // The world floor (y = 0) through the calibrated extrinsics: exact for a calibrated rig, and
   // no RANSAC fit that a large person in view could mislead.
