@@ -9,30 +9,11 @@
 namespace mocap {
 namespace {
 
-struct ShapeField {
-  const char* name;
-  double BodyShape::*member;
-  double lower;
-  double upper;
-};
-
-// One table drives Parse, ToString and Validate, so they cannot disagree.
-constexpr ShapeField kFields[] = {
-    {"height", &BodyShape::height, 1.2, 2.2},
-    {"shoulder_width", &BodyShape::shoulder_width, 0.75, 1.3},
-    {"hip_width", &BodyShape::hip_width, 0.75, 1.35},
-    {"arm_length", &BodyShape::arm_length, 0.8, 1.2},
-    {"leg_length", &BodyShape::leg_length, 0.8, 1.2},
-    {"torso_girth", &BodyShape::torso_girth, 0.75, 1.4},
-    {"belly", &BodyShape::belly, 0.5, 2.0},
-    {"arm_girth", &BodyShape::arm_girth, 0.7, 1.4},
-    {"leg_girth", &BodyShape::leg_girth, 0.7, 1.4},
-    {"head_size", &BodyShape::head_size, 0.8, 1.2},
-};
+using ShapeField = BodyShapeField;
 
 std::string KnownKeys() {
   std::string keys;
-  for (const ShapeField& field : kFields) {
+  for (const ShapeField& field : BodyShapeFields()) {
     if (!keys.empty()) keys += ", ";
     keys += field.name;
   }
@@ -87,7 +68,7 @@ Status BodyShape::Parse(const std::string& text, BodyShape* shape) {
     const std::string key = Trim(item.substr(0, equals));
     const std::string value_text = Trim(item.substr(equals + 1));
     const ShapeField* field = nullptr;
-    for (const ShapeField& candidate : kFields) {
+    for (const ShapeField& candidate : BodyShapeFields()) {
       if (key == candidate.name) field = &candidate;
     }
     if (field == nullptr) {
@@ -113,7 +94,7 @@ Status BodyShape::Parse(const std::string& text, BodyShape* shape) {
 
 std::string BodyShape::ToString() const {
   std::string text;
-  for (const ShapeField& field : kFields) {
+  for (const ShapeField& field : BodyShapeFields()) {
     if (!text.empty()) text += ",";
     text += std::string(field.name) + "=" + FormatNumber(this->*(field.member));
   }
@@ -121,10 +102,34 @@ std::string BodyShape::ToString() const {
 }
 
 Status BodyShape::Validate() const {
-  for (const ShapeField& field : kFields) {
+  for (const ShapeField& field : BodyShapeFields()) {
     MOCAP_RETURN_IF_ERROR(CheckField(field, this->*(field.member)));
   }
   return Status::Ok();
+}
+
+const std::vector<BodyShapeField>& BodyShapeFields() {
+  // One table drives Parse, ToString and Validate, so they cannot disagree.
+  static const std::vector<BodyShapeField> fields = {
+      {"height", &BodyShape::height, 1.2, 2.2},
+      {"shoulder_width", &BodyShape::shoulder_width, 0.75, 1.3},
+      {"hip_width", &BodyShape::hip_width, 0.75, 1.35},
+      {"arm_length", &BodyShape::arm_length, 0.8, 1.2},
+      {"leg_length", &BodyShape::leg_length, 0.8, 1.2},
+      {"torso_girth", &BodyShape::torso_girth, 0.75, 1.4},
+      {"belly", &BodyShape::belly, 0.5, 2.0},
+      {"arm_girth", &BodyShape::arm_girth, 0.7, 1.4},
+      {"leg_girth", &BodyShape::leg_girth, 0.7, 1.4},
+      {"head_size", &BodyShape::head_size, 0.8, 1.2},
+  };
+  return fields;
+}
+
+const BodyShapeField* FindBodyShapeField(const std::string& name) {
+  for (const BodyShapeField& field : BodyShapeFields()) {
+    if (name == field.name) return &field;
+  }
+  return nullptr;
 }
 
 }  // namespace mocap

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "mocap/core/status.h"
 
@@ -44,5 +45,19 @@ struct BodyShape {
   // Every field finite and within its range; the message names the first field that is not.
   Status Validate() const;
 };
+
+// One field of BodyShape: its name (as Parse reads it), the member and its valid range. The one
+// table behind Parse, ToString and Validate, for callers that search over the shape
+// (docs/shape.md).
+struct BodyShapeField {
+  const char* name;
+  double BodyShape::*member;
+  double lower;
+  double upper;
+};
+// All ten, in declaration order.
+const std::vector<BodyShapeField>& BodyShapeFields();
+// The field of that name, or nullptr.
+const BodyShapeField* FindBodyShapeField(const std::string& name);
 
 }  // namespace mocap

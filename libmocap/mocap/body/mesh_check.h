@@ -35,4 +35,9 @@ struct MeshTopologyReport {
 MeshTopologyReport AnalyseMeshTopology(const Eigen::Matrix3Xd& vertices,
                                        const Eigen::Matrix3Xi& triangles);
 
+// The point of triangle abc nearest to p (Ericson, Real-Time Collision Detection 5.1.5): for
+// surface-distance measurements of meshes (tests, bench/scan_eval).
+Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                       const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+
 }  // namespace mocap

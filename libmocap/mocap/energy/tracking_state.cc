@@ -3,6 +3,7 @@
 #include <glog/logging.h>
 
 #include "mocap/core/rotation.h"
+#include "mocap/energy/twist_accumulator.h"
 
 namespace mocap {
 
@@ -104,41 +105,15 @@ void CameraPointRow(const CameraTransform& transform, const Eigen::Vector3d& a,
 
 void SurfacePointJacobian(const BodyModel& body, const PosedSkeleton& posed, const int* vertices,
                           const double* barycentric, int count, PointJacobian* jacobian) {
-  // Per distinct part: its total weight and the weighted sum of the part's own transformed
-  // rest points (SkinnedVertexJacobian's rule: each part's Jacobian at its own point).
-  double part_weight[kNumParts];
-  Eigen::Vector3d part_point[kNumParts];
-  int parts[kNumParts];
-  int num_parts = 0;
-  for (int k = 0; k < count; ++k) {
-    if (barycentric[k] == 0) continue;
-    const int v = vertices[k];
-    DCHECK(v >= 0 && v < body.num_vertices());
-    const SkinWeights& w = body.weights[v];
-    const double sum = static_cast<double>(w.weights[0]) + w.weights[1] + w.weights[2] +
-                       w.weights[3];
-    if (sum <= 0) continue;
-    const Eigen::Vector3d rest = body.rest_vertices.col(v);
-    for (int i = 0; i < 4; ++i) {
-      if (w.weights[i] == 0) continue;
-      const int p = w.parts[i];
-      const double weight = barycentric[k] * w.weights[i] / sum;
-      int slot = 0;
-      while (slot < num_parts && parts[slot] != p) ++slot;
-      if (slot == num_parts) {
-        parts[num_parts++] = p;
-        part_weight[slot] = 0;
-        part_point[slot].setZero();
-      }
-      part_weight[slot] += weight;
-      part_point[slot].noalias() += weight * (posed.world_from_rest(PartFromIndex(p)) * rest);
-    }
-  }
+  // Per distinct part its share (SkinnedVertexJacobian's rule: each part's Jacobian at its own
+  // point, here the share's weighted mean).
+  PartShares shares;
+  SurfacePointShares(body, posed, vertices, barycentric, count, &shares);
   jacobian->setZero();
-  for (int s = 0; s < num_parts; ++s) {
-    if (part_weight[s] == 0) continue;
-    posed.AddJacobian(PartFromIndex(parts[s]), part_point[s] / part_weight[s], part_weight[s],
-                      jacobian);
+  for (int s = 0; s < shares.count; ++s) {
+    if (shares.weight[s] == 0) continue;
+    posed.AddJacobian(PartFromIndex(shares.part[s]), shares.point[s] / shares.weight[s],
+                      shares.weight[s], jacobian);
   }
 }
 

@@ -15,30 +15,9 @@
 namespace mocap {
 namespace {
 
-struct ShapeField {
-  const char* name;
-  double BodyShape::*member;
-  double lower, upper;  // BodyShape::Validate's ranges
-};
-const ShapeField kShapeFields[] = {
-    {"height", &BodyShape::height, 1.2, 2.2},
-    {"shoulder_width", &BodyShape::shoulder_width, 0.75, 1.3},
-    {"hip_width", &BodyShape::hip_width, 0.75, 1.35},
-    {"arm_length", &BodyShape::arm_length, 0.8, 1.2},
-    {"leg_length", &BodyShape::leg_length, 0.8, 1.2},
-    {"torso_girth", &BodyShape::torso_girth, 0.75, 1.4},
-    {"belly", &BodyShape::belly, 0.5, 2.0},
-    {"arm_girth", &BodyShape::arm_girth, 0.7, 1.4},
-    {"leg_girth", &BodyShape::leg_girth, 0.7, 1.4},
-    {"head_size", &BodyShape::head_size, 0.8, 1.2},
-};
+using ShapeField = BodyShapeField;
 
-const ShapeField* FindField(const std::string& name) {
-  for (const ShapeField& field : kShapeFields) {
-    if (name == field.name) return &field;
-  }
-  return nullptr;
-}
+const ShapeField* FindField(const std::string& name) { return FindBodyShapeField(name); }
 
 // Evenly spread cloud indices, at most max_points.
 std::vector<int> Subsample(int n, int max_points) {
@@ -197,7 +176,7 @@ Status MakeShapeTemplate(const BodyShape& shape, int vertices, int num_threads, 
 const std::vector<std::string>& BodyShapeParameterNames() {
   static const std::vector<std::string>* names = [] {
     auto* list = new std::vector<std::string>;
-    for (const ShapeField& field : kShapeFields) list->push_back(field.name);
+    for (const ShapeField& field : BodyShapeFields()) list->push_back(field.name);
     return list;
   }();
   return *names;
