@@ -84,8 +84,10 @@ Status ScanFromCloud(const ScanCloud& cloud, const ScanOptions& options, BodyMod
   InverseSkinVertices(fitted, posed, deformed.vertices, &rest);
   BodyModel result = fitted;
   result.rest_vertices = rest;
-  result.skeleton =
-      MoveJointsWithSurface(fitted, rest, options.joint_band_weight, options.joint_neighbours);
+  if (options.move_joints_with_surface) {
+    result.skeleton =
+        MoveJointsWithSurface(fitted, rest, options.joint_band_weight, options.joint_neighbours);
+  }
 
   // The same pose on the new skeleton: the joint angles carry over, the root is where the moved
   // pelvis joint lands.

@@ -33,8 +33,13 @@ struct ScanOptions {
   NonrigidFitOptions nonrigid;
   // Vertices of the scanned body (the full template of the fitted shape).
   int template_vertices = 12000;
-  // Joint centres follow the mean displacement of their band of blended vertices (or of this
-  // many nearest rest vertices), rest_pose.h.
+  // Whether the joint centres follow the mean displacement of their band of blended vertices
+  // (or of joint_neighbours nearest rest vertices), rest_pose.h, or stay those of the template
+  // of the fitted shape. Off: on the subjects of bench/scan_results.sh the fitted template's
+  // joints were far nearer the truth (mean 2.3 / 5.5 / 27.1 mm for tall / short-wide /
+  // MakeHuman against 10.0 / 10.9 / 31.8 mm moved): the deformation's displacement of a band is
+  // the local surface error, not where the joint inside it lies (docs/shape.md).
+  bool move_joints_with_surface = false;
   double joint_band_weight = 0.2;
   int joint_neighbours = 48;
   // Confidence of a seen vertex: 1 / (1 + (sigma / reference_sigma_m)^2), sigma the sensor's
