@@ -1,0 +1,21 @@
+# Shared by the end-to-end tests of the tools (tests/*_test.cmake, run with cmake -P):
+#   expect_exit(TOOL_PATH TOOL_NAME CODE args...)
+# runs the tool with the arguments and fails the test unless it exits with CODE; a tool that
+# exits 1 (bad input) must print exactly one line, starting "TOOL_NAME: ", on stderr (DESIGN.md
+# §7). The tool's standard output is left in `output` in the caller's scope.
+function(expect_exit tool name code)
+  execute_process(COMMAND ${tool} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                  ERROR_VARIABLE err)
+  if(NOT rc EQUAL ${code})
+    message(FATAL_ERROR "${name} ${ARGN}: exit ${rc}, expected ${code}\n${out}${err}")
+  endif()
+  if(code EQUAL 1)
+    string(STRIP "${err}" err)
+    string(FIND "${err}" "\n" newline)
+    if(NOT newline EQUAL -1 OR NOT err MATCHES "^${name}: ")
+      message(FATAL_ERROR "${name} ${ARGN}: expected one error line, got:\n${err}")
+    endif()
+    message(STATUS "exit 1: ${err}")
+  endif()
+  set(output "${out}" PARENT_SCOPE)
+endfunction()
