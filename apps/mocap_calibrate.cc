@@ -1,8 +1,9 @@
 // mocap-calibrate SEQ --out RIG.yaml [--reference cam0] [--frames A:B]
-//                 --joints cam0=FILE.csv,cam1=FILE.csv [--check FILE.png]
+//                 [--joints cam0=FILE.csv,cam1=FILE.csv] [--detector FOREST] [--check FILE.png]
 // Checkerboard-free calibration (DESIGN.md §1.1, docs/calibration.md): every camera registered to
 // the reference from the person's joints (RANSAC absolute orientation), refined by ICP on the
-// depth clouds, the world frame from the reference's floor and the person's hips.
+// depth clouds, the world frame from the reference's floor and the person's hips. The joints
+// are the given files, or else each camera tracked alone by the library's own tracker.
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -11,8 +12,12 @@
 #include <vector>
 
 #include "app_util.h"
+#include "mocap/body/body_io.h"
+#include "mocap/calibration/camera_joints.h"
 #include "mocap/calibration/depth_cloud.h"
 #include "mocap/calibration/rig_calibration.h"
+#include "mocap/detection/part_forest.h"
+#include "mocap/detection/pose_detector.h"
 #include "mocap/io/file_util.h"
 #include "mocap/io/image_io.h"
 #include "mocap/io/motion_csv.h"
@@ -37,7 +42,8 @@ Status ParseJointFiles(const std::string& text, const CameraRig& rig,
     }
     const std::string name = item.substr(0, equals);
     const int camera = rig.FindCamera(name);
-    if (camera < 0) return Status::Error("--joints " + item + ": no camera " + name + " in the rig");
+    if (camera < 0)
+      return Status::Error("--joints " + item + ": no camera " + name + " in the rig");
     if (!(*files)[camera].empty()) return Status::Error("--joints: camera " + name + " twice");
     (*files)[camera] = item.substr(equals + 1);
   }
@@ -103,6 +109,10 @@ int Run(int argc, char** argv) {
   app.add_option("--joints", joints_text,
                  "per-camera joints in that camera's frame: cam0=FILE.csv,cam1=FILE.csv "
                  "(docs/calibration.md)");
+  std::string detector_path;
+  app.add_option("--detector", detector_path,
+                 "body-part forest for tracking each camera alone when --joints is not given "
+                 "(default: the shipped one)");
   app.add_option("--check", check_path, "write a plan view of both clouds (PNG) to this file");
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
@@ -122,23 +132,48 @@ int Run(int argc, char** argv) {
   if (!reference_name.empty()) {
     options.reference = rig.FindCamera(reference_name);
     if (options.reference < 0) {
-      return ReportStatus(kTool, Status::Error("--reference: no camera " + reference_name +
-                                               " in " + JoinPath(seq, "rig.yaml")));
+      return ReportStatus(kTool, Status::Error("--reference: no camera " + reference_name + " in " +
+                                               JoinPath(seq, "rig.yaml")));
     }
   }
-  if (joints_text.empty()) {
-    return ReportStatus(
-        kTool, Status::Error("the skeleton stage needs every camera's joints: pass --joints "
-                             "cam0=FILE.csv,... (per-camera skeletons from the built-in "
-                             "detector are not available yet)"));
-  }
-  std::vector<std::string> files;
-  status = ParseJointFiles(joints_text, rig, &files);
-  if (!status.ok()) return ReportStatus(kTool, status);
-  std::vector<JointTrack> joints(files.size());
-  for (size_t c = 0; c < files.size(); ++c) {
-    status = ReadJointsCsv(files[c], &joints[c]);
+  std::vector<JointTrack> joints(rig.cameras.size());
+  if (!joints_text.empty()) {
+    std::vector<std::string> files;
+    status = ParseJointFiles(joints_text, rig, &files);
     if (!status.ok()) return ReportStatus(kTool, status);
+    for (size_t c = 0; c < files.size(); ++c) {
+      status = ReadJointsCsv(files[c], &joints[c]);
+      if (!status.ok()) return ReportStatus(kTool, status);
+    }
+  } else {
+    // Each camera tracked alone (template body, automatic initialisation) in its own floor's
+    // world; both cameras share the template's proportions, so their joints agree up to the
+    // tracking error.
+    if (detector_path.empty()) detector_path = DefaultDetectorPath(argv[0]);
+    if (detector_path.empty()) {
+      return ReportStatus(kTool, Status::Error("no --joints and no detector forest found (looked "
+                                               "for $MOCAP_DETECTOR and share/mocap/" +
+                                               std::string(kForestFileName) +
+                                               "); pass --joints or --detector FILE"));
+    }
+    PartForest forest;
+    status = forest.Read(detector_path);
+    if (!status.ok()) return ReportStatus(kTool, status);
+    BodyModel body;
+    status = LoadBody("builtin:default", "", &body);
+    if (!status.ok()) return ReportStatus(kTool, status);
+    PoseDetector detector(&forest, &body);
+    CameraJointsOptions joint_options;
+    joint_options.begin_frame = options.begin_frame;
+    joint_options.end_frame = options.end_frame;
+    for (int c = 0; c < static_cast<int>(rig.cameras.size()); ++c) {
+      CameraJointsSummary summary;
+      status = TrackCameraJoints(reader, c, body, &detector, joint_options, &joints[c], &summary);
+      if (!status.ok()) return ReportStatus(kTool, status);
+      std::cout << rig.cameras[c].camera.name << ": tracked alone, joints in "
+                << joints[c].num_frames() << " of " << summary.frames_tracked << " frames ("
+                << summary.reinitialised << " detections)\n";
+    }
   }
 
   CameraRig calibrated;

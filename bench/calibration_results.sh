@@ -1,17 +1,20 @@
 #!/usr/bin/env bash
 # Calibration accuracy over several rigs (issue "calibration", docs/calibration.md): for each rig
 # (angle between the cameras, their distance and height) synthesise 120 frames of a swing with
-# kinect-v1 noise and the per-camera truth joints (--camera-joints), calibrate with
-# mocap-calibrate, compare the relative camera pose and the world's up and heights with the true
+# kinect-v1 noise, calibrate with mocap-calibrate from each camera tracked alone (the default;
+# JOINTS=truth: from the per-camera truth joints of --camera-joints instead), compare the relative camera pose and the world's up and heights with the true
 # rig, then track the sequence with the true and with the calibrated rig (--init auto, the true
 # body) and compare the errors (mocap-eval --align rigid, since a self-calibrated rig fixes its
 # own world). Prints a Markdown table.
 #
 #   bench/calibration_results.sh [WORK_DIR]      (default /tmp/mocap-calibration)
+# Environment: JOINTS (tracked | truth), BIN (build/bin).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work=${1:-/tmp/mocap-calibration}
 bin=${BIN:-build/bin}
+joints=${JOINTS:-tracked}
+case $joints in tracked|truth) ;; *) echo "calibration_results: JOINTS must be tracked or truth" >&2; exit 2 ;; esac
 mkdir -p "$work"
 
 # name | angle between the cameras (deg) | distance to the centre (m) | height (m)
@@ -44,9 +47,12 @@ for k, side in enumerate((-1, 1)):
 EOF
   "$bin/mocap-synth" --motion builtin:swing --rig "$dir/rig.yaml" --out "$dir/seq" --frames 120 \
     --noise kinect-v1 --seed 2 --camera-joints >/dev/null
+  joint_args=()
+  if [ "$joints" = truth ]; then
+    joint_args=(--joints "cam0=$dir/seq/truth/joints_cam0.csv,cam1=$dir/seq/truth/joints_cam1.csv")
+  fi
   "$bin/mocap-calibrate" "$dir/seq" --out "$dir/calibrated.yaml" --check "$dir/check.png" \
-    --joints "cam0=$dir/seq/truth/joints_cam0.csv,cam1=$dir/seq/truth/joints_cam1.csv" \
-    >"$dir/calibrate.txt"
+    "${joint_args[@]}" >"$dir/calibrate.txt"
   # The same sequence with the calibrated rig.
   rm -rf "$dir/seq_calibrated"
   cp -r "$dir/seq" "$dir/seq_calibrated"

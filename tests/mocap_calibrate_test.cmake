@@ -1,7 +1,9 @@
 # mocap-calibrate end to end (docs/calibration.md): bad input exits 1 with one line and writes
 # nothing, bad usage exits 2; a synthetic swing seen by the two-Kinect rig (Kinect v1 noise),
 # calibrated from the per-camera truth joints, gives a rig.yaml whose relative camera pose is
-# checked by mocap-calibrate's own report and by re-reading it with mocap-track.
+# checked by mocap-calibrate's own report and by re-reading it with mocap-track; without
+# --joints each camera is tracked alone and its skeletons must agree with the other's (most
+# RANSAC correspondences inliers).
 set(CALIBRATE ${BINARY_DIR}/bin/mocap-calibrate)
 set(SYNTH ${BINARY_DIR}/bin/mocap-synth)
 set(TMP ${BINARY_DIR}/tests/mocap_calibrate_test)
@@ -28,7 +30,7 @@ function(expect code)
 endfunction()
 
 expect(1 ${TMP}/missing_seq --out ${TMP}/rig.yaml ${JOINTS})
-expect(1 ${TMP}/seq --out ${TMP}/rig.yaml)
+expect(1 ${TMP}/seq --out ${TMP}/rig.yaml --detector ${TMP}/missing.forest)
 expect(1 ${TMP}/seq --out ${TMP}/rig.yaml --joints cam0=${TMP}/seq/truth/joints_cam0.csv)
 expect(1 ${TMP}/seq --out ${TMP}/rig.yaml --joints cam0=${TMP}/none.csv,cam1=${TMP}/none.csv)
 expect(1 ${TMP}/seq --out ${TMP}/rig.yaml --joints cam0=a.csv,cam7=b.csv)
@@ -59,5 +61,20 @@ string(FIND "${rig}" "world_from_camera" first)
 string(FIND "${rig}" "world_from_camera" last REVERSE)
 if(first EQUAL -1 OR first EQUAL last)
   message(FATAL_ERROR "rig.yaml lacks a world_from_camera per camera:\n${rig}")
+endif()
+message(STATUS "${output}")
+
+# Without --joints: each camera tracked alone by the shipped forest and the tracker.
+expect(0 ${TMP}/seq --out ${TMP}/rig_tracked.yaml)
+if(NOT EXISTS ${TMP}/rig_tracked.yaml)
+  message(FATAL_ERROR "missing ${TMP}/rig_tracked.yaml")
+endif()
+if(NOT output MATCHES "cam1: tracked alone, joints in [0-9]+ of 120 frames")
+  message(FATAL_ERROR "no per-camera tracking in the report:\n${output}")
+endif()
+string(REGEX MATCH "inliers \\(([0-9.]+) %\\)" match "${output}")
+if(NOT match OR CMAKE_MATCH_1 LESS 50)
+  message(FATAL_ERROR "the tracked skeletons of the two cameras disagree (RANSAC inliers "
+                      "'${CMAKE_MATCH_1}' %, expected >= 50):\n${output}")
 endif()
 message(STATUS "${output}")

@@ -1,7 +1,7 @@
 mocap_add_module(NAME calibration
   SRCS absolute_orientation.cc icp.cc world_frame.cc joint_pairs.cc depth_cloud.cc
-       rig_calibration.cc
-  PUBLIC_LINK mocap_core mocap_io mocap_preprocess
+       rig_calibration.cc camera_joints.cc
+  PUBLIC_LINK mocap_core mocap_io mocap_preprocess mocap_detection mocap_tracking
   PRIVATE_LINK flann::flann_cpp PkgConfig::LZ4)
 
 mocap_add_test(MODULE calibration NAME absolute_orientation_test

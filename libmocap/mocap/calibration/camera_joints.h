@@ -1,0 +1,49 @@
+#pragma once
+
+// Per-camera skeletons for the skeleton stage of calibration without an outside body tracker
+// (docs/calibration.md): each camera alone, uncalibrated, is tracked by the library's own tracker
+// (one camera, automatic initialisation by the body-part forest) in a world of its own, fixed by
+// the floor fitted to the camera's learned background (up and height are all the tracker needs
+// of a world; the heading is the camera's). The joints go back into the camera's frame.
+
+#include "mocap/body/body_model.h"
+#include "mocap/core/status.h"
+#include "mocap/detection/pose_detector.h"
+#include "mocap/io/motion_csv.h"
+#include "mocap/preprocess/floor_plane.h"
+#include "mocap/tracking/tracker.h"
+
+namespace mocap {
+
+class SequenceReader;
+
+struct CameraJointsOptions {
+  // Frames tracked (frame indices, begin <= index < end; end < 0 = to the end).
+  int begin_frame = 0;
+  int end_frame = -1;
+  FloorFitOptions floor;
+  TrackerOptions tracker;
+};
+
+struct CameraJointsSummary {
+  int frames_tracked = 0;
+  int frames_failed = 0;  // flagged by the failure detector: left out of the track
+  int reinitialised = 0;
+  Plane floor_in_camera = Plane::Zero();
+};
+
+// Tracks `camera` (rig index of reader.rig()) alone over the used frames and returns its 15
+// evaluation joints per frame that did not fail, in the camera's own frame (metres). `detector`
+// initialises and re-initialises the tracker; `body` is the body tracked (the subject's if known,
+// else the template). Errors: unreadable frames, no floor in the learned background, no frame
+// tracked.
+Status TrackCameraJoints(const SequenceReader& reader, int camera, const BodyModel& body,
+                         PoseDetector* detector, const CameraJointsOptions& options,
+                         JointTrack* joints, CameraJointsSummary* summary = nullptr);
+
+// A world for an uncalibrated camera from its floor (camera frame, normal up): +Y along the
+// normal, the floor at y = 0, the camera above the origin looking along +Z (its optical axis
+// projected on the floor).
+Eigen::Isometry3d WorldFromFloor(const Plane& floor_in_camera);
+
+}  // namespace mocap
