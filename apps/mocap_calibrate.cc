@@ -125,6 +125,7 @@ int Run(int argc, char** argv) {
   }
   SequenceReaderOptions reader_options;
   reader_options.require_extrinsics = false;
+  reader_options.default_intrinsics = true;  // with a warning (rig_io.h)
   SequenceReader reader;
   Status status = reader.Open(seq, reader_options);
   if (!status.ok()) return ReportStatus(kTool, status);

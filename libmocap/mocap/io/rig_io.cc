@@ -215,9 +215,16 @@ class Parser {
     WarnUnknownKeys(node, path, {"name", "depth", "color", "world_from_camera"});
     MOCAP_RETURN_IF_ERROR(StringKey(node, path, "name", &camera->camera.name));
 
+    const std::string depth_path = Join(path, "depth");
+    if (options_.default_intrinsics && (!node["depth"].IsDefined() || node["depth"].IsNull())) {
+      LOG(WARNING) << file_ << ": " << depth_path
+                   << ": missing; the Kinect v1 intrinsics are assumed";
+      camera->camera.intrinsics = CameraIntrinsics::KinectV1();
+      camera->depth_scale = 0.001;
+      return CameraRest(node, path, camera);
+    }
     YAML::Node depth;
     MOCAP_RETURN_IF_ERROR(Child(node, path, "depth", &depth));
-    const std::string depth_path = Join(path, "depth");
     MOCAP_RETURN_IF_ERROR(Map(depth, depth_path));
     WarnUnknownKeys(depth, depth_path,
                     {"width", "height", "fx", "fy", "cx", "cy", "distortion", "scale"});
@@ -229,7 +236,11 @@ class Parser {
         return Error(depth["scale"], Join(depth_path, "scale"), "must be positive");
       }
     }
+    return CameraRest(node, path, camera);
+  }
 
+  // The colour block and the extrinsics of a camera whose depth intrinsics are set.
+  Status CameraRest(const YAML::Node& node, const std::string& path, RigCamera* camera) const {
     const YAML::Node color = node["color"];
     camera->has_color = color.IsDefined() && !color.IsNull();
     camera->color_registered = true;

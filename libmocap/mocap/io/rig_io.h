@@ -54,6 +54,10 @@ struct RigReadOptions {
   // A camera without world_from_camera is an error (true) or gets the identity and
   // has_extrinsics = false (false; for tools that calibrate the rig).
   bool require_extrinsics = true;
+  // A camera without a `depth` block is an error (false) or gets the Kinect v1 intrinsics
+  // (CameraIntrinsics::KinectV1, millimetre depth) with a warning naming the file and the camera
+  // (true; mocap-calibrate's rigs may hold nothing but the camera names).
+  bool default_intrinsics = false;
 };
 
 // Reads rig.yaml. Every error is one line naming the file and the key, e.g.

@@ -87,6 +87,29 @@ TEST(RigIo, ReadsBothMatrixFormsAndDefaults) {
   EXPECT_EQ(rig.FindCamera("c"), -1);
 }
 
+// For calibration a rig may name its cameras only: with default_intrinsics a camera without a
+// depth block gets the Kinect v1 intrinsics; without the option it is an error naming the key.
+TEST(RigIo, MissingDepthIntrinsicsDefaultToKinectV1OnRequest) {
+  const std::string yaml =
+      "fps: 30\ncameras:\n  - name: a\n  - name: b\n    depth: {width: 320, height: 240, fx: 290, "
+      "fy: 290, cx: 159.5, cy: 119.5}\n";
+  CameraRig rig;
+  RigReadOptions options;
+  options.require_extrinsics = false;
+  const Status strict = ParseRigYaml("rig.yaml", yaml, &rig, options);
+  ASSERT_FALSE(strict.ok());
+  EXPECT_NE(strict.message().find("cameras[0].depth"), std::string::npos) << strict.message();
+  options.default_intrinsics = true;
+  ASSERT_TRUE(ParseRigYaml("rig.yaml", yaml, &rig, options).ok());
+  ASSERT_EQ(rig.cameras.size(), 2u);
+  const CameraIntrinsics kinect = CameraIntrinsics::KinectV1();
+  EXPECT_EQ(rig.cameras[0].camera.intrinsics.width, kinect.width);
+  EXPECT_EQ(rig.cameras[0].camera.intrinsics.fx, kinect.fx);
+  EXPECT_EQ(rig.cameras[0].depth_scale, 0.001);
+  EXPECT_FALSE(rig.cameras[0].has_extrinsics);
+  EXPECT_EQ(rig.cameras[1].camera.intrinsics.width, 320);  // given ones are kept
+}
+
 TEST(RigIo, WriteReadRoundTripIsExact) {
   const std::string dir = testing::MakeTempDir("rig_io");
   CameraRig rig = TwoKinectRig();

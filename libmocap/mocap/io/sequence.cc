@@ -311,6 +311,7 @@ Status SequenceReader::Open(const std::string& dir, const SequenceReaderOptions&
   CameraRig rig;
   RigReadOptions rig_options;
   rig_options.require_extrinsics = options.require_extrinsics;
+  rig_options.default_intrinsics = options.default_intrinsics;
   MOCAP_RETURN_IF_ERROR(ReadRig(JoinPath(dir, "rig.yaml"), &rig, rig_options));
 
   // Every folder that looks like a camera's must be in the rig.

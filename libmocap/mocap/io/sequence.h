@@ -90,6 +90,8 @@ class SequenceWriter {
 struct SequenceReaderOptions {
   // Passed to ReadRig: false lets an uncalibrated rig (no world_from_camera) through.
   bool require_extrinsics = true;
+  // Passed to ReadRig: true gives a camera without depth intrinsics the Kinect v1 ones.
+  bool default_intrinsics = false;
   // Check at Open() that every listed PNG exists and that each camera's first depth (and colour)
   // image has the rig's size and the right type. Every read checks its own image again.
   bool check_files = true;
