@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -137,6 +138,27 @@ int Run(int argc, char** argv) {
                                                JoinPath(seq, "rig.yaml")));
     }
   }
+  // The shipped (or --detector) forest and the template body: for tracking each camera alone
+  // (without --joints) and for the refinement by tracking both. Without a forest and with
+  // --joints the refinement is skipped.
+  if (detector_path.empty()) detector_path = DefaultDetectorPath(argv[0]);
+  if (detector_path.empty() && joints_text.empty()) {
+    return ReportStatus(
+        kTool, Status::Error("no --joints and no detector forest found (looked "
+                             "for $MOCAP_DETECTOR and share/mocap/" +
+                             std::string(kForestFileName) + "); pass --joints or --detector FILE"));
+  }
+  PartForest forest;
+  BodyModel body;
+  std::unique_ptr<PoseDetector> detector;
+  if (!detector_path.empty()) {
+    status = forest.Read(detector_path);
+    if (!status.ok()) return ReportStatus(kTool, status);
+    status = LoadBody("builtin:default", "", &body);
+    if (!status.ok()) return ReportStatus(kTool, status);
+    detector = std::make_unique<PoseDetector>(&forest, &body);
+  }
+
   std::vector<JointTrack> joints(rig.cameras.size());
   if (!joints_text.empty()) {
     std::vector<std::string> files;
@@ -150,26 +172,13 @@ int Run(int argc, char** argv) {
     // Each camera tracked alone (template body, automatic initialisation) in its own floor's
     // world; both cameras share the template's proportions, so their joints agree up to the
     // tracking error.
-    if (detector_path.empty()) detector_path = DefaultDetectorPath(argv[0]);
-    if (detector_path.empty()) {
-      return ReportStatus(kTool, Status::Error("no --joints and no detector forest found (looked "
-                                               "for $MOCAP_DETECTOR and share/mocap/" +
-                                               std::string(kForestFileName) +
-                                               "); pass --joints or --detector FILE"));
-    }
-    PartForest forest;
-    status = forest.Read(detector_path);
-    if (!status.ok()) return ReportStatus(kTool, status);
-    BodyModel body;
-    status = LoadBody("builtin:default", "", &body);
-    if (!status.ok()) return ReportStatus(kTool, status);
-    PoseDetector detector(&forest, &body);
     CameraJointsOptions joint_options;
     joint_options.begin_frame = options.begin_frame;
     joint_options.end_frame = options.end_frame;
     for (int c = 0; c < static_cast<int>(rig.cameras.size()); ++c) {
       CameraJointsSummary summary;
-      status = TrackCameraJoints(reader, c, body, &detector, joint_options, &joints[c], &summary);
+      status =
+          TrackCameraJoints(reader, c, body, detector.get(), joint_options, &joints[c], &summary);
       if (!status.ok()) return ReportStatus(kTool, status);
       std::cout << rig.cameras[c].camera.name << ": tracked alone, joints in "
                 << joints[c].num_frames() << " of " << summary.frames_tracked << " frames ("
@@ -182,6 +191,24 @@ int Run(int argc, char** argv) {
   status = CalibrateRig(reader, joints, options, &calibrated, &report);
   if (!status.ok()) return ReportStatus(kTool, status);
   std::cout << report.Text();
+  // Last stage: both cameras tracked together with the calibrated rig; the tracker's per-frame
+  // camera corrections, averaged, go into the rig (docs/calibration.md).
+  if (detector != nullptr && calibrated.cameras.size() > 1) {
+    RigRefinementOptions refine;
+    refine.begin_frame = options.begin_frame;
+    refine.end_frame = options.end_frame;
+    RigRefinementSummary refined;
+    status = RefineRigByTracking(reader, body, detector.get(), refine, &calibrated, &refined);
+    if (!status.ok()) return ReportStatus(kTool, status);
+    std::cout << "refinement by tracking: " << refined.frames_used << " frames";
+    for (size_t c = 1; c < calibrated.cameras.size(); ++c) {
+      std::cout << "; " << calibrated.cameras[c].camera.name << " moved by "
+                << refined.correction_deg[c] << " deg, " << 1000 * refined.correction_m[c] << " mm";
+    }
+    std::cout << "\n";
+  } else {
+    std::cout << "refinement by tracking: skipped (no detector forest)\n";
+  }
   if (!check_path.empty()) {
     status = WriteCheckPicture(reader, calibrated, report.world_frame_index, check_path);
     if (!status.ok()) return ReportStatus(kTool, status);

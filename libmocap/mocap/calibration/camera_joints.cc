@@ -1,5 +1,6 @@
 #include "mocap/calibration/camera_joints.h"
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,83 @@ Status TrackCameraJoints(const SequenceReader& reader, int camera, const BodyMod
                          std::to_string(report.frames_tracked) + " frames");
   }
   *joints = std::move(track);
+  return Status::Ok();
+}
+
+Status RefineRigByTracking(const SequenceReader& reader, const BodyModel& body,
+                           PoseDetector* detector, const RigRefinementOptions& options,
+                           CameraRig* rig, RigRefinementSummary* summary) {
+  CHECK(detector != nullptr && rig != nullptr);
+  const int num_cameras = static_cast<int>(rig->cameras.size());
+  CHECK_EQ(num_cameras, reader.num_cameras());
+  RigRefinementSummary local;
+  RigRefinementSummary& report = summary != nullptr ? *summary : local;
+  report = RigRefinementSummary();
+  report.correction_deg.assign(num_cameras, 0.0);
+  report.correction_m.assign(num_cameras, 0.0);
+  if (num_cameras < 2) return Status::Ok();
+
+  std::vector<Camera> cameras;
+  std::vector<int> all;
+  for (int c = 0; c < num_cameras; ++c) {
+    cameras.push_back(rig->cameras[c].camera);
+    all.push_back(c);
+  }
+  Tracker tracker(body, cameras, options.tracker);
+  MOCAP_RETURN_IF_ERROR(tracker.Init());
+  tracker.SetDetector(detector);
+  std::vector<FloatImage> backgrounds;
+  MOCAP_RETURN_IF_ERROR(LearnBackgrounds(reader, all, options.tracker.background, &backgrounds));
+  for (int c = 0; c < num_cameras; ++c) {
+    MOCAP_RETURN_IF_ERROR(tracker.SetBackground(c, backgrounds[c]));
+  }
+
+  // Sums of the corrections' rotation vectors and translations per camera.
+  std::vector<Eigen::Vector3d> rotation_sum(num_cameras, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> translation_sum(num_cameras, Eigen::Vector3d::Zero());
+  std::vector<DepthImage> depths(num_cameras);
+  std::vector<const DepthImage*> pointers(num_cameras);
+  TrackerFrameResult result;
+  int since_detection = 0;
+  for (const SequenceFrame& frame : reader.frames(0)) {
+    if (frame.index < options.begin_frame ||
+        (options.end_frame >= 0 && frame.index >= options.end_frame)) {
+      continue;
+    }
+    bool complete = true;
+    for (int c = 0; c < num_cameras && complete; ++c) {
+      complete = reader.FindFrame(c, frame.index) >= 0;
+      if (complete) MOCAP_RETURN_IF_ERROR(reader.ReadDepth(c, frame.index, &depths[c]));
+      pointers[c] = &depths[c];
+    }
+    if (!complete) continue;
+    MOCAP_RETURN_IF_ERROR(
+        tracker.Track(1e-6 * static_cast<double>(frame.timestamp_us), pointers, &result));
+    since_detection = result.detected ? 0 : since_detection + 1;
+    if (result.failure.failed || since_detection < options.settle_frames) continue;
+    for (int c = 1; c < num_cameras; ++c) {
+      const Eigen::AngleAxisd angle_axis(result.camera_corrections[c].linear());
+      rotation_sum[c] += angle_axis.angle() * angle_axis.axis();
+      translation_sum[c] += result.camera_corrections[c].translation();
+    }
+    ++report.frames_used;
+  }
+  if (report.frames_used == 0) {
+    return Status::Error("rig refinement: no frame was tracked without failure");
+  }
+  for (int c = 1; c < num_cameras; ++c) {
+    // The corrections are small rotations: their rotation vectors average well.
+    const Eigen::Vector3d rotation = rotation_sum[c] / report.frames_used;
+    Eigen::Isometry3d correction = Eigen::Isometry3d::Identity();
+    if (rotation.norm() > 0) {
+      correction.linear() = Eigen::AngleAxisd(rotation.norm(), rotation.normalized()).matrix();
+    }
+    correction.translation() = translation_sum[c] / report.frames_used;
+    report.correction_deg[c] = rotation.norm() * 180.0 / M_PI;
+    report.correction_m[c] = correction.translation().norm();
+    rig->cameras[c].camera.world_from_camera =
+        correction.inverse() * rig->cameras[c].camera.world_from_camera;
+  }
   return Status::Ok();
 }
 

@@ -10,6 +10,7 @@
 #include "mocap/core/status.h"
 #include "mocap/detection/pose_detector.h"
 #include "mocap/io/motion_csv.h"
+#include "mocap/io/rig_io.h"
 #include "mocap/preprocess/floor_plane.h"
 #include "mocap/tracking/tracker.h"
 
@@ -45,5 +46,29 @@ Status TrackCameraJoints(const SequenceReader& reader, int camera, const BodyMod
 // normal, the floor at y = 0, the camera above the origin looking along +Z (its optical axis
 // projected on the floor).
 Eigen::Isometry3d WorldFromFloor(const Plane& floor_in_camera);
+
+struct RigRefinementOptions {
+  int begin_frame = 0;
+  int end_frame = -1;
+  // The first frames after an initialisation are left out of the average (the fit settles).
+  int settle_frames = 10;
+  TrackerOptions tracker;
+};
+
+struct RigRefinementSummary {
+  int frames_used = 0;
+  // Per camera the averaged correction that was folded into the rig (angle in degrees and
+  // translation in metres of C_c; zero for the reference).
+  std::vector<double> correction_deg;
+  std::vector<double> correction_m;
+};
+
+// Tracks the sequence with every camera of *rig together (the tracker refines each camera's pose
+// beyond the first, as a 6-DoF correction, every frame) and folds the corrections' average into
+// rig: world_from_camera_c <- C_c^-1 world_from_camera_c. Camera 0 of the rig anchors the world.
+// Errors: unreadable frames, no frame tracked without failure.
+Status RefineRigByTracking(const SequenceReader& reader, const BodyModel& body,
+                           PoseDetector* detector, const RigRefinementOptions& options,
+                           CameraRig* rig, RigRefinementSummary* summary = nullptr);
 
 }  // namespace mocap

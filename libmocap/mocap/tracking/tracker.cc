@@ -383,6 +383,11 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
       detector_.Decide(seeing.empty() ? counts : seeing, body_.skeleton, context_.pose);
 
   result->state = context_.state;
+  result->camera_corrections.resize(cameras_.size());
+  for (int c = 0; c < num_cameras(); ++c) {
+    result->camera_corrections[c] =
+        CameraCorrection(layout_, context_.state, c, context_.correction_pivot);
+  }
   result->joints.clear();
   for (int site : site_of_joint_) {
     result->joints.push_back(context_.posed.SitePosition(body_.skeleton.sites()[site]));

@@ -95,6 +95,9 @@ struct TrackerFrameResult {
   // World positions of the 15 evaluation joints (EvaluationJointNames order).
   std::vector<Eigen::Vector3d> joints;
   FailureReport failure;                // per-camera region counts and the verdict
+  // Per camera the correction C_c of how it sees the body at the solution (tracking_state.h;
+  // identity for camera 0): the camera's calibration error as this frame's fit measured it.
+  std::vector<Eigen::Isometry3d> camera_corrections;
   std::vector<double> effective_ratio;  // per camera
   SolverSummary solver;
   StageTimes times;
