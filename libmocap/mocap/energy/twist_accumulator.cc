@@ -106,23 +106,6 @@ void TwistAccumulator::Add(int camera, double residual, double weight,
   cost_ += weight * residual * residual;
   ++residuals_;
   const Eigen::Vector3d g = world_from_camera_rotation_[camera] * gradient_in_camera;
-  if (shares.count == 1) {
-    // Inside one part (most of the body): one diagonal block, no pair bookkeeping.
-    const Vector6 phi = Phi(g, shares, 0);
-    const int p = shares.part[0];
-    gradients_[camera * kNumParts + p].noalias() += (weight * residual) * phi;
-    const int slot = Slot(camera, p, p);
-    if (!used_[slot]) {
-      used_[slot] = 1;
-      used_slots_.push_back(slot);
-    }
-    const Vector6 weighted = weight * phi;
-    Matrix6& block = blocks_[slot];
-    for (int j = 0; j < 6; ++j) {
-      for (int i = 0; i <= j; ++i) block(i, j) += weighted[i] * phi[j];
-    }
-    return;
-  }
   Vector6 phi[PartShares::kMaxShares];
   for (int s = 0; s < shares.count; ++s) {
     phi[s] = Phi(g, shares, s);
