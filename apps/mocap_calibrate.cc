@@ -114,11 +114,20 @@ int Run(int argc, char** argv) {
   app.add_option("--detector", detector_path,
                  "body-part forest for tracking each camera alone when --joints is not given "
                  "(default: the shipped one)");
+  int icp_frames = RigCalibrationOptions().icp_frames;
+  app.add_option("--icp-frames", icp_frames,
+                 "frames for the ICP stage (0 skips it: cameras that share little static scene)")
+      ->check(CLI::NonNegativeNumber);
+  int refine_passes = RigRefinementOptions().passes;
+  app.add_option("--refine-passes", refine_passes,
+                 "passes of the refinement by tracking both cameras (0 skips it)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--check", check_path, "write a plan view of both clouds (PNG) to this file");
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
 
   RigCalibrationOptions options;
+  options.icp_frames = icp_frames;
   if (!frames_text.empty() &&
       !ParseFrameRange(frames_text, &options.begin_frame, &options.end_frame)) {
     std::cerr << kTool << ": --frames " << frames_text << ": expected A:B with A < B\n";
@@ -193,21 +202,26 @@ int Run(int argc, char** argv) {
   std::cout << report.Text();
   // Last stage: both cameras tracked together with the calibrated rig; the tracker's per-frame
   // camera corrections, averaged, go into the rig (docs/calibration.md).
-  if (detector != nullptr && calibrated.cameras.size() > 1) {
+  if (detector == nullptr) {
+    std::cout << "refinement by tracking: skipped (no detector forest)\n";
+  } else if (calibrated.cameras.size() > 1 && refine_passes > 0) {
     RigRefinementOptions refine;
     refine.begin_frame = options.begin_frame;
     refine.end_frame = options.end_frame;
+    refine.passes = refine_passes;
     RigRefinementSummary refined;
     status = RefineRigByTracking(reader, body, detector.get(), refine, &calibrated, &refined);
     if (!status.ok()) return ReportStatus(kTool, status);
-    std::cout << "refinement by tracking: " << refined.frames_used << " frames";
-    for (size_t c = 1; c < calibrated.cameras.size(); ++c) {
-      std::cout << "; " << calibrated.cameras[c].camera.name << " moved by "
-                << refined.correction_deg[c] << " deg, " << 1000 * refined.correction_m[c] << " mm";
+    for (size_t pass = 0; pass < refined.passes.size(); ++pass) {
+      const RigRefinementPass& done = refined.passes[pass];
+      std::cout << "refinement by tracking, pass " << pass + 1 << ": " << done.frames_used
+                << " frames";
+      for (size_t c = 1; c < calibrated.cameras.size(); ++c) {
+        std::cout << "; " << calibrated.cameras[c].camera.name << " moved by "
+                  << done.correction_deg[c] << " deg, " << 1000 * done.correction_m[c] << " mm";
+      }
+      std::cout << "\n";
     }
-    std::cout << "\n";
-  } else {
-    std::cout << "refinement by tracking: skipped (no detector forest)\n";
   }
   if (!check_path.empty()) {
     status = WriteCheckPicture(reader, calibrated, report.world_frame_index, check_path);

@@ -5,15 +5,25 @@
 # JOINTS=truth: from the per-camera truth joints of --camera-joints instead), compare the relative camera pose and the world's up and heights with the true
 # rig, then track the sequence with the true and with the calibrated rig (--init auto, the true
 # body) and compare the errors (mocap-eval --align rigid, since a self-calibrated rig fixes its
-# own world). Prints a Markdown table.
+# own world). Prints a Markdown table; with the default JOINTS and MOTION also writes it to
+# docs/calibration_results.md (or $RESULTS_MD; RESULTS_MD= empty writes nothing).
 #
 #   bench/calibration_results.sh [WORK_DIR]      (default /tmp/mocap-calibration)
-# Environment: JOINTS (tracked | truth), BIN (build/bin).
+# Environment: JOINTS (tracked | truth), BIN (build/bin), MOTION (builtin:swing; a clip or
+# builtin:NAME, centred on the rig's target), FRAMES (120), START (0, first motion frame).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work=${1:-/tmp/mocap-calibration}
 bin=${BIN:-build/bin}
 joints=${JOINTS:-tracked}
+motion=${MOTION:-builtin:swing}
+frames=${FRAMES:-120}
+start=${START:-0}
+default_md=""
+if [ "$joints" = tracked ] && [ "$motion" = builtin:swing ] && [ "$frames" = 120 ] && [ "$start" = 0 ]; then
+  default_md=docs/calibration_results.md
+fi
+results_md=${RESULTS_MD-$default_md}
 case $joints in tracked|truth) ;; *) echo "calibration_results: JOINTS must be tracked or truth" >&2; exit 2 ;; esac
 mkdir -p "$work"
 
@@ -45,14 +55,18 @@ for k, side in enumerate((-1, 1)):
         print(f"      - [{x[r]!r}, {y[r]!r}, {z[r]!r}, {c[r]!r}]")
     print("      - [0, 0, 0, 1]")
 EOF
-  "$bin/mocap-synth" --motion builtin:swing --rig "$dir/rig.yaml" --out "$dir/seq" --frames 120 \
+  "$bin/mocap-synth" --motion "$motion" --rig "$dir/rig.yaml" --out "$dir/seq" --frames "$frames" \
+    --start "$start" --center \
     --noise kinect-v1 --seed 2 --camera-joints >/dev/null
   joint_args=()
   if [ "$joints" = truth ]; then
     joint_args=(--joints "cam0=$dir/seq/truth/joints_cam0.csv,cam1=$dir/seq/truth/joints_cam1.csv")
   fi
+  calibrate_start=$(date +%s.%N)
   "$bin/mocap-calibrate" "$dir/seq" --out "$dir/calibrated.yaml" --check "$dir/check.png" \
     "${joint_args[@]}" >"$dir/calibrate.txt"
+  calibrate_end=$(date +%s.%N)
+  echo "$calibrate_start $calibrate_end" | awk '{printf "%.0f\n", $2 - $1}' >"$dir/calibrate_seconds.txt"
   # The same sequence with the calibrated rig.
   rm -rf "$dir/seq_calibrated"
   cp -r "$dir/seq" "$dir/seq_calibrated"
@@ -63,7 +77,8 @@ EOF
     "$bin/mocap-eval" --result "$dir/track_$which" --truth "$dir/seq" --align rigid \
       --json "$dir/eval_$which.json" >/dev/null
   done
-  rows+=("$(python3 - "$dir" "$name" <<'EOF'
+  label="${angle}°, ${distance} m away, ${height} m high"
+  rows+=("$(python3 - "$dir" "$label" <<'EOF'
 import json, math, re, sys
 d, name = sys.argv[1:]
 def mats(p):
@@ -85,13 +100,39 @@ offset = 1000*math.dist([rt[i][3] for i in range(3)], [rc[i][3] for i in range(3
 up = max(math.degrees(math.acos(max(-1, min(1, sum(truth[c][1][k]*calib[c][1][k] for k in range(3))))))
          for c in range(2))
 height = max(1000*abs(truth[c][1][3]-calib[c][1][3]) for c in range(2))
-skeleton = re.search(r'moved the skeleton estimate by ([0-9.e-]+) deg, ([0-9.e-]+) mm', open(d + "/calibrate.txt").read())
+report = open(d + "/calibrate.txt").read()
+inliers = re.search(r'inliers \(([0-9.]+) %\)', report)
+icp = "used" if "moved the skeleton estimate" in report else ("skipped" if "ICP stage: skipped" in report else "not used")
+passes = re.findall(r'refinement by tracking, pass [0-9]+: [0-9]+ frames; cam1 moved by ([0-9.e-]+) deg, ([0-9.e-]+) mm', report)
+moved = " / ".join(f"{float(a):.2f}° {float(b):.1f} mm" for a, b in passes) or "none"
+seconds = open(d + "/calibrate_seconds.txt").read().strip()
 true_err = json.load(open(d + "/eval_seq.json"))["mpjpe_mm"]
 cal_err = json.load(open(d + "/eval_seq_calibrated.json"))["mpjpe_mm"]
-print(f"| {name} | {angle(e):.3f} | {offset:.1f} | {up:.3f} | {height:.1f} | {true_err:.1f} | {cal_err:.1f} | {100*(cal_err-true_err)/true_err:+.0f} % |")
+inl = f"{float(inliers.group(1)):.0f} %" if inliers else "?"
+print(f"| {name} | {inl} | {icp} | {moved} | {angle(e):.3f} | {offset:.1f} | {up:.3f} | {height:.1f} | {true_err:.1f} | {cal_err:.1f} | {100*(cal_err-true_err)/true_err:+.1f} % | {seconds} |")
 EOF
 )")
 done
-echo "| rig | rotation error (deg) | translation error (mm) | worst up error (deg) | worst height error (mm) | tracking, true rig (mm, rigid) | tracking, calibrated rig (mm, rigid) | change |"
-echo "|---|---|---|---|---|---|---|---|"
-printf '%s\n' "${rows[@]}"
+table=$(
+  echo "| rig | RANSAC inliers | ICP | refinement moved cam1 (per pass) | rotation error (deg) | translation error (mm) | worst up error (deg) | worst height error (mm) | tracking, true rig (mm, rigid) | tracking, calibrated rig (mm, rigid) | change | calibration s |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+  printf '%s\n' "${rows[@]}"
+)
+echo "$table"
+if [ -n "$results_md" ]; then
+  {
+    echo "# Calibration results"
+    echo
+    echo "Generated by \`bench/calibration_results.sh\` (do not edit by hand; docs/calibration.md explains"
+    echo "the stages). Per rig (angle between the cameras, their distance to the subject and height):"
+    echo "$frames frames of \`$motion\` synthesised with kinect-v1 noise, calibrated by \`mocap-calibrate\`"
+    echo "from each camera tracked alone (no \`--joints\`), compared with the true rig (cam1 relative to"
+    echo "cam0; up and heights per camera), then tracked with the true and with the calibrated rig"
+    echo "(\`--init auto\`, the true body, \`mocap-eval --align rigid\`). Targets: rotation <= 0.5 deg,"
+    echo "translation <= 10 mm, tracking within 10 % of the true rig. Machine: $(hostname) ($(nproc) cores)."
+    echo
+    echo "$table"
+  } >"$results_md.tmp"
+  mv "$results_md.tmp" "$results_md"
+  echo "wrote $results_md"
+fi

@@ -78,7 +78,7 @@ if(NOT match OR CMAKE_MATCH_1 LESS 50)
                       "'${CMAKE_MATCH_1}' %, expected >= 50):\n${output}")
 endif()
 # The refinement by tracking ran on both cameras together and moved cam1 by a sane amount.
-if(NOT output MATCHES "refinement by tracking: [0-9]+ frames; cam1 moved by ([0-9.e-]+) deg, ([0-9.e-]+) mm")
+if(NOT output MATCHES "refinement by tracking, pass 1: [0-9]+ frames; cam1 moved by ([0-9.e-]+) deg, ([0-9.e-]+) mm")
   message(FATAL_ERROR "no refinement by tracking in the report:\n${output}")
 endif()
 if(CMAKE_MATCH_1 GREATER 2 OR CMAKE_MATCH_2 GREATER 50)

@@ -20,4 +20,4 @@ mocap_add_test(MODULE calibration NAME depth_cloud_test SRCS depth_cloud_test.cc
 mocap_add_test(MODULE calibration NAME rig_calibration_test SRCS rig_calibration_test.cc
   LINK mocap_calibration mocap_io mocap_body mocap_synth)
 mocap_add_test(MODULE calibration NAME camera_joints_test SRCS camera_joints_test.cc
-  LINK mocap_calibration)
+  LINK mocap_calibration mocap_io mocap_body mocap_synth)

@@ -84,30 +84,23 @@ Status TrackCameraJoints(const SequenceReader& reader, int camera, const BodyMod
   return Status::Ok();
 }
 
-Status RefineRigByTracking(const SequenceReader& reader, const BodyModel& body,
-                           PoseDetector* detector, const RigRefinementOptions& options,
-                           CameraRig* rig, RigRefinementSummary* summary) {
-  CHECK(detector != nullptr && rig != nullptr);
-  const int num_cameras = static_cast<int>(rig->cameras.size());
-  CHECK_EQ(num_cameras, reader.num_cameras());
-  RigRefinementSummary local;
-  RigRefinementSummary& report = summary != nullptr ? *summary : local;
-  report = RigRefinementSummary();
-  report.correction_deg.assign(num_cameras, 0.0);
-  report.correction_m.assign(num_cameras, 0.0);
-  if (num_cameras < 2) return Status::Ok();
+namespace {
 
+// One pass of RefineRigByTracking: tracks the frames with *rig and folds the averaged corrections
+// into it.
+Status RefineRigOnce(const SequenceReader& reader, const BodyModel& body, PoseDetector* detector,
+                     const RigRefinementOptions& options, const TrackerOptions& tracker_options,
+                     const std::vector<FloatImage>& backgrounds, CameraRig* rig,
+                     RigRefinementPass* pass) {
+  const int num_cameras = static_cast<int>(rig->cameras.size());
+  *pass = RigRefinementPass();
+  pass->correction_deg.assign(num_cameras, 0.0);
+  pass->correction_m.assign(num_cameras, 0.0);
   std::vector<Camera> cameras;
-  std::vector<int> all;
-  for (int c = 0; c < num_cameras; ++c) {
-    cameras.push_back(rig->cameras[c].camera);
-    all.push_back(c);
-  }
-  Tracker tracker(body, cameras, options.tracker);
+  for (int c = 0; c < num_cameras; ++c) cameras.push_back(rig->cameras[c].camera);
+  Tracker tracker(body, cameras, tracker_options);
   MOCAP_RETURN_IF_ERROR(tracker.Init());
   tracker.SetDetector(detector);
-  std::vector<FloatImage> backgrounds;
-  MOCAP_RETURN_IF_ERROR(LearnBackgrounds(reader, all, options.tracker.background, &backgrounds));
   for (int c = 0; c < num_cameras; ++c) {
     MOCAP_RETURN_IF_ERROR(tracker.SetBackground(c, backgrounds[c]));
   }
@@ -140,23 +133,54 @@ Status RefineRigByTracking(const SequenceReader& reader, const BodyModel& body,
       rotation_sum[c] += angle_axis.angle() * angle_axis.axis();
       translation_sum[c] += result.camera_corrections[c].translation();
     }
-    ++report.frames_used;
+    ++pass->frames_used;
   }
-  if (report.frames_used == 0) {
+  if (pass->frames_used == 0) {
     return Status::Error("rig refinement: no frame was tracked without failure");
   }
   for (int c = 1; c < num_cameras; ++c) {
     // The corrections are small rotations: their rotation vectors average well.
-    const Eigen::Vector3d rotation = rotation_sum[c] / report.frames_used;
+    const Eigen::Vector3d rotation = rotation_sum[c] / pass->frames_used;
     Eigen::Isometry3d correction = Eigen::Isometry3d::Identity();
     if (rotation.norm() > 0) {
       correction.linear() = Eigen::AngleAxisd(rotation.norm(), rotation.normalized()).matrix();
     }
-    correction.translation() = translation_sum[c] / report.frames_used;
-    report.correction_deg[c] = rotation.norm() * 180.0 / M_PI;
-    report.correction_m[c] = correction.translation().norm();
+    correction.translation() = translation_sum[c] / pass->frames_used;
+    pass->correction_deg[c] = rotation.norm() * 180.0 / M_PI;
+    pass->correction_m[c] = correction.translation().norm();
     rig->cameras[c].camera.world_from_camera =
         correction.inverse() * rig->cameras[c].camera.world_from_camera;
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status RefineRigByTracking(const SequenceReader& reader, const BodyModel& body,
+                           PoseDetector* detector, const RigRefinementOptions& options,
+                           CameraRig* rig, RigRefinementSummary* summary) {
+  CHECK(detector != nullptr && rig != nullptr);
+  CHECK_GE(options.passes, 0);
+  CHECK_GE(options.camera_prior_weight, 0.0);
+  const int num_cameras = static_cast<int>(rig->cameras.size());
+  CHECK_EQ(num_cameras, reader.num_cameras());
+  RigRefinementSummary local;
+  RigRefinementSummary& report = summary != nullptr ? *summary : local;
+  report = RigRefinementSummary();
+  if (num_cameras < 2 || options.passes == 0) return Status::Ok();
+
+  TrackerOptions tracker_options = options.tracker;
+  for (TermConfig& term : tracker_options.terms) {
+    if (term.name == "camera_prior") term.weight = options.camera_prior_weight;
+  }
+  std::vector<int> all;
+  for (int c = 0; c < num_cameras; ++c) all.push_back(c);
+  std::vector<FloatImage> backgrounds;
+  MOCAP_RETURN_IF_ERROR(LearnBackgrounds(reader, all, options.tracker.background, &backgrounds));
+  for (int pass = 0; pass < options.passes; ++pass) {
+    report.passes.emplace_back();
+    MOCAP_RETURN_IF_ERROR(RefineRigOnce(reader, body, detector, options, tracker_options,
+                                        backgrounds, rig, &report.passes.back()));
   }
   return Status::Ok();
 }

@@ -52,10 +52,17 @@ struct RigRefinementOptions {
   int end_frame = -1;
   // The first frames after an initialisation are left out of the average (the fit settles).
   int settle_frames = 10;
+  // Passes over the frames; each tracks with the rig the previous one refined.
+  int passes = 2;
+  // Weight of the tracker's camera_prior term while refining. At the tracking default (1) the
+  // prior held the per-frame corrections near zero: of a 0.5-degree yaw of cam1 about the person
+  // (180-degree rig) a pass recovered only 0.05 degrees. At 0.01 the first pass recovers it
+  // (docs/calibration.md).
+  double camera_prior_weight = 0.01;
   TrackerOptions tracker;
 };
 
-struct RigRefinementSummary {
+struct RigRefinementPass {
   int frames_used = 0;
   // Per camera the averaged correction that was folded into the rig (angle in degrees and
   // translation in metres of C_c; zero for the reference).
@@ -63,10 +70,15 @@ struct RigRefinementSummary {
   std::vector<double> correction_m;
 };
 
+struct RigRefinementSummary {
+  std::vector<RigRefinementPass> passes;
+};
+
 // Tracks the sequence with every camera of *rig together (the tracker refines each camera's pose
 // beyond the first, as a 6-DoF correction, every frame) and folds the corrections' average into
-// rig: world_from_camera_c <- C_c^-1 world_from_camera_c. Camera 0 of the rig anchors the world.
-// Errors: unreadable frames, no frame tracked without failure.
+// rig: world_from_camera_c <- C_c^-1 world_from_camera_c; options.passes times. Camera 0 of the
+// rig anchors the world. Errors: unreadable frames, a pass without a frame tracked without
+// failure.
 Status RefineRigByTracking(const SequenceReader& reader, const BodyModel& body,
                            PoseDetector* detector, const RigRefinementOptions& options,
                            CameraRig* rig, RigRefinementSummary* summary = nullptr);

@@ -4,6 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include "mocap/body/builtin_motions.h"
+#include "mocap/body/template_body.h"
+#include "mocap/core/rotation.h"
+#include "mocap/detection/part_forest.h"
+#include "mocap/io/sequence.h"
+#include "mocap/synth/simulator.h"
+#include "mocap/testing/testing.h"
+
 namespace mocap {
 namespace {
 
@@ -35,6 +43,103 @@ TEST(WorldFromFloorTest, FloorAtZeroUpAlongTheNormalCameraAboveTheOrigin) {
   EXPECT_NEAR(axis.x(), 0.0, 1e-12);
   EXPECT_GT(axis.z(), 0.9);
   EXPECT_NEAR(axis.y(), -std::sin(pitch), 1e-12);
+}
+
+// The refinement by tracking on two cameras facing each other (180 degrees, 2.6 m, 0.8 m high:
+// they share only the floor, so the person alone can show their relative heading). cam1 starts
+// turned 0.5 degrees about the vertical through the person, which moves it 23 mm sideways: the
+// error the skeleton stage leaves on such rigs. Two passes must bring it within 0.2 degrees and
+// 10 mm; with the tracking default for the camera prior a pass moves it by a fraction of that.
+class RefineRigByTrackingTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    TemplateBodyOptions body_options;
+    body_options.target_vertices = 6000;
+    body_ = new BodyModel();
+    ASSERT_TRUE(MakeTemplateBody(BodyShape(), body_options, body_).ok());
+    Motion motion;
+    ASSERT_TRUE(MakeBuiltinMotion("swing", body_->skeleton, &motion).ok());
+    truth_ = new CameraRig(TwoKinectRig());
+    const Eigen::Vector3d centre(0, 1.0, 0);
+    for (int c = 0; c < 2; ++c) {
+      const Eigen::Vector3d position(c == 0 ? -2.6 : 2.6, 0.8, 0.0);
+      truth_->cameras[c].camera.world_from_camera = MakeLookAtCamera(position, centre);
+    }
+    SimulatorOptions options;
+    options.frames = 60;
+    options.write_color = false;
+    dir_ = new std::string(testing::MakeTempDir("rig_refinement") + "/seq");
+    const Status status = SimulateSequence(*body_, motion, *truth_, options, *dir_);
+    ASSERT_TRUE(status.ok()) << status.message();
+  }
+  static void TearDownTestSuite() {
+    delete body_;
+    delete truth_;
+    delete dir_;
+  }
+
+  // cam1's pose relative to cam0, compared with the truth: rotation (degrees) and the offset of
+  // its centre (metres).
+  static void RelativeError(const CameraRig& rig, double* degrees, double* metres) {
+    const Eigen::Isometry3d truth = truth_->cameras[0].camera.world_from_camera.inverse() *
+                                    truth_->cameras[1].camera.world_from_camera;
+    const Eigen::Isometry3d found =
+        rig.cameras[0].camera.world_from_camera.inverse() * rig.cameras[1].camera.world_from_camera;
+    *degrees = VectorFromRotation(truth.linear().transpose() * found.linear()).norm() * 180 / M_PI;
+    *metres = (truth.translation() - found.translation()).norm();
+  }
+
+  static CameraRig TurnedRig() {
+    CameraRig rig = *truth_;
+    Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+    turn.linear() = Eigen::AngleAxisd(0.5 * M_PI / 180, Eigen::Vector3d::UnitY()).matrix();
+    rig.cameras[1].camera.world_from_camera = turn * rig.cameras[1].camera.world_from_camera;
+    return rig;
+  }
+
+  static BodyModel* body_;
+  static CameraRig* truth_;
+  static std::string* dir_;
+};
+
+BodyModel* RefineRigByTrackingTest::body_ = nullptr;
+CameraRig* RefineRigByTrackingTest::truth_ = nullptr;
+std::string* RefineRigByTrackingTest::dir_ = nullptr;
+
+TEST_F(RefineRigByTrackingTest, RecoversTheHeadingOfOppositeCameras) {
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(*dir_).ok());
+  PartForest forest;
+  const Status read = forest.Read(testing::SourceDir() + "/data/detector/parts.forest");
+  ASSERT_TRUE(read.ok()) << read.message();
+  PoseDetector detector(&forest, body_);
+
+  CameraRig rig = TurnedRig();
+  double degrees = 0, metres = 0;
+  RelativeError(rig, &degrees, &metres);
+  ASSERT_NEAR(degrees, 0.5, 1e-6);
+  ASSERT_GT(metres, 0.02);
+
+  RigRefinementOptions options;
+  RigRefinementSummary summary;
+  Status status = RefineRigByTracking(reader, *body_, &detector, options, &rig, &summary);
+  ASSERT_TRUE(status.ok()) << status.message();
+  ASSERT_EQ(summary.passes.size(), 2u);
+  EXPECT_GT(summary.passes[0].frames_used, 40);
+  RelativeError(rig, &degrees, &metres);
+  EXPECT_LT(degrees, 0.2);
+  EXPECT_LT(metres, 0.010);
+  EXPECT_EQ(summary.passes[0].correction_deg[0], 0.0);  // the reference does not move
+  const double first_pass_deg = summary.passes[0].correction_deg[1];
+  EXPECT_GT(first_pass_deg, 0.3);
+
+  // The tracking default of the camera prior holds the corrections near zero.
+  CameraRig held = TurnedRig();
+  options.passes = 1;
+  options.camera_prior_weight = 1.0;
+  status = RefineRigByTracking(reader, *body_, &detector, options, &held, &summary);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_LT(summary.passes[0].correction_deg[1], 0.3 * first_pass_deg);
 }
 
 }  // namespace

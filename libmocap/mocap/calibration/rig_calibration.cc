@@ -90,8 +90,8 @@ bool RigCalibrationOptions::IsValid(std::string* error) const {
     *error = "max_icp_change_deg and max_icp_change_m must be positive";
     return false;
   }
-  if (icp_frames < 1) {
-    *error = "icp_frames must be >= 1";
+  if (icp_frames < 0) {
+    *error = "icp_frames must be >= 0";
     return false;
   }
   return joints.IsValid(error) && source_cloud.IsValid(error) && target_cloud.IsValid(error) &&
@@ -107,8 +107,12 @@ std::string RigCalibrationReport::Text() const {
     }
     text << camera.camera << ": skeleton stage: " << camera.skeleton_frames << " frames, "
          << camera.skeleton.BriefReport() << "\n"
-         << camera.camera << ": ICP stage: " << camera.icp_frames << " frames, "
-         << camera.icp.BriefReport();
+         << camera.camera << ": ICP stage: ";
+    if (camera.icp_frames == 0) {
+      text << "skipped\n";
+      continue;
+    }
+    text << camera.icp_frames << " frames, " << camera.icp.BriefReport();
     if (camera.icp_accepted) {
       const Eigen::Isometry3d change =
           camera.reference_from_camera_skeleton.inverse() * camera.reference_from_camera;
@@ -174,6 +178,9 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
                                            &camera_report.skeleton);
     if (!status.ok()) return status.WithContext(where + "skeleton stage");
     camera_report.reference_from_camera_skeleton = estimate;
+    camera_report.reference_from_camera = estimate;
+    reference_from_camera[c] = estimate;
+    if (options.icp_frames == 0) continue;  // ICP stage skipped
 
     // ICP stage over frames both cameras recorded (by frame number), spread over the range.
     std::vector<int> common;

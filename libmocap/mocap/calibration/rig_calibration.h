@@ -30,7 +30,8 @@ struct RigCalibrationOptions {
   int begin_frame = 0;
   int end_frame = -1;
   JointOrientationOptions joints;
-  // ICP over this many frames spread evenly over the frames both cameras have.
+  // ICP over this many frames spread evenly over the frames both cameras have; 0 skips the ICP
+  // stage (cameras that share little static scene: docs/calibration.md).
   int icp_frames = 6;
   DepthCloudOptions source_cloud;  // the camera being calibrated (stride 3 by default)
   DepthCloudOptions target_cloud;  // the reference (stride 2)
