@@ -4,6 +4,7 @@
 // stands still (detected unless --frames is given), the template's shape and pose are fitted to
 // the cameras' fused cloud, deformed onto it and brought back to the rest pose; the result is a
 // body folder for mocap-track --body, with a per-vertex confidence.
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -78,8 +79,14 @@ int Run(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--threads", options.num_threads, "template generator threads (0 = all cores)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--turn-step", options.turn.frame_step,
+                 "every N-th frame after the still ones (the subject turning) fills in the sides "
+                 "and the back (0: the still frames alone)")
+      ->check(CLI::NonNegativeNumber);
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
+  // --shape-sweeps 0 (height only) holds for the search after the turning frames too.
+  options.turn_shape.sweeps = std::min(options.turn_shape.sweeps, options.shape.sweeps);
   if (!frames_text.empty()) {
     if (!ParseFrameRange(frames_text, &options.begin_frame, &options.end_frame) ||
         (options.end_frame >= 0 && options.end_frame <= options.begin_frame)) {

@@ -45,7 +45,7 @@ for subject in "${subjects[@]}"; do
   mkdir -p "$dir"
   # shellcheck disable=SC2086
   [ -f "$dir/seq/truth/poses.csv" ] ||
-    "$bin/mocap-synth" --motion builtin:scan-pose --out "$dir/seq" --frames 80 --seed 11 $synth_args
+    "$bin/mocap-synth" --motion builtin:scan-pose --out "$dir/seq" --seed 11 $synth_args
   if [ "${REUSE:-0}" != 1 ] || [ ! -f "$dir/scan_seconds.txt" ]; then
     start=$(date +%s.%N)
     "$bin/mocap-scan" "$dir/seq" --out "$dir/scanned" --pose "$dir/pose.csv" \
@@ -61,45 +61,53 @@ for subject in "${subjects[@]}"; do
   value() { sed -n "s/.*[ ^]$1=\([^ ]*\).*/\1/p" "$dir/eval.txt" | head -1; }
   shape=$(sed -n 's/^shape: \([^ ]*\).*/\1/p' "$dir/scan.txt")
   frames=$(sed -n 's/^frames: \([0-9]*\).*/\1/p' "$dir/scan.txt")
+  turned=$(sed -n 's/^turning frames: \([0-9]*\) of.*/\1/p' "$dir/scan.txt")
+  frames="$frames + ${turned:-0} turning"
   rows+=("| $name | $(value surface_seen_mean_mm) | $(value surface_seen_p95_mm) | $(value surface_all_mean_mm) | $(value joint_mean_mm) | $(value joint_max_mm) ($(value worst)) | $frames | ${seconds} s | \`$shape\` |")
   per_joint=$(sed -n 's/^per_joint_mm: //p' "$dir/eval.txt")
   rows_joints+=("| $name | $per_joint |")
 
-  # Tracking a clip of the same subject with the true and with the scanned body.
-  clip=$dir/clip
-  # shellcheck disable=SC2086
-  [ -f "$clip/truth/poses.csv" ] ||
-    "$bin/mocap-synth" --motion "$motion" --out "$clip" --frames "$track_frames" --seed 12 \
-      --subject "$dir/seq/truth/body"
-  for body in true scanned; do
-    body_dir=$dir/seq/truth/body
-    [ $body = scanned ] && body_dir=$dir/scanned
-    [ "${REUSE:-0}" = 1 ] && [ -f "$dir/track_$body.json" ] && continue
-    "$bin/mocap-track" "$clip" --out "$dir/track_$body" --body "$body_dir" --init truth > /dev/null
-    "$bin/mocap-eval" --result "$dir/track_$body" --truth "$clip" --json "$dir/track_$body.json" \
-      > /dev/null
+  # Tracking clips of the same subject with the true and with the scanned body: the subject's
+  # clip (facing the cameras) and the first half of turn-360 (the sides and back in view).
+  for clip_spec in "$motion|$track_frames|clip" "builtin:turn-360|150|clip360"; do
+    IFS='|' read -r clip_motion clip_frames clip_name <<<"$clip_spec"
+    clip=$dir/$clip_name
+    [ -f "$clip/truth/poses.csv" ] ||
+      "$bin/mocap-synth" --motion "$clip_motion" --out "$clip" --frames "$clip_frames" --seed 12 \
+        --subject "$dir/seq/truth/body" > /dev/null
+    for body in true scanned; do
+      body_dir=$dir/seq/truth/body
+      [ $body = scanned ] && body_dir=$dir/scanned
+      json=$dir/track_${clip_name}_$body.json
+      [ "${REUSE:-0}" = 1 ] && [ -f "$json" ] && continue
+      "$bin/mocap-track" "$clip" --out "$dir/track_${clip_name}_$body" --body "$body_dir" \
+        --init truth > /dev/null
+      "$bin/mocap-eval" --result "$dir/track_${clip_name}_$body" --truth "$clip" --json "$json" \
+        > /dev/null
+    done
+    metric() { python3 -c "import json; print(f\"{json.load(open('$1'))['$2']:.2f}\")"; }
+    true_mm=$(metric "$dir/track_${clip_name}_true.json" mpjpe_mm)
+    scanned_mm=$(metric "$dir/track_${clip_name}_scanned.json" mpjpe_mm)
+    true_oc=$(metric "$dir/track_${clip_name}_true.json" mpjpe_offset_corrected_mm)
+    scanned_oc=$(metric "$dir/track_${clip_name}_scanned.json" mpjpe_offset_corrected_mm)
+    ratio=$(python3 -c "print(f'{100 * ($scanned_mm / $true_mm - 1):+.0f} %')")
+    ratio_oc=$(python3 -c "print(f'{100 * ($scanned_oc / $true_oc - 1):+.0f} %')")
+    track_rows+=("| $name | $clip_motion, $clip_frames frames | $true_mm | $scanned_mm | $ratio | $true_oc | $scanned_oc | $ratio_oc |")
   done
-  metric() { python3 -c "import json; print(f\"{json.load(open('$1'))['$2']:.2f}\")"; }
-  true_mm=$(metric "$dir/track_true.json" mpjpe_mm)
-  scanned_mm=$(metric "$dir/track_scanned.json" mpjpe_mm)
-  true_oc=$(metric "$dir/track_true.json" mpjpe_offset_corrected_mm)
-  scanned_oc=$(metric "$dir/track_scanned.json" mpjpe_offset_corrected_mm)
-  ratio=$(python3 -c "print(f'{100 * ($scanned_mm / $true_mm - 1):+.0f} %')")
-  ratio_oc=$(python3 -c "print(f'{100 * ($scanned_oc / $true_oc - 1):+.0f} %')")
-  track_rows+=("| $name | $motion, $track_frames frames | $true_mm | $scanned_mm | $ratio | $true_oc | $scanned_oc | $ratio_oc |")
 done
 
 {
   echo "# Subject shape modelling: measured results"
   echo
   echo "Written by \`bench/scan_results.sh\` ($(date -u +%Y-%m-%d)); method and decisions in"
-  echo "[shape.md](shape.md). Each subject is a synthetic \`builtin:scan-pose\` sequence (80 frames:"
-  echo "2 s standing in the A-pose, then the start of a slow turn) seen by the two-Kinect rig with"
-  echo "Kinect v1 noise; \`mocap-scan\` detects the still frames itself. The scanned body is compared"
+  echo "[shape.md](shape.md). Each subject is a synthetic \`builtin:scan-pose\` sequence (241 frames:"
+  echo "2 s standing in the A-pose, a slow half turn, 1 s still) seen by the two-Kinect rig with"
+  echo "Kinect v1 noise; \`mocap-scan\` detects the still frames itself and registers every 3rd frame"
+  echo "after them (the turn) to fill in the sides and the back. The scanned body is compared"
   echo "with the truth at the middle fused frame, both posed in the world (the scanned body at the"
   echo "pose \`mocap-scan --pose\` reports): surface distance from every truth vertex a camera saw"
   echo "(visible in its render, facing it within 75 degrees, above the 5 cm floor cut) to the fitted"
-  echo "surface, exact point-to-triangle; \"all\" includes the back no camera saw. Joints: the 15"
+  echo "surface, exact point-to-triangle; \"all\" includes the back the still frames did not show. Joints: the 15"
   echo "evaluation joints of the scanned body against \`truth/joints.csv\`."
   echo
   echo "Targets: seen-surface mean <= 8 mm, joints within 20 mm, tracking with the scanned body"

@@ -166,7 +166,12 @@ if any((c, "two-quadratic") in rows for c in clips):
         lines.append(f"| {clip} | {fmt(ev['mpjpe_mm'])} | {fmt(ev.get('mpjpe13_mm'))} | "
                      f"{fmt(ev.get('mpjpe_offset_corrected_mm'))} | {len(su['failed_frames'])} / {su['frames']} | "
                      f"{fmt(su['ms_per_frame']['median'])} |")
-lines.append("")
+lines += ["", "## Other results", "",
+          "- Calibration (`bench/calibration_results.sh`): [calibration_results.md](calibration_results.md).",
+          "- Pose detection alone and `--init auto` (`bench/detection_results.sh`, the forest's held-out",
+          "  accuracy and confusion matrix): [detection.md](detection.md).",
+          "- Subject scans (`bench/scan_results.sh`): [shape_results.md](shape_results.md).",
+          ""]
 with open(out_path + ".tmp", "w") as f:
     f.write("\n".join(lines))
 os.replace(out_path + ".tmp", out_path)

@@ -7,25 +7,29 @@
 
 namespace mocap {
 
+VertexSkinMap BlendedSkinMap(const BodyModel& body, const PosedSkeleton& posed, int vertex) {
+  const SkinWeights& w = body.weights[vertex];
+  VertexSkinMap map{Eigen::Matrix3d::Zero(), Eigen::Vector3d::Zero()};
+  double sum = 0;
+  for (int k = 0; k < 4; ++k) {
+    if (w.weights[k] <= 0.0f) continue;
+    const Eigen::Isometry3d& t = posed.world_from_rest(PartFromIndex(w.parts[k]));
+    map.linear += w.weights[k] * t.linear();
+    map.translation += w.weights[k] * t.translation();
+    sum += w.weights[k];
+  }
+  map.linear /= sum;
+  map.translation /= sum;
+  return map;
+}
+
 void InverseSkinVertices(const BodyModel& body, const PosedSkeleton& posed,
                          const Eigen::Matrix3Xd& vertices, Eigen::Matrix3Xd* rest) {
   CHECK_EQ(vertices.cols(), body.num_vertices());
   rest->resize(3, vertices.cols());
   for (int v = 0; v < body.num_vertices(); ++v) {
-    const SkinWeights& w = body.weights[v];
-    Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
-    double sum = 0;
-    for (int k = 0; k < 4; ++k) {
-      if (w.weights[k] <= 0.0f) continue;
-      const Eigen::Isometry3d& t = posed.world_from_rest(PartFromIndex(w.parts[k]));
-      a += w.weights[k] * t.linear();
-      b += w.weights[k] * t.translation();
-      sum += w.weights[k];
-    }
-    a /= sum;
-    b /= sum;
-    rest->col(v) = a.partialPivLu().solve(vertices.col(v) - b);
+    const VertexSkinMap map = BlendedSkinMap(body, posed, v);
+    rest->col(v) = map.linear.partialPivLu().solve(vertices.col(v) - map.translation);
   }
 }
 

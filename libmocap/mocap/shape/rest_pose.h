@@ -12,6 +12,14 @@
 
 namespace mocap {
 
+// The blended skinning map of one vertex, x_posed = linear * x_rest + translation: the weighted
+// mean of its parts' transforms.
+struct VertexSkinMap {
+  Eigen::Matrix3d linear;
+  Eigen::Vector3d translation;
+};
+VertexSkinMap BlendedSkinMap(const BodyModel& body, const PosedSkeleton& posed, int vertex);
+
 // Inverts SkinVertices: for each vertex the rest position r with sum_i w_i T_i r = x, where the
 // blend of the vertex's part transforms is an affine map (invertible for rigid T_i with
 // non-negative weights unless the rotations nearly cancel). `posed` is the body's skeleton at

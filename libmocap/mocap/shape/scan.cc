@@ -11,12 +11,22 @@
 
 namespace mocap {
 
+ScanOptions::ScanOptions() {
+  turn_shape.sweeps = 2;
+  turn_shape.initial_step = 0.04;
+  // The height stays the still cloud's top: single turning frames are noisier there.
+  turn_shape.parameters.clear();
+  for (const std::string& name : BodyShapeParameterNames()) {
+    if (name != "height") turn_shape.parameters.push_back(name);
+  }
+}
+
 bool ScanOptions::IsValid(std::string* error) const {
   if (use_range && end_frame >= 0 && end_frame <= begin_frame) {
     return *error = "the frame range is empty", false;
   }
   if (!still.IsValid(error) || !cloud.IsValid(error) || !shape.IsValid(error) ||
-      !nonrigid.IsValid(error)) {
+      !turn.IsValid(error) || !turn_shape.IsValid(error) || !nonrigid.IsValid(error)) {
     return false;
   }
   if (refine_rounds < 0) return *error = "refine_rounds must be >= 0", false;
@@ -40,6 +50,10 @@ std::string ScanSummary::Text() const {
   if (!frames.empty()) out << " (" << frames.front() << ".." << frames.back() << ")";
   out << (detected_still ? ", detected as still" : ", as given") << "\n";
   out << "cloud: " << cloud_points << " points\n";
+  if (turn.frames_tried > 0) {
+    out << "turning frames: " << turn.frames_used.size() << " of " << turn.frames_tried
+        << " registered, " << turn.points_added << " points added\n";
+  }
   out << "shape: " << shape_fit.shape.ToString() << " (" << shape_fit.template_builds
       << " coarse templates, pose fit rms " << 1000.0 * shape_fit.rms_m << " mm)\n";
   out << "refined pose fit rms: " << 1000.0 * refine_rms_m << " mm\n";
@@ -49,27 +63,33 @@ std::string ScanSummary::Text() const {
   return out.str();
 }
 
-Status ScanFromCloud(const ScanCloud& cloud, const ScanOptions& options, BodyModel* body,
-                     ScanSummary* summary) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("scan options: " + error);
-  summary->cloud_points = cloud.size();
-  ShapeFitOptions shape_options = options.shape;
-  shape_options.num_threads = options.num_threads;
-  MOCAP_RETURN_IF_ERROR(FitShapeAndPose(cloud, BodyShape(), shape_options, &summary->shape_fit));
+namespace {
 
-  BodyModel fitted;
+// The shape search from `start`, then the full template of the found shape with its pose refined.
+// With `start_pose` the search starts from that pose (of the template of `start`).
+Status FitTemplate(const ScanCloud& cloud, const ScanOptions& options, const BodyShape& start,
+                   const ShapeFitOptions& search, const BodyPose* start_pose, BodyModel* fitted,
+                   BodyPose* pose, ScanSummary* summary) {
+  ShapeFitOptions shape_options = search;
+  shape_options.num_threads = options.num_threads;
+  MOCAP_RETURN_IF_ERROR(
+      FitShapeAndPose(cloud, start, shape_options, &summary->shape_fit, start_pose));
   MOCAP_RETURN_IF_ERROR(MakeShapeTemplate(summary->shape_fit.shape, options.template_vertices,
-                                          options.num_threads, &fitted));
-  BodyPose pose = summary->shape_fit.pose;
+                                          options.num_threads, fitted));
+  *pose = summary->shape_fit.pose;
   if (options.refine_rounds > 0) {
     PoseFitOptions refine = options.shape.pose;
     refine.rounds = options.refine_rounds;
     PoseFitSummary refine_summary;
-    MOCAP_RETURN_IF_ERROR(FitPoseToCloud(fitted, cloud, refine, &pose, &refine_summary));
+    MOCAP_RETURN_IF_ERROR(FitPoseToCloud(*fitted, cloud, refine, pose, &refine_summary));
     summary->refine_rms_m = refine_summary.rms_m;
   }
+  return Status::Ok();
+}
 
+// The steps after the template fit: deformation, rest pose, joints, confidence.
+Status FinishScan(const ScanCloud& cloud, const ScanOptions& options, const BodyModel& fitted,
+                  const BodyPose& pose, BodyModel* body, ScanSummary* summary) {
   PosedSkeleton posed;
   posed.Compute(fitted.skeleton, pose);
   Eigen::Matrix3Xd vertices;
@@ -115,6 +135,20 @@ Status ScanFromCloud(const ScanCloud& cloud, const ScanOptions& options, BodyMod
   return Status::Ok();
 }
 
+}  // namespace
+
+Status ScanFromCloud(const ScanCloud& cloud, const ScanOptions& options, BodyModel* body,
+                     ScanSummary* summary) {
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("scan options: " + error);
+  summary->cloud_points = cloud.size();
+  BodyModel fitted;
+  BodyPose pose;
+  MOCAP_RETURN_IF_ERROR(
+      FitTemplate(cloud, options, BodyShape(), options.shape, nullptr, &fitted, &pose, summary));
+  return FinishScan(cloud, options, fitted, pose, body, summary);
+}
+
 Status ScanSubject(const SequenceReader& reader, const ScanOptions& options, BodyModel* body,
                    ScanSummary* summary, ScanCloud* cloud_out) {
   std::string error;
@@ -143,7 +177,45 @@ Status ScanSubject(const SequenceReader& reader, const ScanOptions& options, Bod
   }
   ScanCloud cloud;
   MOCAP_RETURN_IF_ERROR(FuseStillFrames(reader, summary->frames, options.cloud, &cloud));
-  MOCAP_RETURN_IF_ERROR(ScanFromCloud(cloud, options, body, summary).WithContext(reader.dir()));
+
+  // The frames after the still ones that every camera has, every frame_step-th.
+  std::vector<int> turning;
+  if (options.turn.frame_step > 0) {
+    int since = options.turn.frame_step - 1;
+    for (const SequenceFrame& frame : reader.frames(0)) {
+      if (frame.index <= summary->frames.back()) continue;
+      if (static_cast<int>(turning.size()) >= options.turn.max_frames) break;
+      bool everywhere = true;
+      for (int c = 1; c < reader.num_cameras(); ++c) {
+        everywhere = everywhere && reader.FindFrame(c, frame.index) >= 0;
+      }
+      if (!everywhere || ++since < options.turn.frame_step) continue;
+      since = 0;
+      turning.push_back(frame.index);
+    }
+  }
+  Status status = [&]() -> Status {
+    summary->cloud_points = cloud.size();
+    BodyModel fitted;
+    BodyPose pose;
+    MOCAP_RETURN_IF_ERROR(
+        FitTemplate(cloud, options, BodyShape(), options.shape, nullptr, &fitted, &pose, summary));
+    if (!turning.empty()) {
+      MOCAP_RETURN_IF_ERROR(AddTurnFrames(reader, turning, options.cloud, fitted, pose,
+                                          options.turn, &cloud, &summary->turn));
+    }
+    if (!summary->turn.frames_used.empty()) {
+      // The coarse template's pose of the still fit: the search's templates are coarse.
+      const BodyShape still_shape = summary->shape_fit.shape;
+      const BodyPose still_pose = summary->shape_fit.pose;
+      const int still_builds = summary->shape_fit.template_builds;
+      MOCAP_RETURN_IF_ERROR(FitTemplate(cloud, options, still_shape, options.turn_shape,
+                                        &still_pose, &fitted, &pose, summary));
+      summary->shape_fit.template_builds += still_builds;
+    }
+    return FinishScan(cloud, options, fitted, pose, body, summary);
+  }();
+  MOCAP_RETURN_IF_ERROR(status.WithContext(reader.dir()));
   if (cloud_out != nullptr) *cloud_out = std::move(cloud);
   return Status::Ok();
 }

@@ -1,8 +1,9 @@
 #pragma once
 
 // The whole subject scan (mocap-scan, docs/shape.md): still frames -> fused cloud -> shape
-// vector and pose of the template -> non-rigid deformation -> rest pose by inverse skinning,
-// joints moved with the surface -> per-vertex confidence.
+// vector and pose of the template -> the turning frames after the still ones registered and
+// added to the cloud -> shape search again from there -> non-rigid deformation -> rest pose by
+// inverse skinning -> per-vertex confidence.
 
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "mocap/shape/scan_cloud.h"
 #include "mocap/shape/shape_fit.h"
 #include "mocap/shape/still_frames.h"
+#include "mocap/shape/turn_frames.h"
 
 namespace mocap {
 
@@ -28,6 +30,11 @@ struct ScanOptions {
   StillFrameOptions still;
   ScanCloudOptions cloud;
   ShapeFitOptions shape;
+  // The frames after the still ones (the subject turning, as in scan-pose) and the shape search
+  // on the cloud they complete, from the still cloud's shape (finer steps: 0.04, then 0.02).
+  // turn.frame_step = 0 scans from the still frames alone.
+  TurnFrameOptions turn;
+  ShapeFitOptions turn_shape;
   // Pose refinement on the full-resolution template before the deformation.
   int refine_rounds = 3;
   NonrigidFitOptions nonrigid;
@@ -50,13 +57,15 @@ struct ScanOptions {
   double unseen_confidence = 0.2;
   int num_threads = 0;  // template generation; 0 = TBB's default
 
+  ScanOptions();
   bool IsValid(std::string* error) const;
 };
 
 struct ScanSummary {
   std::vector<int> frames;  // frame indices fused
   bool detected_still = false;
-  int cloud_points = 0;
+  int cloud_points = 0;  // the still frames' fused cloud
+  TurnFrameSummary turn;  // frames added while the subject turns
   ShapeFitSummary shape_fit;
   // The scanned body's pose in the fused frames (its own skeleton).
   BodyPose pose = BodyPose::Zero();
@@ -72,7 +81,8 @@ struct ScanSummary {
 Status ScanSubject(const SequenceReader& reader, const ScanOptions& options, BodyModel* body,
                    ScanSummary* summary, ScanCloud* cloud = nullptr);
 
-// The steps after the cloud (for tests and callers with a cloud of their own).
+// The steps after the cloud (for tests and callers with a cloud of their own; no turning
+// frames).
 Status ScanFromCloud(const ScanCloud& cloud, const ScanOptions& options, BodyModel* body,
                      ScanSummary* summary);
 

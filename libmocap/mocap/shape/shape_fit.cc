@@ -338,7 +338,8 @@ class TemplateCache {
 }  // namespace
 
 Status FitShapeAndPose(const ScanCloud& cloud, const BodyShape& start,
-                       const ShapeFitOptions& options, ShapeFitSummary* summary) {
+                       const ShapeFitOptions& options, ShapeFitSummary* summary,
+                       const BodyPose* start_pose) {
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("shape fit options: " + error);
   MOCAP_RETURN_IF_ERROR(start.Validate());
@@ -371,7 +372,9 @@ Status FitShapeAndPose(const ScanCloud& cloud, const BodyShape& start,
 
   double best_score = std::numeric_limits<double>::infinity();
   BodyPose best_pose = BodyPose::Zero();
+  if (start_pose != nullptr) best_pose = *start_pose;
   for (double yaw_deg : options.initial_yaws_deg) {
+    if (start_pose != nullptr) break;
     const double yaw = base_yaw + yaw_deg * M_PI / 180.0;
     BodyPose q = body->skeleton.RestPose();
     const Eigen::Vector3d pelvis = body->skeleton.rest_joint_centre(Part::kPelvis);

@@ -90,10 +90,12 @@ struct ShapeFitSummary {
 // parameters) in the A-pose, standing where the cloud is, at each initial yaw (the best after a
 // pose fit is kept). The pose is that of the coarse template; the full template of the same
 // shape has nearly the same skeleton (its height is made exact from its own mesh), so the pose
-// is a close start for it (ScanFromCloud refines it). Errors: invalid options or parameter names,
-// an empty cloud, a failed template build.
+// is a close start for it (ScanFromCloud refines it). With `start_pose` (of the template of
+// `start`) the initial yaws are not searched: the fit starts there. Errors: invalid options or
+// parameter names, an empty cloud, a failed template build.
 Status FitShapeAndPose(const ScanCloud& cloud, const BodyShape& start,
-                       const ShapeFitOptions& options, ShapeFitSummary* summary);
+                       const ShapeFitOptions& options, ShapeFitSummary* summary,
+                       const BodyPose* start_pose = nullptr);
 
 // MakeTemplateBody with `vertices` vertices; the generator rejects a few parameter combinations
 // (a thin part splits off at some grid spacings), so on failure it is retried with 15 % more,
