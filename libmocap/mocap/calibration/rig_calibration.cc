@@ -141,8 +141,8 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
                          " is not in the rig (" + std::to_string(num_cameras) + " cameras)");
   }
   if (static_cast<int>(joints.size()) != num_cameras) {
-    return Status::Error("expected joints for " + std::to_string(num_cameras) +
-                         " cameras, got " + std::to_string(joints.size()));
+    return Status::Error("expected joints for " + std::to_string(num_cameras) + " cameras, got " +
+                         std::to_string(joints.size()));
   }
   const int ref = options.reference;
   const std::string& ref_name = input.cameras[ref].camera.name;
@@ -159,8 +159,7 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     }
   }
 
-  std::vector<Eigen::Isometry3d> reference_from_camera(num_cameras,
-                                                       Eigen::Isometry3d::Identity());
+  std::vector<Eigen::Isometry3d> reference_from_camera(num_cameras, Eigen::Isometry3d::Identity());
   for (int c = 0; c < num_cameras; ++c) {
     if (c == ref) continue;
     CameraCalibrationReport& camera_report = report->cameras[c];
@@ -169,8 +168,7 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     std::vector<std::vector<Eigen::Vector3d>> source, target;
     Status status = PairJointTracks(tracks[c], tracks[ref], &source, &target);
     if (!status.ok()) {
-      return status.WithContext(where + "skeleton stage (frames seen by it and " + ref_name +
-                                ")");
+      return status.WithContext(where + "skeleton stage (frames seen by it and " + ref_name + ")");
     }
     camera_report.skeleton_frames = static_cast<int>(source.size());
     Eigen::Isometry3d estimate;
@@ -199,9 +197,8 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     std::vector<IcpFrame> frames(count);
     FloatImage depth;
     for (int k = 0; k < count; ++k) {
-      const int frame = common[count > 1 ? static_cast<size_t>(k) * (common.size() - 1) /
-                                               (count - 1)
-                                         : 0];
+      const int frame =
+          common[count > 1 ? static_cast<size_t>(k) * (common.size() - 1) / (count - 1) : 0];
       MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, c, frame, &depth));
       MOCAP_RETURN_IF_ERROR(DepthCloud(depth, input.cameras[c].camera.intrinsics,
                                        options.source_cloud, &frames[k].source_points,

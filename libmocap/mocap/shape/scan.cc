@@ -135,6 +135,40 @@ Status FinishScan(const ScanCloud& cloud, const ScanOptions& options, const Body
   return Status::Ok();
 }
 
+bool SeenByEveryCamera(const SequenceReader& reader, int frame_index) {
+  for (int c = 1; c < reader.num_cameras(); ++c) {
+    if (reader.FindFrame(c, frame_index) < 0) return false;
+  }
+  return true;
+}
+
+// ScanFromCloud on the still frames' cloud, with the turning frames (if any) registered by the
+// still fit and added to *cloud, and the shape search run again on the completed cloud.
+Status ScanWithTurningFrames(const SequenceReader& reader, const std::vector<int>& turning,
+                             const ScanOptions& options, ScanCloud* cloud, BodyModel* body,
+                             ScanSummary* summary) {
+  summary->cloud_points = cloud->size();
+  BodyModel fitted;
+  BodyPose pose;
+  MOCAP_RETURN_IF_ERROR(
+      FitTemplate(*cloud, options, BodyShape(), options.shape, nullptr, &fitted, &pose, summary));
+  if (!turning.empty()) {
+    MOCAP_RETURN_IF_ERROR(AddTurnFrames(reader, turning, options.cloud, fitted, pose, options.turn,
+                                        cloud, &summary->turn));
+  }
+  if (!summary->turn.frames_used.empty()) {
+    // From the still fit's shape and its pose on the coarse template (the search's templates
+    // are coarse).
+    const BodyShape still_shape = summary->shape_fit.shape;
+    const BodyPose still_pose = summary->shape_fit.pose;
+    const int still_builds = summary->shape_fit.template_builds;
+    MOCAP_RETURN_IF_ERROR(FitTemplate(*cloud, options, still_shape, options.turn_shape, &still_pose,
+                                      &fitted, &pose, summary));
+    summary->shape_fit.template_builds += still_builds;
+  }
+  return FinishScan(*cloud, options, fitted, pose, body, summary);
+}
+
 }  // namespace
 
 Status ScanFromCloud(const ScanCloud& cloud, const ScanOptions& options, BodyModel* body,
@@ -158,11 +192,7 @@ Status ScanSubject(const SequenceReader& reader, const ScanOptions& options, Bod
     for (const SequenceFrame& frame : reader.frames(0)) {
       if (frame.index < options.begin_frame) continue;
       if (options.end_frame >= 0 && frame.index >= options.end_frame) continue;
-      bool everywhere = true;
-      for (int c = 1; c < reader.num_cameras(); ++c) {
-        everywhere = everywhere && reader.FindFrame(c, frame.index) >= 0;
-      }
-      if (everywhere) summary->frames.push_back(frame.index);
+      if (SeenByEveryCamera(reader, frame.index)) summary->frames.push_back(frame.index);
     }
     if (summary->frames.empty()) {
       return Status::Error(reader.dir() + ": no frame in the range " +
@@ -185,37 +215,13 @@ Status ScanSubject(const SequenceReader& reader, const ScanOptions& options, Bod
     for (const SequenceFrame& frame : reader.frames(0)) {
       if (frame.index <= summary->frames.back()) continue;
       if (static_cast<int>(turning.size()) >= options.turn.max_frames) break;
-      bool everywhere = true;
-      for (int c = 1; c < reader.num_cameras(); ++c) {
-        everywhere = everywhere && reader.FindFrame(c, frame.index) >= 0;
-      }
-      if (!everywhere || ++since < options.turn.frame_step) continue;
+      if (!SeenByEveryCamera(reader, frame.index) || ++since < options.turn.frame_step) continue;
       since = 0;
       turning.push_back(frame.index);
     }
   }
-  Status status = [&]() -> Status {
-    summary->cloud_points = cloud.size();
-    BodyModel fitted;
-    BodyPose pose;
-    MOCAP_RETURN_IF_ERROR(
-        FitTemplate(cloud, options, BodyShape(), options.shape, nullptr, &fitted, &pose, summary));
-    if (!turning.empty()) {
-      MOCAP_RETURN_IF_ERROR(AddTurnFrames(reader, turning, options.cloud, fitted, pose,
-                                          options.turn, &cloud, &summary->turn));
-    }
-    if (!summary->turn.frames_used.empty()) {
-      // The coarse template's pose of the still fit: the search's templates are coarse.
-      const BodyShape still_shape = summary->shape_fit.shape;
-      const BodyPose still_pose = summary->shape_fit.pose;
-      const int still_builds = summary->shape_fit.template_builds;
-      MOCAP_RETURN_IF_ERROR(FitTemplate(cloud, options, still_shape, options.turn_shape,
-                                        &still_pose, &fitted, &pose, summary));
-      summary->shape_fit.template_builds += still_builds;
-    }
-    return FinishScan(cloud, options, fitted, pose, body, summary);
-  }();
-  MOCAP_RETURN_IF_ERROR(status.WithContext(reader.dir()));
+  MOCAP_RETURN_IF_ERROR(ScanWithTurningFrames(reader, turning, options, &cloud, body, summary)
+                            .WithContext(reader.dir()));
   if (cloud_out != nullptr) *cloud_out = std::move(cloud);
   return Status::Ok();
 }

@@ -27,8 +27,8 @@ bool TurnFrameOptions::IsValid(std::string* error) const {
 
 Status AddTurnFrames(const SequenceReader& reader, const std::vector<int>& frames,
                      const ScanCloudOptions& cloud_options, const BodyModel& body,
-                     const BodyPose& still_pose, const TurnFrameOptions& options,
-                     ScanCloud* cloud, TurnFrameSummary* summary) {
+                     const BodyPose& still_pose, const TurnFrameOptions& options, ScanCloud* cloud,
+                     TurnFrameSummary* summary) {
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("turn frame options: " + error);
   *summary = TurnFrameSummary();
@@ -120,8 +120,7 @@ Status AddTurnFrames(const SequenceReader& reader, const std::vector<int>& frame
     cloud->normals.conservativeResize(3, start + added);
     summary->frames_used.push_back(f);
     summary->points_added += added;
-    VLOG(1) << "turn frame " << f << ": rms " << 1000 * fit.rms_m << " mm, " << added
-            << " points";
+    VLOG(1) << "turn frame " << f << ": rms " << 1000 * fit.rms_m << " mm, " << added << " points";
   }
   return Status::Ok();
 }

@@ -51,12 +51,12 @@ struct TurnFrameSummary {
 
 // Registers `frames` (frame indices, in order; every camera must have each) with `body`, whose
 // pose in the still cloud is `still_pose`, and appends their points, carried into the still
-// pose, to *cloud where it has none (fill_distance_m). Each frame's cameras become new entries of cloud->camera_centres (moved with
-// the person's pelvis), so "which surface could a camera see" stays true. Errors: unreadable or
-// missing frames, invalid options.
+// pose, to *cloud where it has none (fill_distance_m). Each frame's cameras become new entries of
+// cloud->camera_centres (moved with the person's pelvis), so "which surface could a camera see"
+// stays true. Errors: unreadable or missing frames, invalid options.
 Status AddTurnFrames(const SequenceReader& reader, const std::vector<int>& frames,
                      const ScanCloudOptions& cloud_options, const BodyModel& body,
-                     const BodyPose& still_pose, const TurnFrameOptions& options,
-                     ScanCloud* cloud, TurnFrameSummary* summary);
+                     const BodyPose& still_pose, const TurnFrameOptions& options, ScanCloud* cloud,
+                     TurnFrameSummary* summary);
 
 }  // namespace mocap
