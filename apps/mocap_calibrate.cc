@@ -204,7 +204,7 @@ int Run(int argc, char** argv) {
   // camera corrections, averaged, go into the rig (docs/calibration.md).
   if (detector == nullptr) {
     std::cout << "refinement by tracking: skipped (no detector forest)\n";
-  } else if (calibrated.cameras.size() > 1 && refine_passes > 0) {
+  } else {
     RigRefinementOptions refine;
     refine.begin_frame = options.begin_frame;
     refine.end_frame = options.end_frame;

@@ -372,27 +372,29 @@ Status FitShapeAndPose(const ScanCloud& cloud, const BodyShape& start,
 
   double best_score = std::numeric_limits<double>::infinity();
   BodyPose best_pose = BodyPose::Zero();
-  if (start_pose != nullptr) best_pose = *start_pose;
-  for (double yaw_deg : options.initial_yaws_deg) {
-    if (start_pose != nullptr) break;
-    const double yaw = base_yaw + yaw_deg * M_PI / 180.0;
-    BodyPose q = body->skeleton.RestPose();
-    const Eigen::Vector3d pelvis = body->skeleton.rest_joint_centre(Part::kPelvis);
-    q[0] = centroid.x() - 0.1 * std::sin(yaw);  // the seen front lies ~10 cm before the axis
-    q[1] = pelvis.y();
-    q[2] = centroid.z() - 0.1 * std::cos(yaw);
-    q[3] = 0;
-    q[4] = yaw;
-    q[5] = 0;
-    PoseFitOptions quick = options.pose;
-    quick.rounds = std::min(quick.rounds, 5);
-    MOCAP_RETURN_IF_ERROR(FitPoseToCloud(*body, cloud, quick, &q, nullptr));
-    const double score = fit_cost(*body, q);
-    VLOG(1) << "initial yaw " << yaw_deg << ": mean capped distance " << score;
-    if (score < best_score) {
-      best_score = score;
-      best_pose = q;
-      summary->initial_yaw_deg = yaw_deg;
+  if (start_pose != nullptr) {
+    best_pose = *start_pose;
+  } else {
+    for (double yaw_deg : options.initial_yaws_deg) {
+      const double yaw = base_yaw + yaw_deg * M_PI / 180.0;
+      BodyPose q = body->skeleton.RestPose();
+      const Eigen::Vector3d pelvis = body->skeleton.rest_joint_centre(Part::kPelvis);
+      q[0] = centroid.x() - 0.1 * std::sin(yaw);  // the seen front lies ~10 cm before the axis
+      q[1] = pelvis.y();
+      q[2] = centroid.z() - 0.1 * std::cos(yaw);
+      q[3] = 0;
+      q[4] = yaw;
+      q[5] = 0;
+      PoseFitOptions quick = options.pose;
+      quick.rounds = std::min(quick.rounds, 5);
+      MOCAP_RETURN_IF_ERROR(FitPoseToCloud(*body, cloud, quick, &q, nullptr));
+      const double score = fit_cost(*body, q);
+      VLOG(1) << "initial yaw " << yaw_deg << ": mean capped distance " << score;
+      if (score < best_score) {
+        best_score = score;
+        best_pose = q;
+        summary->initial_yaw_deg = yaw_deg;
+      }
     }
   }
   BodyPose pose = best_pose;

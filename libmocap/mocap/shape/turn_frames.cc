@@ -13,6 +13,7 @@
 #include "mocap/shape/rest_pose.h"
 
 namespace mocap {
+
 TurnFrameOptions::TurnFrameOptions() { pose.rounds = 4; }
 
 bool TurnFrameOptions::IsValid(std::string* error) const {
@@ -51,10 +52,11 @@ Status AddTurnFrames(const SequenceReader& reader, const std::vector<int>& frame
   std::vector<DepthImage> depths(cameras.size());
   ScanCloud frame_cloud;
   PosedSkeleton posed;
-  Eigen::Matrix3Xd vertices;
+  Eigen::Matrix3Xd vertices, queries, carried, carried_normals;
   PointIndex index;
-  std::vector<int> nearest;
+  std::vector<int> nearest, kept;
   std::vector<float> distance_sq;
+  const double max_sq = options.max_distance_m * options.max_distance_m;
   for (int f : frames) {
     for (size_t c = 0; c < cameras.size(); ++c) {
       MOCAP_RETURN_IF_ERROR(reader.ReadDepth(static_cast<int>(c), f, &depths[c]));
@@ -82,36 +84,43 @@ Status AddTurnFrames(const SequenceReader& reader, const std::vector<int>& frame
     for (const Eigen::Vector3d& centre : frame_cloud.camera_centres) {
       cloud->camera_centres.push_back(still_from_frame * centre);
     }
+    // The frame's points near the posed body (evenly subsampled), carried into the still pose.
     const int step = std::max(1, frame_cloud.size() / options.points_per_frame);
     const int count = (frame_cloud.size() + step - 1) / step;
-    Eigen::Matrix3Xd queries(3, count);
+    queries.resize(3, count);
     for (int k = 0; k < count; ++k) queries.col(k) = frame_cloud.points.col(k * step);
     index.NearestOfAll(queries, &nearest, &distance_sq);
-    const double max_sq = options.max_distance_m * options.max_distance_m;
-    const int start = cloud->size();
-    cloud->points.conservativeResize(3, start + count);
-    cloud->normals.conservativeResize(3, start + count);
-    // Carried into the still pose first; then left out where the given cloud already is.
-    Eigen::Matrix3Xd carried(3, count), carried_normals(3, count);
+    kept.clear();
     for (int k = 0; k < count; ++k) {
-      const int i = k * step;
-      const int v = nearest[k];
+      if (distance_sq[k] <= max_sq) kept.push_back(k);
+    }
+    carried.resize(3, kept.size());
+    carried_normals.resize(3, kept.size());
+    for (size_t j = 0; j < kept.size(); ++j) {
+      const int i = kept[j] * step;
+      const int v = nearest[kept[j]];
       const VertexSkinMap from = BlendedSkinMap(body, posed, v);
       const Eigen::Matrix3d rest_from_frame = from.linear.inverse();
       const Eigen::Vector3d rest = rest_from_frame * (frame_cloud.points.col(i) - from.translation);
-      carried.col(k) = to_still[v].linear * rest + to_still[v].translation;
-      carried_normals.col(k) =
+      carried.col(j) = to_still[v].linear * rest + to_still[v].translation;
+      carried_normals.col(j) =
           (to_still[v].linear * rest_from_frame * frame_cloud.normals.col(i)).normalized();
     }
-    given_distance_sq.assign(count, std::numeric_limits<float>::infinity());
-    if (given.size() > 0) given.NearestOfAll(carried, &given_nearest, &given_distance_sq);
+    // Left out where the given cloud already is.
+    given_distance_sq.assign(kept.size(), std::numeric_limits<float>::infinity());
+    if (given.size() > 0 && !kept.empty()) {
+      given.NearestOfAll(carried, &given_nearest, &given_distance_sq);
+    }
+    const int start = cloud->size();
+    cloud->points.conservativeResize(3, start + static_cast<int>(kept.size()));
+    cloud->normals.conservativeResize(3, start + static_cast<int>(kept.size()));
     int added = 0;
-    for (int k = 0; k < count; ++k) {
-      if (distance_sq[k] > max_sq || given_distance_sq[k] < fill_sq) continue;
-      const int i = k * step;
+    for (size_t j = 0; j < kept.size(); ++j) {
+      if (given_distance_sq[j] < fill_sq) continue;
+      const int i = kept[j] * step;
       const int column = start + added++;
-      cloud->points.col(column) = carried.col(k);
-      cloud->normals.col(column) = carried_normals.col(k);
+      cloud->points.col(column) = carried.col(j);
+      cloud->normals.col(column) = carried_normals.col(j);
       cloud->camera.push_back(first_camera + frame_cloud.camera[i]);
       cloud->depth_sigma.push_back(frame_cloud.depth_sigma[i]);
       cloud->cos_incidence.push_back(frame_cloud.cos_incidence[i]);
