@@ -3,7 +3,6 @@ add_library(mocap_app_util STATIC app_util.cc)
 target_include_directories(mocap_app_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(mocap_app_util PRIVATE ${MOCAP_WARNING_FLAGS})
 target_link_libraries(mocap_app_util PUBLIC mocap::mocap CLI11::CLI11)
-target_compile_definitions(mocap_app_util PRIVATE MOCAP_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 # The shipped detector forest (--init auto) beside the installed tools.
 if(EXISTS ${PROJECT_SOURCE_DIR}/data/detector/parts.forest)
   install(FILES ${PROJECT_SOURCE_DIR}/data/detector/parts.forest

@@ -23,6 +23,35 @@ int ReportStatus(const std::string& tool, const Status& status) {
   return kExitBadInput;
 }
 
+int ReportUsageError(const std::string& tool, const Status& status) {
+  if (status.ok()) return kExitOk;
+  std::cerr << tool << ": " << status.message() << std::endl;
+  return kExitBadUsage;
+}
+
+void ShowDefaultsInHelp(CLI::App& app) { app.option_defaults()->always_capture_default(); }
+
+Status ParseIndexList(const std::string& text, std::vector<int>* indices) {
+  indices->clear();
+  if (text.empty()) return Status::Ok();
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, comma - start);
+    start = comma + 1;
+    if (item.empty() || item.size() > 6 ||
+        item.find_first_not_of("0123456789") != std::string::npos) {
+      return Status::Error("expected distinct camera indices such as 0,1");
+    }
+    const int index = std::stoi(item);
+    for (int other : *indices) {
+      if (other == index) return Status::Error("camera " + item + " is listed twice");
+    }
+    indices->push_back(index);
+  }
+  return Status::Ok();
+}
+
 bool ParseCommandLine(CLI::App& app, int argc, char** argv, int* exit_code) {
   try {
     app.parse(argc, argv);
@@ -47,15 +76,23 @@ ProgressLine::~ProgressLine() {
   if (enabled_) std::fprintf(stderr, "\n");
 }
 
+void ProgressLine::Finish(const std::string& text) {
+  if (enabled_) std::fprintf(stderr, "\n");
+  enabled_ = false;
+  if (!text.empty()) std::fprintf(stderr, "%s: %s\n", tool_.c_str(), text.c_str());
+}
+
 void ProgressLine::Update(int done) {
   if (!enabled_) return;
   std::fprintf(stderr, "\r%s: %d/%d %s", tool_.c_str(), done, total_, unit_.c_str());
   std::fflush(stderr);
 }
 
-bool ParseFrameRange(const std::string& text, int* begin, int* end) {
+Status ParseFrameRange(const std::string& text, int* begin, int* end) {
+  if (text.empty()) return Status::Ok();
   const size_t colon = text.find(':');
-  if (colon == std::string::npos) return false;
+  const Status malformed = Status::Error("expected A:B with 0 <= A < B (either may be left out)");
+  if (colon == std::string::npos) return malformed;
   auto parse = [](const std::string& part, int fallback, int* value) {
     if (part.empty()) {
       *value = fallback;
@@ -65,27 +102,14 @@ bool ParseFrameRange(const std::string& text, int* begin, int* end) {
     *value = std::stoi(part);
     return true;
   };
-  if (!parse(text.substr(0, colon), 0, begin) || !parse(text.substr(colon + 1), -1, end)) {
-    return false;
+  int first = 0, last = -1;
+  if (!parse(text.substr(0, colon), 0, &first) || !parse(text.substr(colon + 1), -1, &last) ||
+      (last >= 0 && last <= first)) {
+    return malformed;
   }
-  return *end < 0 || *end > *begin;
-}
-
-std::string DefaultDetectorPath(const char* argv0) {
-  namespace fs = std::filesystem;
-  std::error_code error;
-  if (const char* path = std::getenv("MOCAP_DETECTOR"); path != nullptr && *path != '\0') {
-    return path;
-  }
-  fs::path exe = fs::read_symlink("/proc/self/exe", error);
-  if (error) exe = fs::absolute(argv0, error);
-  if (!error) {
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "mocap" / kForestFileName;
-    if (fs::is_regular_file(installed, error)) return installed.string();
-  }
-  const fs::path source = fs::path(MOCAP_SOURCE_DATA_DIR) / "detector" / kForestFileName;
-  if (fs::is_regular_file(source, error)) return source.string();
-  return "";
+  *begin = first;
+  *end = last;
+  return Status::Ok();
 }
 
 }  // namespace mocap

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -19,21 +20,23 @@ void InitTool(const char* argv0);
 // Prints "<tool>: <message>" on one line to stderr and returns kExitBadInput, or returns kExitOk.
 int ReportStatus(const std::string& tool, const Status& status);
 
+// Prints "<tool>: <message>" on one line to stderr and returns kExitBadUsage: for options that
+// parse but do not make sense (checked before any work).
+int ReportUsageError(const std::string& tool, const Status& status);
+
+// --help shows every option's default (call before adding the options).
+void ShowDefaultsInHelp(CLI::App& app);
+
 // Parses the command line; on --help returns kExitOk through *exit_code, on bad usage prints
 // CLI11's message and sets kExitBadUsage. Returns true when the tool should go on.
 bool ParseCommandLine(CLI::App& app, int argc, char** argv, int* exit_code);
 
-// The shipped body-part forest of the pose detector (data/detector/ in the source tree,
-// share/mocap/ when installed).
-constexpr const char* kForestFileName = "parts.forest";
-// $MOCAP_DETECTOR if set, else share/mocap/parts.forest beside the running executable's
-// installation (../share/mocap from its bin/), else the source tree's data/detector copy; "" when
-// none of them exists.
-std::string DefaultDetectorPath(const char* argv0);
+// "0,1" -> {0, 1}: distinct non-negative integers; "" leaves *indices empty.
+Status ParseIndexList(const std::string& text, std::vector<int>* indices);
 
-// "A:B" (frames A <= index < B; either side may be empty: *end = -1 for an open end). False on
-// a malformed range.
-bool ParseFrameRange(const std::string& text, int* begin, int* end);
+// "A:B" (frames A <= index < B; either side may be empty: *end = -1 for an open end); "" leaves
+// both as they are. Errors: a malformed range, B <= A, a bound beyond 10^9.
+Status ParseFrameRange(const std::string& text, int* begin, int* end);
 
 // A progress line on a terminal ("tool: 120/300 frames"), nothing when stderr is not a terminal.
 class ProgressLine {
@@ -41,6 +44,8 @@ class ProgressLine {
   ProgressLine(std::string tool, std::string unit, int total);
   ~ProgressLine();
   void Update(int done);
+  // Ends the line; then prints `text` (a run's brief report) on its own line to stderr.
+  void Finish(const std::string& text);
 
  private:
   std::string tool_;

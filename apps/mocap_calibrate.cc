@@ -19,11 +19,13 @@
 #include "mocap/calibration/rig_calibration.h"
 #include "mocap/detection/part_forest.h"
 #include "mocap/detection/pose_detector.h"
+#include "mocap/detection/shipped_forest.h"
 #include "mocap/io/file_util.h"
 #include "mocap/io/image_io.h"
 #include "mocap/io/motion_csv.h"
 #include "mocap/io/rig_io.h"
 #include "mocap/io/sequence.h"
+#include "mocap/sensor/frame_source.h"
 
 namespace mocap {
 namespace {
@@ -129,16 +131,21 @@ int Run(int argc, char** argv) {
   RigCalibrationOptions options;
   options.icp_frames = icp_frames;
   if (!frames_text.empty() &&
-      !ParseFrameRange(frames_text, &options.begin_frame, &options.end_frame)) {
+      !ParseFrameRange(frames_text, &options.begin_frame, &options.end_frame).ok()) {
     std::cerr << kTool << ": --frames " << frames_text << ": expected A:B with A < B\n";
     return kExitBadUsage;
   }
   SequenceReaderOptions reader_options;
   reader_options.require_extrinsics = false;
   reader_options.default_intrinsics = true;  // with a warning (rig_io.h)
-  SequenceReader reader;
-  Status status = reader.Open(seq, reader_options);
+  SequenceFrameSourceOptions source_options;
+  source_options.begin_frame = options.begin_frame;
+  source_options.end_frame = options.end_frame;
+  source_options.read_color = false;
+  SequenceFrameSource source;
+  Status status = source.Open(seq, source_options, reader_options);
   if (!status.ok()) return ReportStatus(kTool, status);
+  const SequenceReader& reader = source.reader();
   const CameraRig& rig = reader.rig();
   if (!reference_name.empty()) {
     options.reference = rig.FindCamera(reference_name);
@@ -150,12 +157,12 @@ int Run(int argc, char** argv) {
   // The shipped (or --detector) forest and the template body: for tracking each camera alone
   // (without --joints) and for the refinement by tracking both. Without a forest and with
   // --joints the refinement is skipped.
-  if (detector_path.empty()) detector_path = DefaultDetectorPath(argv[0]);
+  if (detector_path.empty()) detector_path = FindShippedForest();
   if (detector_path.empty() && joints_text.empty()) {
-    return ReportStatus(
-        kTool, Status::Error("no --joints and no detector forest found (looked "
-                             "for $MOCAP_DETECTOR and share/mocap/" +
-                             std::string(kForestFileName) + "); pass --joints or --detector FILE"));
+    return ReportStatus(kTool, Status::Error("no --joints and no detector forest found (looked "
+                                             "for $MOCAP_DETECTOR and share/mocap/" +
+                                             std::string(kShippedForestFileName) +
+                                             "); pass --joints or --detector FILE"));
   }
   PartForest forest;
   BodyModel body;
@@ -182,12 +189,10 @@ int Run(int argc, char** argv) {
     // world; both cameras share the template's proportions, so their joints agree up to the
     // tracking error.
     CameraJointsOptions joint_options;
-    joint_options.begin_frame = options.begin_frame;
-    joint_options.end_frame = options.end_frame;
     for (int c = 0; c < static_cast<int>(rig.cameras.size()); ++c) {
       CameraJointsSummary summary;
       status =
-          TrackCameraJoints(reader, c, body, detector.get(), joint_options, &joints[c], &summary);
+          TrackCameraJoints(&source, c, body, detector.get(), joint_options, &joints[c], &summary);
       if (!status.ok()) return ReportStatus(kTool, status);
       std::cout << rig.cameras[c].camera.name << ": tracked alone, joints in "
                 << joints[c].num_frames() << " of " << summary.frames_tracked << " frames ("
@@ -206,12 +211,19 @@ int Run(int argc, char** argv) {
     std::cout << "refinement by tracking: skipped (no detector forest)\n";
   } else {
     RigRefinementOptions refine;
-    refine.begin_frame = options.begin_frame;
-    refine.end_frame = options.end_frame;
     refine.passes = refine_passes;
     RigRefinementSummary refined;
-    status = RefineRigByTracking(reader, body, detector.get(), refine, &calibrated, &refined);
-    if (!status.ok()) return ReportStatus(kTool, status);
+    status = RefineRigByTracking(&source, body, detector.get(), refine, &calibrated, &refined);
+    if (status.code() == StatusCode::kNotFound) {
+      // A weak stage, not a failed calibration: the rig of the stages before (and of the passes
+      // that found frames) stands.
+      std::cout << "refinement by tracking: weak, stopped (" << status.message()
+                << "); the rig keeps the earlier stages' calibration\n";
+      if (!refined.passes.empty() && refined.passes.back().frames_used == 0)
+        refined.passes.pop_back();
+    } else if (!status.ok()) {
+      return ReportStatus(kTool, status);
+    }
     for (size_t pass = 0; pass < refined.passes.size(); ++pass) {
       const RigRefinementPass& done = refined.passes[pass];
       std::cout << "refinement by tracking, pass " << pass + 1 << ": " << done.frames_used

@@ -23,19 +23,25 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"none", "rigid"}));
   app.add_option("--chart", chart_path, "write the per-joint error chart (PNG) to this file");
   app.add_option("--frames", frames_text, "evaluate only the frames A:B (A <= frame < B)");
+  bool allow_other = false;
+  app.add_flag("--allow-other-sequence", allow_other,
+               "compare even when the result was tracked from another recording");
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
 
   EvalOptions options;
   AlignFromName(align_name, &options.align);  // checked by CLI11
   if (!frames_text.empty() &&
-      !ParseFrameRange(frames_text, &options.begin_frame, &options.end_frame)) {
+      !ParseFrameRange(frames_text, &options.begin_frame, &options.end_frame).ok()) {
     std::cerr << tool << ": --frames " << frames_text << ": expected A:B with A < B\n";
     return kExitBadUsage;
   }
+  options.allow_other_sequence = allow_other;
   EvalReport report;
   const Status status = EvaluateRun(result_dir, truth, options, &report);
   if (!status.ok()) return ReportStatus(tool, status);
+  for (const std::string& warning : report.warnings)
+    std::cerr << tool << ": warning: " << warning << "\n";
   std::cout << FormatEvalTable(report);
   if (!json_path.empty()) {
     const Status written = WriteFileAtomically(json_path, EvalReportToJson(report));

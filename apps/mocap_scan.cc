@@ -88,7 +88,7 @@ int Run(int argc, char** argv) {
   // --shape-sweeps 0 (height only) holds for the search after the turning frames too.
   options.turn_shape.sweeps = std::min(options.turn_shape.sweeps, options.shape.sweeps);
   if (!frames_text.empty()) {
-    if (!ParseFrameRange(frames_text, &options.begin_frame, &options.end_frame) ||
+    if (!ParseFrameRange(frames_text, &options.begin_frame, &options.end_frame).ok() ||
         (options.end_frame >= 0 && options.end_frame <= options.begin_frame)) {
       std::cerr << kTool << ": --frames " << frames_text << ": expected A:B with A < B\n";
       return kExitBadUsage;

@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   ParseSensorNoise(noise, &options.noise);
   for (const std::string& text : absent_texts) {
     SimulatorOptions::FrameRange range;
-    if (!ParseFrameRange(text, &range.begin, &range.end) || range.end < 0) {
+    if (!ParseFrameRange(text, &range.begin, &range.end).ok() || range.end < 0) {
       std::cerr << tool << ": --absent " << text << ": expected A:B with A < B\n";
       return kExitBadUsage;
     }
@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
     const size_t equals = text.find('=');
     SimulatorOptions::DarkCamera dark;
     if (equals == std::string::npos ||
-        !ParseFrameRange(text.substr(equals + 1), &dark.frames.begin, &dark.frames.end) ||
+        !ParseFrameRange(text.substr(equals + 1), &dark.frames.begin, &dark.frames.end).ok() ||
         dark.frames.end < 0) {
       std::cerr << tool << ": --dark " << text << ": expected CAMERA=A:B with A < B\n";
       return kExitBadUsage;

@@ -16,12 +16,9 @@
 
 namespace mocap {
 
-class SequenceReader;
+class FrameSource;
 
 struct CameraJointsOptions {
-  // Frames tracked (frame indices, begin <= index < end; end < 0 = to the end).
-  int begin_frame = 0;
-  int end_frame = -1;
   FloorFitOptions floor;
   TrackerOptions tracker;
 };
@@ -33,12 +30,13 @@ struct CameraJointsSummary {
   Plane floor_in_camera = Plane::Zero();
 };
 
-// Tracks `camera` (rig index of reader.rig()) alone over the used frames and returns its 15
-// evaluation joints per frame that did not fail, in the camera's own frame (metres). `detector`
-// initialises and re-initialises the tracker; `body` is the body tracked (the subject's if known,
-// else the template). Errors: unreadable frames, no floor in the learned background, no frame
-// tracked.
-Status TrackCameraJoints(const SequenceReader& reader, int camera, const BodyModel& body,
+// Tracks `camera` (rig index of source->rig(), which need not be calibrated) alone over the
+// source's frames (TrackSequence; the source is rewound first) and returns its 15 evaluation
+// joints per frame that did not fail, in the camera's own frame (metres). `detector` initialises
+// and re-initialises the tracker; `body` is the body tracked (the subject's if known, else the
+// template). Errors: unreadable frames, a source that cannot be read ahead or rewound, no floor
+// in the learned background, no frame tracked.
+Status TrackCameraJoints(FrameSource* source, int camera, const BodyModel& body,
                          PoseDetector* detector, const CameraJointsOptions& options,
                          JointTrack* joints, CameraJointsSummary* summary = nullptr);
 
@@ -48,8 +46,6 @@ Status TrackCameraJoints(const SequenceReader& reader, int camera, const BodyMod
 Eigen::Isometry3d WorldFromFloor(const Plane& floor_in_camera);
 
 struct RigRefinementOptions {
-  int begin_frame = 0;
-  int end_frame = -1;
   // The first frames after an initialisation are left out of the average (the fit settles).
   int settle_frames = 10;
   // Passes over the frames; each tracks with the rig the previous one refined.
@@ -74,13 +70,14 @@ struct RigRefinementSummary {
   std::vector<RigRefinementPass> passes;
 };
 
-// Tracks the sequence with every camera of *rig together (the tracker refines each camera's pose
-// beyond the first, as a 6-DoF correction, every frame) and folds the corrections' average into
-// rig: world_from_camera_c <- C_c^-1 world_from_camera_c; options.passes times. Camera 0 of the
-// rig anchors the world. Errors: unreadable frames, a pass without a frame tracked without
-// failure.
-Status RefineRigByTracking(const SequenceReader& reader, const BodyModel& body,
-                           PoseDetector* detector, const RigRefinementOptions& options,
-                           CameraRig* rig, RigRefinementSummary* summary = nullptr);
+// Tracks the source with every camera of *rig together (TrackSequence with *rig in place of the
+// source's own; the tracker refines each camera's pose beyond the first, as a 6-DoF correction,
+// every frame) and folds the corrections' average into rig: world_from_camera_c <- C_c^-1
+// world_from_camera_c; options.passes times, rewinding the source before each. Camera 0 of the
+// rig anchors the world. Errors: unreadable frames, a source that cannot be rewound, a pass
+// without a frame tracked without failure.
+Status RefineRigByTracking(FrameSource* source, const BodyModel& body, PoseDetector* detector,
+                           const RigRefinementOptions& options, CameraRig* rig,
+                           RigRefinementSummary* summary = nullptr);
 
 }  // namespace mocap

@@ -9,6 +9,7 @@
 #include "mocap/core/rotation.h"
 #include "mocap/detection/part_forest.h"
 #include "mocap/io/sequence.h"
+#include "mocap/sensor/frame_source.h"
 #include "mocap/synth/simulator.h"
 #include "mocap/testing/testing.h"
 
@@ -107,8 +108,8 @@ CameraRig* RefineRigByTrackingTest::truth_ = nullptr;
 std::string* RefineRigByTrackingTest::dir_ = nullptr;
 
 TEST_F(RefineRigByTrackingTest, RecoversTheHeadingOfOppositeCameras) {
-  SequenceReader reader;
-  ASSERT_TRUE(reader.Open(*dir_).ok());
+  SequenceFrameSource source;
+  ASSERT_TRUE(source.Open(*dir_).ok());
   PartForest forest;
   const Status read = forest.Read(testing::SourceDir() + "/data/detector/parts.forest");
   ASSERT_TRUE(read.ok()) << read.message();
@@ -122,7 +123,7 @@ TEST_F(RefineRigByTrackingTest, RecoversTheHeadingOfOppositeCameras) {
 
   RigRefinementOptions options;
   RigRefinementSummary summary;
-  Status status = RefineRigByTracking(reader, *body_, &detector, options, &rig, &summary);
+  Status status = RefineRigByTracking(&source, *body_, &detector, options, &rig, &summary);
   ASSERT_TRUE(status.ok()) << status.message();
   ASSERT_EQ(summary.passes.size(), 2u);
   EXPECT_GT(summary.passes[0].frames_used, 40);
@@ -137,7 +138,7 @@ TEST_F(RefineRigByTrackingTest, RecoversTheHeadingOfOppositeCameras) {
   CameraRig held = TurnedRig();
   options.passes = 1;
   options.camera_prior_weight = 1.0;
-  status = RefineRigByTracking(reader, *body_, &detector, options, &held, &summary);
+  status = RefineRigByTracking(&source, *body_, &detector, options, &held, &summary);
   ASSERT_TRUE(status.ok()) << status.message();
   EXPECT_LT(summary.passes[0].correction_deg[1], 0.3 * first_pass_deg);
 }

@@ -53,6 +53,8 @@ class TemporalTerm : public Term {
   explicit TemporalTerm(TemporalTermOptions options = {}, double weight = 1.0,
                         std::string name = "temporal");
 
+  bool needs_prediction() const override { return true; }
+
   const TemporalTermOptions& options() const { return options_; }
 
   Status BeginFrame(const EnergyContext& context) override;
@@ -85,6 +87,8 @@ class CameraPriorTerm : public Term {
  public:
   explicit CameraPriorTerm(CameraPriorTermOptions options = {}, double weight = 1.0,
                            std::string name = "camera_prior");
+
+  int min_cameras() const override { return 2; }
 
   const CameraPriorTermOptions& options() const { return options_; }
 

@@ -54,6 +54,8 @@ class RgbTerm : public Term {
  public:
   explicit RgbTerm(RgbTermOptions options = {}, double weight = 1.0, std::string name = "rgb");
 
+  bool needs_color() const override { return true; }
+
   const RgbTermOptions& options() const { return options_; }
 
   // Errors: colour images or previous maps whose size differs from the camera's.

@@ -1,7 +1,9 @@
 #include "mocap/energy/term.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <mutex>
 
 #include <glog/logging.h>
@@ -96,9 +98,8 @@ void PrepareScratch(int size, AccumulateScratch* scratch) {
 void ParallelAccumulator::Run(int count, int threads, NormalEquations* system, const Work& work) {
   constexpr int kMinChunk = 512;  // below this a chunk's reset and sum cost more than it saves
   const int size = system->size();
-  const int chunks = threads > 1 && system->recorder == nullptr
-                         ? std::min(4 * threads, count / kMinChunk)
-                         : 1;
+  const int chunks =
+      threads > 1 && system->recorder == nullptr ? std::min(4 * threads, count / kMinChunk) : 1;
   if (chunks <= 1) {
     if (scratch_.empty()) scratch_.resize(1);
     PrepareScratch(size, &scratch_[0]);
@@ -128,9 +129,7 @@ void ParallelAccumulator::Run(int count, int threads, NormalEquations* system, c
   }
 }
 
-void NormalEquations::Symmetrize() {
-  jtj.triangularView<Eigen::StrictlyLower>() = jtj.transpose();
-}
+void NormalEquations::Symmetrize() { jtj.triangularView<Eigen::StrictlyLower>() = jtj.transpose(); }
 
 // ---------------------------------------------------------------------------------------------
 
@@ -189,10 +188,10 @@ Status EnergyContext::Validate() const {
     if (camera.observation == nullptr) return Status::Error(name + ": no observation");
     const PreprocessedFrame& frame = *camera.observation;
     const int w = camera.camera.intrinsics.width, h = camera.camera.intrinsics.height;
-    if (frame.depth.width() != w || frame.depth.height() != h ||
-        frame.foreground.width() != w || frame.foreground.height() != h) {
-      return Status::Error(name + ": observation is " + std::to_string(frame.depth.width()) +
-                           "x" + std::to_string(frame.depth.height()) + ", camera is " +
+    if (frame.depth.width() != w || frame.depth.height() != h || frame.foreground.width() != w ||
+        frame.foreground.height() != h) {
+      return Status::Error(name + ": observation is " + std::to_string(frame.depth.width()) + "x" +
+                           std::to_string(frame.depth.height()) + ", camera is " +
                            std::to_string(w) + "x" + std::to_string(h));
     }
     if (frame.points.size() != frame.point_normals.size() ||
@@ -279,6 +278,39 @@ Status TermRegistry::CreateAll(const std::vector<TermConfig>& configs,
     created.push_back(std::move(term));
   }
   *terms = std::move(created);
+  return Status::Ok();
+}
+
+Status ParseTermWeights(const std::string& text, std::vector<TermConfig>* terms) {
+  if (text.empty()) return Status::Ok();
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, comma - start);
+    start = comma + 1;
+    const size_t equals = item.find('=');
+    const std::string shown = item.size() > 40 ? item.substr(0, 40) + "..." : item;
+    if (equals == std::string::npos || equals == 0 || equals + 1 >= item.size()) {
+      return Status::Error("'" + shown + "': expected NAME=WEIGHT");
+    }
+    const std::string name = item.substr(0, equals);
+    const char* number = item.c_str() + equals + 1;
+    char* end = nullptr;
+    errno = 0;
+    const double weight = std::strtod(number, &end);
+    if (end == number || *end != '\0' || errno == ERANGE || !std::isfinite(weight) ||
+        weight < 0.0) {
+      return Status::Error("'" + shown + "': the weight must be a finite number >= 0");
+    }
+    bool found = false;
+    for (TermConfig& config : *terms) {
+      if (config.name == name) {
+        config.weight = weight;
+        found = true;
+      }
+    }
+    if (!found) terms->push_back({name, weight});
+  }
   return Status::Ok();
 }
 

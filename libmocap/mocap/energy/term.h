@@ -44,7 +44,7 @@ struct ResidualRecorder {
 struct NormalEquations {
   Eigen::MatrixXd jtj;  // UPPER triangle only while accumulating; Symmetrize() fills the lower
   Eigen::VectorXd jtr;
-  double cost = 0.0;    // sum of weight * r^2
+  double cost = 0.0;  // sum of weight * r^2
   int residuals = 0;
   // When set, terms need only the cost: AddResidual ignores the Jacobian, and terms may skip
   // computing it (Term::Cost uses this).
@@ -164,8 +164,8 @@ struct AccumulateScratch {
 // the system itself. Buffers are kept between calls.
 class ParallelAccumulator {
  public:
-  using Work = std::function<void(int begin, int end, NormalEquations* system,
-                                  AccumulateScratch* scratch)>;
+  using Work =
+      std::function<void(int begin, int end, NormalEquations* system, AccumulateScratch* scratch)>;
   void Run(int count, int threads, NormalEquations* system, const Work& work);
 
  private:
@@ -180,6 +180,11 @@ struct TermConfig {
   double weight = 1.0;
 };
 
+// Applies "name=weight,name=weight" (e.g. "extra=0.3,previous=5"; 0 turns a term off) to
+// `terms`: a listed name gets the weight, a new one is appended (its name is checked when the
+// terms are created). Errors: a malformed item, a weight that is negative or not a finite number.
+Status ParseTermWeights(const std::string& text, std::vector<TermConfig>* terms);
+
 class Term {
  public:
   Term(std::string name, double weight) : name_(std::move(name)), weight_(weight) {}
@@ -190,6 +195,15 @@ class Term {
   const std::string& name() const { return name_; }
   double weight() const { return weight_; }
   void set_weight(double weight) { weight_ = weight; }
+
+  // What the term needs of the tracker, so that the tracker never special-cases terms by name:
+  // colour images of this and the previous frame (CameraData::color, previous_color,
+  // previous_maps); the tracker's polynomial prediction (a term without it is dropped when the
+  // tracker predicts nothing, TemporalModel::kNone); at least this many cameras (a term that
+  // acts between cameras is dropped with fewer).
+  virtual bool needs_color() const { return false; }
+  virtual bool needs_prediction() const { return false; }
+  virtual int min_cameras() const { return 1; }
 
   // Once per frame, before the first Associate(): per-frame setup (pixel rays, the prediction
   // weights of the temporal term). Errors for inputs the term cannot use.

@@ -36,9 +36,8 @@ Status FitRigidTransform(const Eigen::Matrix3Xd& source, const Eigen::Matrix3Xd&
   if (source.cols() < 3) return Status::Error("rigid alignment: fewer than 3 points");
   // The calibration's weighted Umeyama, unweighted and without scale.
   Eigen::Isometry3d transform;
-  const Status status =
-      FitAbsoluteOrientation(source, target, Eigen::VectorXd::Ones(source.cols()),
-                             AbsoluteOrientationOptions(), &transform);
+  const Status status = FitAbsoluteOrientation(source, target, Eigen::VectorXd::Ones(source.cols()),
+                                               AbsoluteOrientationOptions(), &transform);
   if (!status.ok()) return Status::Error("rigid alignment: " + status.message());
   *target_from_source = transform.matrix();
   return Status::Ok();
@@ -235,79 +234,41 @@ Status Evaluate(const JointTrack& result, const JointTrack& truth, const EvalOpt
   return EvaluateNamed(result, truth, options, "result", "truth", report);
 }
 
-Status ReadRunSummary(const std::string& path, RunSummary* summary) {
-  std::string text;
-  MOCAP_RETURN_IF_ERROR(ReadFile(path, &text));
-  const nlohmann::json json = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (json.is_discarded()) return Status::Error(path + ": not valid JSON");
-  if (!json.is_object()) return Status::Error(path + ": expected a JSON object");
-  RunSummary out;
-  auto key_error = [&](const std::string& key, const std::string& what) {
-    return Status::Error(path + ": key '" + key + "': " + what);
-  };
-  auto finite_number = [](const nlohmann::json& value) {
-    return value.is_number() && std::isfinite(value.get<double>());
-  };
-  if (json.contains("frames")) {
-    const nlohmann::json& value = json["frames"];
-    if (!value.is_number_integer() || value.get<int64_t>() < 0) {
-      return key_error("frames", "expected a non-negative integer");
-    }
-    out.frames = value.get<int>();
-  }
-  if (json.contains("reinit_frames")) {
-    const nlohmann::json& value = json["reinit_frames"];
-    if (!value.is_array()) return key_error("reinit_frames", "expected a list of frame numbers");
-    std::vector<int> frames;
-    for (const nlohmann::json& item : value) {
-      if (!item.is_number_integer()) return key_error("reinit_frames", "expected integers");
-      frames.push_back(item.get<int>());
-    }
-    out.reinit_frames = frames;
-  }
-  if (json.contains("effective_ratio")) {
-    const nlohmann::json& value = json["effective_ratio"];
-    if (!value.is_array()) return key_error("effective_ratio", "expected a list of numbers");
-    std::vector<double> ratios;
-    for (const nlohmann::json& item : value) {
-      if (!finite_number(item)) return key_error("effective_ratio", "expected finite numbers");
-      ratios.push_back(item.get<double>());
-    }
-    out.effective_ratio = ratios;
-  }
-  if (json.contains("ms_per_frame")) {
-    const nlohmann::json& value = json["ms_per_frame"];
-    if (!value.is_object()) return key_error("ms_per_frame", "expected {mean, median, p95}");
-    RunSummary::Timing timing;
-    for (const auto& [name, field] : {std::pair<const char*, double*>{"mean", &timing.mean},
-                                      {"median", &timing.median},
-                                      {"p95", &timing.p95}}) {
-      if (!value.contains(name) || !finite_number(value[name])) {
-        return key_error(std::string("ms_per_frame.") + name, "expected a finite number");
-      }
-      *field = value[name].get<double>();
-    }
-    out.ms_per_frame = timing;
-  }
-  *summary = std::move(out);
-  return Status::Ok();
-}
-
 Status EvaluateRun(const std::string& result_dir, const std::string& truth,
                    const EvalOptions& options, EvalReport* report) {
   std::error_code error;
-  if (!fs::is_directory(result_dir, error)) {
-    return Status::Error(result_dir + ": no such result folder");
-  }
+  ResultFolder result;
+  MOCAP_RETURN_IF_ERROR(ReadResultFolder(result_dir, &result));
   const std::string result_path = JoinPath(result_dir, "joints.csv");
+  const bool truth_is_sequence = fs::is_directory(truth, error);
   const std::string truth_path =
-      fs::is_directory(truth, error) ? JoinPath(JoinPath(truth, "truth"), "joints.csv") : truth;
-  JointTrack result_track, truth_track;
-  MOCAP_RETURN_IF_ERROR(ReadJointsCsv(result_path, &result_track));
+      truth_is_sequence ? JoinPath(JoinPath(truth, "truth"), "joints.csv") : truth;
   if (!fs::exists(truth_path, error)) {
     return Status::Error(truth_path + ": no such file (the sequence has no ground truth)");
   }
+  JointTrack truth_track;
   MOCAP_RETURN_IF_ERROR(ReadJointsCsv(truth_path, &truth_track));
+
+  // The result says which recording it came from; scoring it against another is an error.
+  std::vector<std::string> warnings;
+  const SourceIdentity& recorded = result.summary.sequence;
+  if (truth_is_sequence && !recorded.frames_hash.empty()) {
+    SourceIdentity identity;
+    MOCAP_RETURN_IF_ERROR(ComputeSequenceIdentity(truth, &identity));
+    if (identity.frames_hash != recorded.frames_hash) {
+      const std::string what = result_dir + ": tracked from " + recorded.path +
+                               ", whose frames differ from " + truth + "'s";
+      if (!options.allow_other_sequence) {
+        return Status::Error(what + "; not comparing (--allow-other-sequence to compare anyway)");
+      }
+      warnings.push_back(what);
+    } else if (identity.rig_hash != recorded.rig_hash) {
+      warnings.push_back(result_dir + ": tracked with another rig.yaml than " + truth +
+                         "'s (the same recording, calibrated otherwise)");
+    }
+  }
+
+  JointTrack& result_track = result.joints;
   if (options.begin_frame > 0 || options.end_frame >= 0) {
     JointTrack range;
     range.joint_names = result_track.joint_names;
@@ -328,17 +289,13 @@ Status EvaluateRun(const std::string& result_dir, const std::string& truth,
   EvalReport out;
   MOCAP_RETURN_IF_ERROR(
       EvaluateNamed(result_track, truth_track, options, result_path, truth_path, &out));
-
-  const std::string summary_path = JoinPath(result_dir, "summary.json");
-  if (fs::exists(summary_path, error)) {
-    RunSummary summary;
-    MOCAP_RETURN_IF_ERROR(ReadRunSummary(summary_path, &summary));
-    out.effective_ratio = summary.effective_ratio;
-    out.ms_per_frame = summary.ms_per_frame;
-    if (summary.reinit_frames && summary.frames && *summary.frames > 0) {
-      out.reinit_fraction = static_cast<double>(summary.reinit_frames->size()) / *summary.frames;
-    }
+  const TrackingSummary& summary = result.summary;
+  out.effective_ratio = summary.effective_ratio;
+  out.ms_per_frame = summary.ms_per_frame;
+  if (summary.reinit_frames && summary.frames && *summary.frames > 0) {
+    out.reinit_fraction = static_cast<double>(summary.reinit_frames->size()) / *summary.frames;
   }
+  out.warnings = std::move(warnings);
   *report = std::move(out);
   return Status::Ok();
 }

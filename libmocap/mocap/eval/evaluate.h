@@ -11,6 +11,7 @@
 
 #include "mocap/core/status.h"
 #include "mocap/io/motion_csv.h"
+#include "mocap/io/result_io.h"
 
 namespace mocap {
 
@@ -29,22 +30,11 @@ struct EvalOptions {
   // are evaluated (EvaluateRun), e.g. the frames after a recovery.
   int begin_frame = 0;
   int end_frame = -1;
+  // EvaluateRun compares the result's recorded sequence (summary.json "sequence") with a truth
+  // sequence folder: other frames (another recording) are an error unless this is set; another
+  // rig.yaml only (the same recording, calibrated otherwise) is a warning.
+  bool allow_other_sequence = false;
 };
-
-// What RESULT/summary.json holds (DESIGN.md §5); every part optional.
-struct RunSummary {
-  std::optional<int> frames;
-  std::optional<std::vector<int>> reinit_frames;
-  std::optional<std::vector<double>> effective_ratio;  // per camera, mean over frames
-  struct Timing {
-    double mean = 0, median = 0, p95 = 0;
-  };
-  std::optional<Timing> ms_per_frame;
-};
-
-// Reads RESULT/summary.json. Keys that are absent stay empty; a key of the wrong type, a bad
-// number or a file that is not JSON is an error naming the file and the key.
-Status ReadRunSummary(const std::string& path, RunSummary* summary);
 
 struct EvalReport {
   int frames = 0;  // frames evaluated (in both result and truth)
@@ -67,7 +57,9 @@ struct EvalReport {
   // From summary.json when present.
   std::optional<std::vector<double>> effective_ratio;
   std::optional<double> reinit_fraction;  // len(reinit_frames) / frames
-  std::optional<RunSummary::Timing> ms_per_frame;
+  std::optional<TrackingSummary::Timing> ms_per_frame;
+  // What the reader should know, one line each (e.g. the result was tracked with another rig).
+  std::vector<std::string> warnings;
 };
 
 // Compares two joint tracks, matching frames by frame number. Both must hold all 15
@@ -78,9 +70,9 @@ struct EvalReport {
 Status Evaluate(const JointTrack& result, const JointTrack& truth, const EvalOptions& options,
                 EvalReport* report);
 
-// Reads RESULT/joints.csv, the truth (TRUTH/truth/joints.csv when `truth` is a folder, else
-// `truth` itself as a joints.csv) and RESULT/summary.json when present, and evaluates.
-// Every error is one line naming the file.
+// Reads the result folder (ReadResultFolder), the truth (TRUTH/truth/joints.csv when `truth` is a
+// folder, else `truth` itself as a joints.csv), checks that the result came from that sequence
+// (see EvalOptions::allow_other_sequence), and evaluates. Every error is one line naming the file.
 Status EvaluateRun(const std::string& result_dir, const std::string& truth,
                    const EvalOptions& options, EvalReport* report);
 

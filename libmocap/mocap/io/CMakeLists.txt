@@ -1,7 +1,8 @@
 mocap_add_module(NAME io
-  SRCS file_util.cc csv.cc image_io.cc rig_io.cc motion_csv.cc sequence.cc bvh.cc
+  SRCS file_util.cc atomic_output.cc csv.cc image_io.cc rig_io.cc motion_csv.cc sequence.cc bvh.cc
+    result_io.cc
   PUBLIC_LINK mocap_core
-  PRIVATE_LINK opencv_core opencv_imgcodecs yaml-cpp)
+  PRIVATE_LINK opencv_core opencv_imgcodecs yaml-cpp nlohmann_json::nlohmann_json)
 
 mocap_add_test(MODULE io NAME bvh_test SRCS bvh_test.cc LINK mocap_io)
 # Our BVH files must load in a standard importer: three.js's BVHLoader under node (skips when node
@@ -29,3 +30,5 @@ mocap_add_test(MODULE io NAME image_io_test SRCS image_io_test.cc LINK mocap_io)
 mocap_add_test(MODULE io NAME rig_io_test SRCS rig_io_test.cc LINK mocap_io)
 mocap_add_test(MODULE io NAME motion_csv_test SRCS motion_csv_test.cc LINK mocap_io)
 mocap_add_test(MODULE io NAME sequence_test SRCS sequence_test.cc LINK mocap_io)
+mocap_add_test(MODULE io NAME atomic_output_test SRCS atomic_output_test.cc LINK mocap_io)
+mocap_add_test(MODULE io NAME result_io_test SRCS result_io_test.cc LINK mocap_io)

@@ -14,30 +14,26 @@ namespace mocap {
 
 namespace fs = std::filesystem;
 
-namespace {
+const char* TemporarySuffixMarker() { return ".mocap-tmp."; }
 
-// A name unique within the process and across processes (pid), hidden so that folder listings
-// never show a temporary as a frame.
-std::string TemporaryPathFor(const std::string& path) {
+std::string TemporarySibling(const std::string& path) {
   static std::atomic<unsigned> counter{0};
   const fs::path target(path);
-  const std::string name = "." + target.filename().string() + ".tmp" +
-                           std::to_string(static_cast<long>(getpid())) + "_" +
+  const std::string name = "." + target.filename().string() + TemporarySuffixMarker() +
+                           std::to_string(static_cast<long>(getpid())) + "." +
                            std::to_string(counter.fetch_add(1));
   return (target.parent_path() / name).string();
 }
 
-}  // namespace
-
-Status WriteFileAtomically(const std::string& path, const std::string& contents) {
-  const std::string temporary = TemporaryPathFor(path);
+Status WriteFileAtomically(const std::string& path, const std::string& contents, bool durable) {
+  const std::string temporary = TemporarySibling(path);
   std::FILE* file = std::fopen(temporary.c_str(), "wb");
   if (file == nullptr) {
     return Status::Error(path + ": cannot write (" + std::strerror(errno) + ")");
   }
   const size_t written =
       contents.empty() ? 0 : std::fwrite(contents.data(), 1, contents.size(), file);
-  const bool flushed = std::fflush(file) == 0;
+  const bool flushed = std::fflush(file) == 0 && (!durable || fsync(fileno(file)) == 0);
   const bool closed = std::fclose(file) == 0;
   if (written != contents.size() || !flushed || !closed) {
     const std::string reason = std::strerror(errno);
@@ -73,6 +69,21 @@ Status EnsureDirectory(const std::string& path) {
   fs::create_directories(path, error);
   if (error) return Status::Error(path + ": cannot create folder (" + error.message() + ")");
   return Status::Ok();
+}
+
+uint64_t Fnv1a64(const std::string& data, uint64_t seed) {
+  uint64_t hash = seed;
+  for (unsigned char byte : data) {
+    hash ^= byte;
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
+std::string HexDigits(uint64_t value) {
+  char buffer[17];
+  std::snprintf(buffer, sizeof(buffer), "%016llx", static_cast<unsigned long long>(value));
+  return buffer;
 }
 
 std::string JoinPath(const std::string& a, const std::string& b) {

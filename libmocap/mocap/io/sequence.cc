@@ -90,7 +90,8 @@ struct SequenceWriter::Background {
                    << e.what() << ")";
     }
   }
-  ~Background() { Finish(); }
+  // Close() has reported any write error; here the threads are only joined.
+  ~Background() { static_cast<void>(Finish()); }
 
   // Waits until fewer than max_pending jobs are in flight; then returns a job to fill, or null
   // (and *status) after a failed write.
@@ -297,6 +298,28 @@ Status SequenceWriter::Close() {
     MOCAP_RETURN_IF_ERROR(EnsureDirectory(JoinPath(dir_, "truth")));
     MOCAP_RETURN_IF_ERROR(WriteJointsCsv(JoinPath(dir_, kTruthJoints), truth_));
   }
+  return Status::Ok();
+}
+
+Status ComputeSequenceIdentity(const std::string& dir, SourceIdentity* identity) {
+  SourceIdentity out;
+  out.path = dir;
+  const std::string rig_path = JoinPath(dir, "rig.yaml");
+  std::string text;
+  MOCAP_RETURN_IF_ERROR(ReadFile(rig_path, &text));
+  out.rig_hash = HexDigits(Fnv1a64(text));
+  RigReadOptions rig_options;
+  rig_options.require_extrinsics = false;
+  rig_options.default_intrinsics = true;
+  CameraRig rig;
+  MOCAP_RETURN_IF_ERROR(ReadRig(rig_path, &rig, rig_options));
+  uint64_t frames_hash = Fnv1a64("");
+  for (const RigCamera& camera : rig.cameras) {
+    MOCAP_RETURN_IF_ERROR(ReadFile(JoinPath(JoinPath(dir, camera.camera.name), kFramesCsv), &text));
+    frames_hash = Fnv1a64(camera.camera.name + "\n" + text, frames_hash);
+  }
+  out.frames_hash = HexDigits(frames_hash);
+  *identity = std::move(out);
   return Status::Ok();
 }
 

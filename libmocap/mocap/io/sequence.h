@@ -132,6 +132,18 @@ class SequenceReader {
   std::vector<std::vector<SequenceFrame>> frames_;
 };
 
+// Where a result came from: enough to tell whether a truth folder is the same recording.
+struct SourceIdentity {
+  std::string path;         // the source as the tool was given it
+  std::string frames_hash;  // the recording: every camera's frames.csv (or the .oni files)
+  std::string rig_hash;     // its calibration: rig.yaml
+  bool empty() const { return path.empty() && frames_hash.empty() && rig_hash.empty(); }
+};
+
+// The identity of the sequence folder `dir`: its path as given, and FNV-1a 64-bit hashes (hex)
+// of every camera's frames.csv in rig order and of rig.yaml. Errors: unreadable files.
+Status ComputeSequenceIdentity(const std::string& dir, SourceIdentity* identity);
+
 // The standard file names: "depth/000042.png", "color/000042.png", "frames.csv".
 std::string DepthFrameName(int frame_index);
 std::string ColorFrameName(int frame_index);

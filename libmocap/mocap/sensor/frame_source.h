@@ -11,6 +11,7 @@
 // therefore leaves a gap; it never shifts the pairing of later frames.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -46,6 +47,19 @@ class FrameSource {
   virtual const CameraRig& rig() const = 0;
   // Number of frames Next() will yield in all, or -1 when unknown (a live device).
   virtual int num_frames() const { return -1; }
+  // Up to `max_frames` depth images of rig camera `camera` spread evenly over the whole source,
+  // each passed to `visit` in turn (to learn the camera's background before tracking,
+  // LearnBackgrounds). Independent of Next()'s position. Sources that cannot look ahead (a live
+  // device) return a NotFound status; so does this default.
+  virtual Status SampleDepthFrames(int camera, int max_frames,
+                                   const std::function<Status(const DepthImage&)>& visit);
+  // Starts again from the first frame (the calibration's passes over a sequence). Sources that
+  // cannot (a live device, OpenNI2 recordings: their player cannot seek safely) return NotFound;
+  // so does this default.
+  virtual Status Rewind();
+  // What the source is: its path and content hashes (result folders record it, mocap-eval checks
+  // it against the truth). Empty when unknown.
+  virtual SourceIdentity identity() const { return {}; }
 };
 
 struct SequenceFrameSourceOptions {
@@ -67,16 +81,23 @@ class SequenceFrameSource : public FrameSource {
   Status Next(MultiFrame* frame, bool* end) override;
   const CameraRig& rig() const override { return reader_.rig(); }
   int num_frames() const override { return static_cast<int>(schedule_.size()); }
+  // Evenly over all the camera's frames, not only the range of the options.
+  Status SampleDepthFrames(int camera, int max_frames,
+                           const std::function<Status(const DepthImage&)>& visit) override;
+  SourceIdentity identity() const override { return identity_; }
 
   const SequenceReader& reader() const { return reader_; }
   int driver_camera() const { return driver_; }
-  // Restarts from the first frame.
-  void Rewind() { next_ = 0; }
+  Status Rewind() override {
+    next_ = 0;
+    return Status::Ok();
+  }
 
  private:
   SequenceReader reader_;
   SequenceFrameSourceOptions options_;
   int driver_ = 0;
+  SourceIdentity identity_;
   // schedule_[i][c]: the row of camera c that joins the i-th multi-frame, or -1.
   std::vector<std::vector<int>> schedule_;
   size_t next_ = 0;
@@ -87,8 +108,43 @@ class SequenceFrameSource : public FrameSource {
 std::vector<int> MatchTimestamps(const std::vector<int64_t>& driver,
                                  const std::vector<int64_t>& other, int64_t max_offset_us);
 
-// Opens a frame source from a command-line spec: a sequence folder, an .oni recording, or
-// "device" / an OpenNI2 device URI (openni_source.h).
+// Several single-camera sources (e.g. one .oni recording per camera) as one rig: camera i of the
+// rig is source i's only camera. Frames are paired as SequenceFrameSource pairs them, but as
+// they arrive (one frame of look-ahead per source): source 0 drives, every other source
+// contributes its frame nearest in time within half a frame period, or is absent.
+class CombinedFrameSource : public FrameSource {
+ public:
+  // `rig` names the cameras and holds their calibration (one camera per source, in order); its
+  // intrinsics replace the sources' own. Errors: a count that differs, a source with more than
+  // one camera, a camera whose image size differs from the source's.
+  Status Open(std::vector<std::unique_ptr<FrameSource>> sources, const CameraRig& rig);
+
+  Status Next(MultiFrame* frame, bool* end) override;
+  const CameraRig& rig() const override { return rig_; }
+  int num_frames() const override;
+  Status SampleDepthFrames(int camera, int max_frames,
+                           const std::function<Status(const DepthImage&)>& visit) override;
+  SourceIdentity identity() const override;
+
+ private:
+  // Fills pending_[s] with source s's next frame unless it holds one or the source ended.
+  Status Peek(int s);
+
+  std::vector<std::unique_ptr<FrameSource>> sources_;
+  CameraRig rig_;
+  std::vector<MultiFrame> pending_;
+  std::vector<bool> has_pending_, ended_;
+};
+
+// Opens a frame source from command-line specs: one sequence folder (with `options`); or one or
+// more .oni recordings / OpenNI2 devices ("device" = the first one, or a device URI), one per
+// camera, combined (CombinedFrameSource) with the rig of `rig_path` (required for more than one;
+// for one, it replaces the stream's own intrinsics and gives the extrinsics; options.read_color
+// applies, a frame range is an error). Errors name the spec.
+Status OpenFrameSource(const std::vector<std::string>& specs, const std::string& rig_path,
+                       const SequenceFrameSourceOptions& options,
+                       std::unique_ptr<FrameSource>* source);
+// One spec, no rig file.
 Status OpenFrameSource(const std::string& spec, std::unique_ptr<FrameSource>* source);
 
 }  // namespace mocap

@@ -99,7 +99,7 @@ TEST(SequenceFrameSource, CompleteSequenceYieldsEveryFrameOfEveryCamera) {
   }
   ASSERT_TRUE(source.Next(&frame, &end).ok());
   EXPECT_TRUE(end);
-  source.Rewind();
+  ASSERT_TRUE(source.Rewind().ok());
   ASSERT_TRUE(source.Next(&frame, &end).ok());
   EXPECT_FALSE(end);
   EXPECT_EQ(frame.index, 0);

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
@@ -11,6 +12,7 @@
 
 #include <glog/logging.h>
 
+#include "mocap/io/file_util.h"
 #include "mocap/sensor/oni_writer.h"
 
 namespace mocap {
@@ -195,6 +197,58 @@ const CameraRig& OpenNiFrameSource::rig() const {
 
 int OpenNiFrameSource::num_frames() const { return impl_ ? impl_->depth_total : -1; }
 int OpenNiFrameSource::dropped_frames() const { return impl_ ? impl_->dropped : 0; }
+
+Status OpenNiFrameSource::SampleDepthFrames(int camera, int max_frames,
+                                            const std::function<Status(const DepthImage&)>& visit) {
+  CHECK(impl_) << "OpenNiFrameSource::SampleDepthFrames before Open";
+  CHECK_EQ(camera, 0);
+  if (!impl_->is_file) {
+    return Status::NotFound(impl_->spec + ": a live device cannot be read ahead");
+  }
+  OpenNiFrameSource player;
+  OpenNiSourceOptions options;
+  options.read_color = false;
+  options.timeout_ms = impl_->timeout_ms;
+  MOCAP_RETURN_IF_ERROR(player.Open(impl_->spec, options));
+  const int count = player.num_frames();
+  const int samples = std::min(count, max_frames);
+  MultiFrame frame;
+  int position = 0;
+  for (int k = 0; k < samples; ++k) {
+    const int wanted =
+        samples > 1
+            ? static_cast<int>(std::lround(static_cast<double>(k) * (count - 1) / (samples - 1)))
+            : 0;
+    bool end = false;
+    for (; position <= wanted; ++position) {
+      MOCAP_RETURN_IF_ERROR(player.Next(&frame, &end));
+      if (end) return Status::Ok();  // the recording was shorter than it said
+    }
+    MOCAP_RETURN_IF_ERROR(visit(frame.cameras[0].depth));
+  }
+  return Status::Ok();
+}
+
+SourceIdentity OpenNiFrameSource::identity() const {
+  SourceIdentity out;
+  if (!impl_) return out;
+  out.path = impl_->spec;
+  if (!impl_->is_file) return out;
+  std::FILE* file = std::fopen(impl_->spec.c_str(), "rb");
+  if (file == nullptr) return out;
+  std::string head(1 << 20, '\0'), tail(1 << 20, '\0');
+  head.resize(std::fread(head.data(), 1, head.size(), file));
+  std::fseek(file, 0, SEEK_END);
+  const long size = std::ftell(file);
+  if (size > static_cast<long>(tail.size()))
+    std::fseek(file, size - static_cast<long>(tail.size()), SEEK_SET);
+  else
+    std::fseek(file, 0, SEEK_SET);
+  tail.resize(std::fread(tail.data(), 1, tail.size(), file));
+  std::fclose(file);
+  out.frames_hash = HexDigits(Fnv1a64(tail, Fnv1a64(head, Fnv1a64(std::to_string(size)))));
+  return out;
+}
 
 Status OpenNiFrameSource::Open(const std::string& spec, const OpenNiSourceOptions& options) {
   impl_.reset();

@@ -47,6 +47,13 @@ class OpenNiFrameSource : public FrameSource {
   int num_frames() const override;
   // Depth frames the player skipped so far (only in real-time playback).
   int dropped_frames() const;
+  // Recordings: reads the file once more with a player of its own (seeking is unsafe) and visits
+  // evenly spaced depth frames. Live devices: NotFound.
+  Status SampleDepthFrames(int camera, int max_frames,
+                           const std::function<Status(const DepthImage&)>& visit) override;
+  // Recordings: the path, and a hash of the file's size and its first and last MiB; devices:
+  // the URI only.
+  SourceIdentity identity() const override;
 
  private:
   struct Impl;

@@ -12,7 +12,6 @@
 #include "mocap/detection/pose_detector.h"
 #include "mocap/energy/tracking_state.h"
 #include "mocap/io/motion_csv.h"
-#include "mocap/io/sequence.h"
 
 namespace mocap {
 namespace {
@@ -67,12 +66,57 @@ Status TrackerOptions::Validate() const {
     return Status::Error("min_detected_ratio must be in [0, 1] and redetect_frames >= 0");
   }
   if (terms.empty()) return Status::Error("no energy terms");
+  std::vector<std::unique_ptr<Term>> created;
+  return CreateTrackerTerms(*this, 2, &created);
+}
+
+Status CreateTrackerTerms(const TrackerOptions& options, int num_cameras,
+                          std::vector<std::unique_ptr<Term>>* terms) {
+  BuiltinTermOptions term_options = options.term_options;
+  const bool predicts = options.temporal != TemporalModel::kNone;
+  if (predicts) {
+    term_options.temporal.order = TemporalModelOrder(options.temporal);
+    term_options.temporal.window = options.prediction_window;
+  }
   TermRegistry registry;
   MOCAP_RETURN_IF_ERROR(RegisterBuiltinTerms(term_options, &registry));
-  for (const TermConfig& config : terms) {
-    std::unique_ptr<Term> term;
-    MOCAP_RETURN_IF_ERROR(registry.Create(config, &term));
+  if (options.register_terms) {
+    MOCAP_RETURN_IF_ERROR(options.register_terms(&registry).WithContext("user terms"));
   }
+  std::vector<std::unique_ptr<Term>> all;
+  MOCAP_RETURN_IF_ERROR(registry.CreateAll(options.terms, &all));
+  terms->clear();
+  for (std::unique_ptr<Term>& term : all) {
+    if (term->needs_prediction() && !predicts) continue;
+    if (term->min_cameras() > num_cameras) continue;
+    terms->push_back(std::move(term));
+  }
+  return Status::Ok();
+}
+
+Status Tracker::Create(const BodyModel& body, std::vector<Camera> cameras, TrackerOptions options,
+                       std::unique_ptr<Tracker>* tracker) {
+  if (cameras.empty()) return Status::Error("a tracker needs at least one camera");
+  std::unique_ptr<Tracker> created(new Tracker(body, std::move(cameras), std::move(options)));
+  MOCAP_RETURN_IF_ERROR(created->Init());
+  *tracker = std::move(created);
+  return Status::Ok();
+}
+
+Status Tracker::AddTerm(std::unique_ptr<Term> term) {
+  CHECK(term != nullptr);
+  if (term->name().empty()) return Status::Error("a term needs a name");
+  if (!std::isfinite(term->weight()) || term->weight() < 0.0) {
+    return Status::Error("term " + term->name() + ": weight must be finite and >= 0");
+  }
+  for (const Term* existing : term_pointers_) {
+    if (existing->name() == term->name()) {
+      return Status::Error("term " + term->name() + " is already in use");
+    }
+  }
+  uses_color_ = uses_color_ || (term->needs_color() && term->weight() > 0.0);
+  term_pointers_.push_back(term.get());
+  terms_.push_back(std::move(term));
   return Status::Ok();
 }
 
@@ -96,29 +140,14 @@ Status Tracker::Init() {
     site_of_joint_.push_back(site);
   }
 
-  BuiltinTermOptions term_options = options_.term_options;
-  const bool temporal = options_.temporal != TemporalModel::kNone;
-  if (temporal) {
-    term_options.temporal.order = TemporalModelOrder(options_.temporal);
-    term_options.temporal.window = options_.prediction_window;
-  }
-  TermRegistry registry;
-  MOCAP_RETURN_IF_ERROR(RegisterBuiltinTerms(term_options, &registry));
-  std::vector<TermConfig> configs;
-  for (const TermConfig& config : options_.terms) {
-    if (config.name == "temporal" && !temporal) continue;
-    // The camera prior has nothing to act on with one camera.
-    if (config.name == "camera_prior" && num_cameras() == 1) continue;
-    configs.push_back(config);
-  }
+  MOCAP_RETURN_IF_ERROR(CreateTrackerTerms(options_, num_cameras(), &terms_));
   uses_color_ = false;
-  for (const TermConfig& config : configs) {
-    if (config.name == "rgb" && config.weight > 0.0) uses_color_ = true;
-  }
-  terms_.clear();
-  MOCAP_RETURN_IF_ERROR(registry.CreateAll(configs, &terms_));
   term_pointers_.clear();
-  for (const auto& term : terms_) term_pointers_.push_back(term.get());
+  for (const auto& term : terms_) {
+    uses_color_ = uses_color_ || (term->needs_color() && term->weight() > 0.0);
+    term_pointers_.push_back(term.get());
+  }
+  const int extra_stride = options_.term_options.extra.stride;
 
   preprocessors_.clear();
   detection_preprocessors_.clear();
@@ -130,8 +159,7 @@ Status Tracker::Init() {
   detection_options.floor_margin_m = std::max(detection_options.floor_margin_m, 0.1);
   // The tracked frames need points and normals only where the extra term looks (its stride).
   PreprocessOptions tracking_options = options_.preprocess;
-  tracking_options.point_stride =
-      term_options.extra.stride > 0 ? term_options.extra.stride : options_.solver.render_stride;
+  tracking_options.point_stride = extra_stride > 0 ? extra_stride : options_.solver.render_stride;
   detection_options.point_stride = 1;
   for (const Camera& camera : cameras_) {
     preprocessors_.push_back(std::make_unique<Preprocessor>(camera, tracking_options));
@@ -493,7 +521,9 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
     }
   }
   if (candidates.empty()) {
-    return last_error.ok() ? Status::Error("the pose detector found nobody") : last_error;
+    // Too few labelled points or proposals: nobody (or too little of anybody) in view.
+    return Status::NotFound(last_error.ok() ? "the pose detector found nobody"
+                                            : last_error.message());
   }
 
   // Solve from each candidate (no history: the prediction terms are off) against the reference
@@ -603,33 +633,6 @@ void Tracker::RenderColorOverlay(int camera, const ColorImage& color, ColorImage
       pixel.b = static_cast<uint8_t>((pixel.b + tint.b) / 2);
     }
   }
-}
-
-Status LearnBackgrounds(const SequenceReader& reader, const std::vector<int>& cameras,
-                        const BackgroundModelOptions& options,
-                        std::vector<FloatImage>* backgrounds) {
-  backgrounds->clear();
-  for (int camera : cameras) {
-    if (camera < 0 || camera >= reader.num_cameras()) {
-      return Status::Error("no camera " + std::to_string(camera) + " in the sequence");
-    }
-    BackgroundModel model(options);
-    const int count = reader.num_frames(camera);
-    const int samples = std::min(count, options.max_frames);
-    DepthImage depth;
-    for (int k = 0; k < samples; ++k) {
-      // Evenly over the whole sequence, so that the person has moved between samples.
-      const int position =
-          samples > 1
-              ? static_cast<int>(std::lround(static_cast<double>(k) * (count - 1) / (samples - 1)))
-              : 0;
-      MOCAP_RETURN_IF_ERROR(reader.ReadDepthAt(camera, position, &depth));
-      MOCAP_RETURN_IF_ERROR(model.AddFrame(depth));
-    }
-    backgrounds->emplace_back();
-    model.Build(&backgrounds->back());
-  }
-  return Status::Ok();
 }
 
 }  // namespace mocap

@@ -4,6 +4,7 @@
 // predict the state (PolynomialPredictor) -> SolvePose from the prediction -> failure check
 // (effective ratio per camera of the final render against the observed foreground).
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,7 +26,6 @@
 
 namespace mocap {
 
-class SequenceReader;
 class PoseDetector;
 
 struct TrackerOptions {
@@ -33,11 +33,16 @@ struct TrackerOptions {
 
   // The energy terms and their weights: DefaultTermConfigs (the paper's) with previous lowered
   // to 1 and the temporal term left out (tuned, docs/tracking.md; a "temporal" entry added back
-  // gets the polynomial's order). A "temporal" entry is dropped when `temporal` is kNone,
-  // "camera_prior" with one camera.
+  // gets the polynomial's order). Terms that need the prediction are dropped when `temporal` is
+  // kNone, terms that act between cameras with one camera (Term::needs_prediction, min_cameras).
   std::vector<TermConfig> terms;
   // Options of the built-in terms; temporal.order is set from `temporal`.
   BuiltinTermOptions term_options;
+  // A user's own terms (docs/energy.md, "Terms of your own"): called with the registry of the
+  // built-in terms before `terms` is created, to Register() factories (which capture the terms'
+  // options) whose names `terms` then lists with their weights. Tracker::AddTerm adds a term
+  // object to one tracker instead.
+  std::function<Status(TermRegistry* registry)> register_terms;
   // The per-frame solve (its render_stride is the render stride of the data terms).
   SolverOptions solver;
   // Per-camera preprocessing; the floor comes from the calibrated extrinsics (y = 0).
@@ -94,7 +99,7 @@ struct TrackerFrameResult {
   Eigen::VectorXd state;  // the tracked state (36 body DoFs + 6 per extra camera)
   // World positions of the 15 evaluation joints (EvaluationJointNames order).
   std::vector<Eigen::Vector3d> joints;
-  FailureReport failure;                // per-camera region counts and the verdict
+  FailureReport failure;  // per-camera region counts and the verdict
   // Per camera the correction C_c of how it sees the body at the solution (tracking_state.h;
   // identity for camera 0): the camera's calibration error as this frame's fit measured it.
   std::vector<Eigen::Isometry3d> camera_corrections;
@@ -108,16 +113,27 @@ struct TrackerFrameResult {
   double detection_ms = 0.0;  // detection and the candidates' solves
 };
 
+// The terms `options` configures for a tracker of `num_cameras` cameras (built-in and
+// registered ones, minus those the configuration leaves out; see TrackerOptions::terms).
+// Errors: invalid term options, unknown names, bad weights.
+Status CreateTrackerTerms(const TrackerOptions& options, int num_cameras,
+                          std::vector<std::unique_ptr<Term>>* terms);
+
 class Tracker {
  public:
-  // `body` must outlive the tracker. `cameras` are the tracked cameras in order (camera 0 fixes
-  // the world; the others get a 6-DoF correction). CHECKs a non-empty camera list.
-  Tracker(const BodyModel& body, std::vector<Camera> cameras, TrackerOptions options);
+  // A tracker of `body` (which must outlive it) seen by `cameras`, in order (camera 0 fixes the
+  // world; the others get a 6-DoF correction). Errors: no cameras, invalid options, unknown term
+  // names, a body without the 15 evaluation sites.
+  static Status Create(const BodyModel& body, std::vector<Camera> cameras, TrackerOptions options,
+                       std::unique_ptr<Tracker>* tracker);
   ~Tracker();
 
-  // Creates the terms from the options (call once, before tracking). Errors: invalid options,
-  // unknown term names, a body without the 15 evaluation sites.
-  Status Init();
+  // Adds a term of the caller's own (with its own options) to those of the options, e.g. a
+  // floor-contact or marker prior (examples/custom_term). Before the first frame. Errors: an
+  // empty or taken name, a negative or non-finite weight.
+  Status AddTerm(std::unique_ptr<Term> term);
+  // The terms in use, in order (e.g. to read their summaries or change a weight).
+  const std::vector<Term*>& terms() const { return term_pointers_; }
 
   int num_cameras() const { return static_cast<int>(cameras_.size()); }
   const StateLayout& layout() const { return layout_; }
@@ -165,6 +181,9 @@ class Tracker {
   void RenderColorOverlay(int camera, const ColorImage& color, ColorImage* image);
 
  private:
+  Tracker(const BodyModel& body, std::vector<Camera> cameras, TrackerOptions options);
+  Status Init();
+
   const BodyModel& body_;
   std::vector<Camera> cameras_;
   TrackerOptions options_;
@@ -211,13 +230,5 @@ class Tracker {
   EnergyContext context_;
   double last_time_ = 0.0;
 };
-
-// Learns each camera's background from the sequence itself (docs/tracking.md): up to
-// options.max_frames depth frames sampled evenly over all the camera's frames, "the farthest
-// stable depth" per pixel (BackgroundModel). `cameras` are rig camera indices. Errors: unreadable
-// frames.
-Status LearnBackgrounds(const SequenceReader& reader, const std::vector<int>& cameras,
-                        const BackgroundModelOptions& options,
-                        std::vector<FloatImage>* backgrounds);
 
 }  // namespace mocap

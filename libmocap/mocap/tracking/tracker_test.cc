@@ -106,8 +106,9 @@ TEST(TrackerOptionsTest, Validates) {
 TEST(TrackerTest, RejectsBadCalls) {
   const BodyModel& body = energy_test::SharedTestBody();
   const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
-  Tracker tracker(body, cameras, TrackerOptions());
-  ASSERT_TRUE(tracker.Init().ok());
+  std::unique_ptr<Tracker> tracker_ptr;
+  ASSERT_TRUE(Tracker::Create(body, cameras, TrackerOptions(), &tracker_ptr).ok());
+  Tracker& tracker = *tracker_ptr;
   const std::vector<DepthImage> depths = RenderDepths(body, body.skeleton.RestPose(), cameras);
   TrackerFrameResult result;
   EXPECT_FALSE(tracker.Track(0.0, {&depths[0], &depths[1]}, &result).ok());  // not initialised
@@ -139,8 +140,9 @@ TEST(TrackerTest, RecoversRenderedPose) {
     const std::vector<DepthImage> depths = RenderDepths(body, truth, cameras);
     TrackerOptions options;
     options.solver.max_iterations = 20;
-    Tracker tracker(body, cameras, options);
-    ASSERT_TRUE(tracker.Init().ok());
+    std::unique_ptr<Tracker> tracker_ptr;
+    ASSERT_TRUE(Tracker::Create(body, cameras, options, &tracker_ptr).ok());
+    Tracker& tracker = *tracker_ptr;
     tracker.Initialise(start);
     std::vector<const DepthImage*> pointers;
     for (const DepthImage& depth : depths) pointers.push_back(&depth);
@@ -165,8 +167,9 @@ TEST(TrackerTest, FeedsColourToTheRgbTerm) {
   const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
   TrackerOptions options;
   options.terms.push_back({"rgb", 0.05});
-  Tracker tracker(body, cameras, options);
-  ASSERT_TRUE(tracker.Init().ok());
+  std::unique_ptr<Tracker> tracker_ptr;
+  ASSERT_TRUE(Tracker::Create(body, cameras, options, &tracker_ptr).ok());
+  Tracker& tracker = *tracker_ptr;
   EXPECT_TRUE(tracker.uses_color());
   std::mt19937 rng(3);
   const BodyPose first = energy_test::RandomPose(body.skeleton, 0.2, &rng);
@@ -201,8 +204,9 @@ TEST(TrackerTest, FeedsColourToTheRgbTerm) {
   EXPECT_NE(status.message().find("colour image is 10x10"), std::string::npos)
       << status.message();
   // Without an rgb term colour is not needed.
-  Tracker depth_only(body, cameras, TrackerOptions());
-  ASSERT_TRUE(depth_only.Init().ok());
+  std::unique_ptr<Tracker> depth_only_ptr;
+  ASSERT_TRUE(Tracker::Create(body, cameras, TrackerOptions(), &depth_only_ptr).ok());
+  Tracker& depth_only = *depth_only_ptr;
   EXPECT_FALSE(depth_only.uses_color());
 }
 
