@@ -15,7 +15,7 @@
 #include "app_util.h"
 #include "mocap/body/body_io.h"
 #include "mocap/calibration/camera_joints.h"
-#include "mocap/calibration/depth_cloud.h"
+#include "mocap/geometry/depth_cloud.h"
 #include "mocap/calibration/rig_calibration.h"
 #include "mocap/detection/part_forest.h"
 #include "mocap/detection/pose_detector.h"

@@ -27,7 +27,7 @@
 #include "mocap/io/rig_io.h"
 #include "mocap/io/sequence.h"
 #include "mocap/render/renderer.h"
-#include "mocap/shape/kd_index.h"
+#include "mocap/geometry/point_index.h"
 
 namespace {
 

@@ -1,5 +1,5 @@
 # Modules in dependency order: a module uses only modules listed before it (DESIGN.md §2).
-set(MOCAP_MODULES core io sensor body render preprocess energy detection tracking calibration
+set(MOCAP_MODULES core geometry io sensor body render preprocess energy detection tracking calibration
     shape synth eval)
 
 if(MOCAP_BUILD_TESTS)

@@ -1,11 +1,7 @@
 mocap_add_module(NAME calibration
-  SRCS absolute_orientation.cc icp.cc world_frame.cc joint_pairs.cc depth_cloud.cc
-       rig_calibration.cc camera_joints.cc
-  PUBLIC_LINK mocap_core mocap_io mocap_preprocess mocap_detection mocap_tracking
-  PRIVATE_LINK flann::flann_cpp PkgConfig::LZ4)
+  SRCS icp.cc world_frame.cc joint_pairs.cc rig_calibration.cc camera_joints.cc
+  PUBLIC_LINK mocap_core mocap_geometry mocap_io mocap_preprocess mocap_detection mocap_tracking)
 
-mocap_add_test(MODULE calibration NAME absolute_orientation_test
-  SRCS absolute_orientation_test.cc LINK mocap_calibration)
 mocap_add_test(MODULE calibration NAME icp_test SRCS icp_test.cc LINK mocap_calibration mocap_io)
 mocap_add_test(MODULE calibration NAME world_frame_test SRCS world_frame_test.cc
   LINK mocap_calibration mocap_io)
@@ -14,8 +10,6 @@ mocap_add_test(MODULE calibration NAME icp_render_test SRCS icp_render_test.cc
 mocap_add_test(MODULE calibration NAME pipeline_test SRCS pipeline_test.cc
   LINK mocap_calibration mocap_io mocap_body mocap_render)
 mocap_add_test(MODULE calibration NAME joint_pairs_test SRCS joint_pairs_test.cc
-  LINK mocap_calibration)
-mocap_add_test(MODULE calibration NAME depth_cloud_test SRCS depth_cloud_test.cc
   LINK mocap_calibration)
 mocap_add_test(MODULE calibration NAME rig_calibration_test SRCS rig_calibration_test.cc
   LINK mocap_calibration mocap_io mocap_body mocap_synth)

@@ -8,14 +8,12 @@
 #include <glog/logging.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
-#include <flann/flann.hpp>
 
 #include "mocap/core/rotation.h"
+#include "mocap/geometry/point_index.h"
 
 namespace mocap {
 namespace {
-
-using KdTree = flann::Index<flann::L2_Simple<float>>;
 
 struct Correspondence {
   float distance_sq = 0.0f;
@@ -24,11 +22,10 @@ struct Correspondence {
   int target = 0;
 };
 
-// Per-frame search structures, built once: the target cloud as floats and its kd-tree, and
-// buffers for the transformed source points and their nearest neighbours.
+// Per-frame search structures, built once: the target cloud's kd-tree, and buffers for the
+// transformed source points and their nearest neighbours.
 struct FrameIndex {
-  std::vector<float> target;
-  std::unique_ptr<KdTree> tree;
+  PointIndex tree;
   std::vector<float> queries;
   std::vector<int> nearest;
   std::vector<float> distances_sq;
@@ -106,20 +103,12 @@ Status AlignPointToPlane(const std::vector<IcpFrame>& frames, const IcpOptions& 
   for (size_t f = 0; f < frames.size(); ++f) {
     const IcpFrame& frame = frames[f];
     FrameIndex& fi = index[f];
-    const int n_target = static_cast<int>(frame.target_points.cols());
     const int n_source = static_cast<int>(frame.source_points.cols());
     fi.queries.resize(3 * static_cast<size_t>(n_source));
     fi.nearest.resize(n_source);
     fi.distances_sq.resize(n_source);
     if (n_source == 0) continue;
-    fi.target.resize(3 * static_cast<size_t>(n_target));
-    for (int i = 0; i < n_target; ++i) {
-      for (int k = 0; k < 3; ++k)
-        fi.target[3 * i + k] = static_cast<float>(frame.target_points(k, i));
-    }
-    fi.tree = std::make_unique<KdTree>(flann::Matrix<float>(fi.target.data(), n_target, 3),
-                                       flann::KDTreeSingleIndexParams(10));
-    fi.tree->buildIndex();
+    fi.tree.Build(frame.target_points, /*leaf_size=*/10);
   }
 
   std::vector<Correspondence> matches;
@@ -133,8 +122,6 @@ Status AlignPointToPlane(const std::vector<IcpFrame>& frames, const IcpOptions& 
   // max_distance_m.
   auto find_matches = [&](const Eigen::Isometry3d& transform) {
     matches.clear();
-    flann::SearchParams params(flann::FLANN_CHECKS_UNLIMITED);
-    params.cores = 1;
     for (size_t f = 0; f < frames.size(); ++f) {
       FrameIndex& fi = index[f];
       const Eigen::Matrix3Xd& source = frames[f].source_points;
@@ -144,10 +131,7 @@ Status AlignPointToPlane(const std::vector<IcpFrame>& frames, const IcpOptions& 
         const Eigen::Vector3d p = transform * source.col(i).eval();
         for (int k = 0; k < 3; ++k) fi.queries[3 * i + k] = static_cast<float>(p(k));
       }
-      flann::Matrix<float> queries(fi.queries.data(), n, 3);
-      flann::Matrix<int> nearest(fi.nearest.data(), n, 1);
-      flann::Matrix<float> distances(fi.distances_sq.data(), n, 1);
-      fi.tree->knnSearch(queries, nearest, distances, 1, params);
+      fi.tree.NearestOfEach(fi.queries.data(), n, 1, &fi.nearest, &fi.distances_sq);
       const bool check_normals = frames[f].source_normals.cols() != 0;
       for (int i = 0; i < n; ++i) {
         if (fi.distances_sq[i] > max_distance_sq) continue;

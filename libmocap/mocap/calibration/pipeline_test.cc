@@ -11,7 +11,7 @@
 #include "mocap/body/builtin_motions.h"
 #include "mocap/body/skinning.h"
 #include "mocap/body/template_body.h"
-#include "mocap/calibration/absolute_orientation.h"
+#include "mocap/geometry/absolute_orientation.h"
 #include "mocap/calibration/icp.h"
 #include "mocap/calibration/world_frame.h"
 #include "mocap/core/rotation.h"

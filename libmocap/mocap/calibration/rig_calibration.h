@@ -11,8 +11,8 @@
 
 #include <Eigen/Geometry>
 
-#include "mocap/calibration/absolute_orientation.h"
-#include "mocap/calibration/depth_cloud.h"
+#include "mocap/geometry/absolute_orientation.h"
+#include "mocap/geometry/depth_cloud.h"
 #include "mocap/calibration/icp.h"
 #include "mocap/calibration/world_frame.h"
 #include "mocap/core/status.h"

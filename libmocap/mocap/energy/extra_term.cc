@@ -4,15 +4,10 @@
 #include <cmath>
 
 #include <glog/logging.h>
-#include <flann/flann.hpp>
 
 #include "mocap/body/skinning.h"
 
 namespace mocap {
-
-struct ExtraTerm::Index {
-  std::unique_ptr<flann::Index<flann::L2_Simple<float>>> tree;
-};
 
 bool ExtraTermOptions::IsValid(std::string* error) const {
   if (!(min_difference_m > 0) || !std::isfinite(min_difference_m)) {
@@ -43,7 +38,7 @@ bool ExtraTermOptions::IsValid(std::string* error) const {
 }
 
 ExtraTerm::ExtraTerm(ExtraTermOptions options, double weight, std::string name)
-    : Term(std::move(name), weight), options_(options), index_(std::make_unique<Index>()) {
+    : Term(std::move(name), weight), options_(options) {
   std::string error;
   CHECK(options_.IsValid(&error)) << error;
 }
@@ -111,7 +106,7 @@ void ExtraTerm::Associate(const EnergyContext& context) {
 
   // The tree over the skinned vertices that have a normal, kept while no vertex has moved more
   // than tree_rebuild_distance_m since its build (tree_points_ holds the positions it has).
-  bool rebuild = !index_->tree || tree_body_vertices_ != context.vertices.cols() ||
+  bool rebuild = tree_.empty() || tree_body_vertices_ != context.vertices.cols() ||
                  options_.tree_rebuild_distance_m == 0.0;
   if (!rebuild) {
     const float limit2 =
@@ -125,7 +120,7 @@ void ExtraTerm::Associate(const EnergyContext& context) {
     }
   }
   if (rebuild) {
-    index_->tree.reset();
+    tree_.Clear();
     tree_points_.clear();
     tree_vertices_.clear();
     tree_body_vertices_ = static_cast<int>(context.vertices.cols());
@@ -136,24 +131,14 @@ void ExtraTerm::Associate(const EnergyContext& context) {
       tree_vertices_.push_back(v);
     }
     if (tree_vertices_.empty()) return;
-    const flann::Matrix<float> dataset(tree_points_.data(), tree_vertices_.size(), 3);
-    index_->tree = std::make_unique<flann::Index<flann::L2_Simple<float>>>(
-        dataset, flann::KDTreeSingleIndexParams(12));
-    index_->tree->buildIndex();
+    tree_.Build(tree_points_.data(), static_cast<int>(tree_vertices_.size()), /*leaf_size=*/12);
     ++num_tree_builds_;
   }
   const int num_tree = static_cast<int>(tree_vertices_.size());
   if (num_tree == 0) return;
 
   const int k = std::min(options_.neighbours, num_tree);
-  knn_indices_.resize(static_cast<size_t>(num_candidates_) * k);
-  knn_distances_.resize(static_cast<size_t>(num_candidates_) * k);
-  const flann::Matrix<float> queries(queries_.data(), num_candidates_, 3);
-  flann::Matrix<int> indices(knn_indices_.data(), num_candidates_, k);
-  flann::Matrix<float> distances(knn_distances_.data(), num_candidates_, k);
-  flann::SearchParams params(flann::FLANN_CHECKS_UNLIMITED);
-  params.cores = 1;
-  index_->tree->knnSearch(queries, indices, distances, k, params);
+  tree_.NearestOfEach(queries_.data(), num_candidates_, k, &knn_indices_, &knn_distances_);
 
   const double max_distance2 = options_.max_distance_m * options_.max_distance_m;
   const double min_cos = std::cos(options_.max_normal_angle_deg * M_PI / 180.0);
@@ -163,8 +148,9 @@ void ExtraTerm::Associate(const EnergyContext& context) {
     const Eigen::Vector3d observed_normal =
         observation.point_normals[query_point_[q]].cast<double>();
     for (int j = 0; j < k; ++j) {
-      const int slot = indices[q][j];
-      if (slot < 0 || distances[q][j] > max_distance2) break;  // sorted by distance
+      const int slot = knn_indices_[static_cast<size_t>(q) * k + j];
+      if (slot < 0 || knn_distances_[static_cast<size_t>(q) * k + j] > max_distance2)
+        break;  // sorted
       const int vertex = tree_vertices_[slot];
       const Eigen::Vector3d normal = camera.transform.rotation * context.normals.col(vertex);
       if (normal.dot(observed_normal) < min_cos) continue;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "mocap/energy/term.h"
+#include "mocap/geometry/point_index.h"
 
 namespace mocap {
 
@@ -68,11 +69,10 @@ class ExtraTerm : public Term {
     int32_t vertex = 0;
     float confidence = 1.0f;  // BodyModel::VertexConfidence of the vertex: scales the weight
   };
-  struct Index;  // FLANN, kept out of the header
   int Stride(const CameraData& camera) const;
 
   ExtraTermOptions options_;
-  std::unique_ptr<Index> index_;
+  PointIndex tree_;  // over the skinned vertices that have a normal
   std::vector<Match> matches_;
   int num_candidates_ = 0;
   int num_tree_builds_ = 0;
@@ -85,8 +85,8 @@ class ExtraTerm : public Term {
   std::vector<int> knn_indices_;
   std::vector<float> knn_distances_;
   ParallelAccumulator accumulator_;
-  void AccumulateMatches(const EnergyContext& context, int begin, int end,
-                         NormalEquations* system, AccumulateScratch* scratch) const;
+  void AccumulateMatches(const EnergyContext& context, int begin, int end, NormalEquations* system,
+                         AccumulateScratch* scratch) const;
 };
 
 }  // namespace mocap

@@ -2,6 +2,7 @@
 // rendered textured bodies (zero residual at the true motion), and its analytic Jacobian against
 // central differences.
 #include "mocap/energy/rgb_term.h"
+#include "mocap/energy/term_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -234,30 +235,13 @@ TEST(RgbTermTest, AnalyticJacobianMatchesCentralDifferences) {
   const ResidualRecorder base = Record(&term, context);
   ASSERT_EQ(base.residuals.size(), 2u * term.num_features());
   for (double w : base.weights) EXPECT_DOUBLE_EQ(w, 0.7);
-  const double h = 1e-6;
-  double worst = 0.0;
-  for (int j = 0; j < context.layout.size(); ++j) {
-    Eigen::VectorXd shifted = state;
-    shifted[j] = state[j] + h;
-    context.SetState(shifted);
-    const ResidualRecorder plus = Record(&term, context);
-    shifted[j] = state[j] - h;
-    context.SetState(shifted);
-    const ResidualRecorder minus = Record(&term, context);
-    ASSERT_EQ(plus.residuals.size(), base.residuals.size());
-    ASSERT_EQ(minus.residuals.size(), base.residuals.size());
-    for (size_t i = 0; i < base.residuals.size(); ++i) {
-      const double numeric = (plus.residuals[i] - minus.residuals[i]) / (2 * h);
-      const double error = std::abs(base.rows[i][j] - numeric) / (1.0 + std::abs(numeric));
-      worst = std::max(worst, error);
-    }
-  }
-  EXPECT_LT(worst, 1e-4);
-  // Cost() is the weighted sum of squares of the same residuals.
-  context.SetState(state);
-  double cost = 0.0;
-  for (double r : base.residuals) cost += 0.7 * r * r;
-  EXPECT_NEAR(term.Cost(context), cost, 1e-9 * (1.0 + cost));
+  // The Jacobian against central differences, and Cost() as the weighted sum of squares.
+  TermCheckOptions check;
+  check.tolerance = 1e-4;
+  TermCheckReport report;
+  const Status status = CheckTermJacobian(&term, &context, check, &report);
+  EXPECT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(report.residuals, static_cast<int>(base.residuals.size()));
 }
 
 TEST(RgbTermTest, MissingImagesGiveNoFeaturesAndWrongSizesAnError) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "mocap/energy/silhouette_term.h"
+#include "mocap/energy/term_check.h"
 #include "mocap/energy/testing/energy_test_scene.h"
 
 namespace mocap {
@@ -39,7 +40,8 @@ TEST(RigidCpdTest, RecoversAKnownShiftAndRotation) {
   fixed.leftCols(moved.cols()) = moved;
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> uniform(0, 160);
-  for (int i = 0; i < 10; ++i) fixed.col(moved.cols() + i) = Eigen::Vector2d(uniform(rng), 0.5 * uniform(rng));
+  for (int i = 0; i < 10; ++i)
+    fixed.col(moved.cols() + i) = Eigen::Vector2d(uniform(rng), 0.5 * uniform(rng));
   CpdOptions options;
   options.iterations = 50;
   CpdResult result;
@@ -134,37 +136,20 @@ TEST(SilhouetteTermTest, JacobianMatchesNumericDifferences) {
   // At the render's state each residual is the rendered contour pixel minus its target, so it
   // is bounded by max_distance_px plus the pixel's sub-pixel offset.
   for (double r : base.residuals) EXPECT_LT(std::abs(r), 31.5);
-  EXPECT_NEAR(term.Cost(scene.context),
-              [&] {
-                double cost = 0;
-                for (size_t i = 0; i < base.residuals.size(); ++i) {
-                  cost += base.weights[i] * base.residuals[i] * base.residuals[i];
-                }
-                return cost;
-              }(),
-              1e-9 * (1.0 + term.Cost(scene.context)));
-  EnergyContext& context = scene.context;
-  const Eigen::VectorXd state = context.state;
-  const double h = 1e-6;
-  for (int j = 0; j < context.layout.size(); ++j) {
-    Eigen::VectorXd shifted = state;
-    shifted[j] = state[j] + h;
-    context.SetState(shifted);
-    const ResidualRecorder plus = Record(&term, context);
-    shifted[j] = state[j] - h;
-    context.SetState(shifted);
-    const ResidualRecorder minus = Record(&term, context);
-    ASSERT_EQ(plus.residuals.size(), base.residuals.size());
-    ASSERT_EQ(minus.residuals.size(), base.residuals.size());
-    for (size_t i = 0; i < base.residuals.size(); ++i) {
-      const double numeric = (plus.residuals[i] - minus.residuals[i]) / (2 * h);
-      const double analytic = base.rows[i][j];
-      ASSERT_LT(std::abs(analytic - numeric) / (1.0 + std::abs(numeric)), 1e-4)
-          << "residual " << i << " state entry " << j << " analytic " << analytic
-          << " numeric " << numeric;
-    }
-  }
-  context.SetState(state);
+  EXPECT_NEAR(
+      term.Cost(scene.context),
+      [&] {
+        double cost = 0;
+        for (size_t i = 0; i < base.residuals.size(); ++i) {
+          cost += base.weights[i] * base.residuals[i] * base.residuals[i];
+        }
+        return cost;
+      }(),
+      1e-9 * (1.0 + term.Cost(scene.context)));
+  TermCheckOptions check;
+  check.tolerance = 1e-4;
+  const Status status = CheckTermJacobian(&term, &scene.context, check);
+  EXPECT_TRUE(status.ok()) << status.message();
 }
 
 // With the model rendered at the observed pose, the contours coincide and the residuals are

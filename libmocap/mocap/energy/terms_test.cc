@@ -8,8 +8,9 @@
 
 #include "mocap/core/rotation.h"
 #include "mocap/energy/builtin_terms.h"
-#include "mocap/energy/testing/energy_test_scene.h"
 #include "mocap/energy/polynomial_predictor.h"
+#include "mocap/energy/term_check.h"
+#include "mocap/energy/testing/energy_test_scene.h"
 
 namespace mocap {
 namespace {
@@ -26,42 +27,16 @@ ResidualRecorder Record(Term* term, const EnergyContext& context) {
   return recorder;
 }
 
-// Holds the term's Jacobian against central differences over every state entry; returns the
-// largest scaled error. The context's state is restored.
-double JacobianError(Term* term, EnergyContext* context, double h = 1e-6) {
-  const ResidualRecorder base = Record(term, *context);
-  EXPECT_GT(base.residuals.size(), 0u) << term->name();
-  const Eigen::VectorXd state = context->state;
-  double worst = 0.0;
-  for (int j = 0; j < context->layout.size(); ++j) {
-    Eigen::VectorXd shifted = state;
-    shifted[j] = state[j] + h;
-    context->SetState(shifted);
-    const ResidualRecorder plus = Record(term, *context);
-    shifted[j] = state[j] - h;
-    context->SetState(shifted);
-    const ResidualRecorder minus = Record(term, *context);
-    EXPECT_EQ(plus.residuals.size(), base.residuals.size());
-    EXPECT_EQ(minus.residuals.size(), base.residuals.size());
-    if (plus.residuals.size() != base.residuals.size() ||
-        minus.residuals.size() != base.residuals.size()) {
-      break;
-    }
-    for (size_t i = 0; i < base.residuals.size(); ++i) {
-      const double numeric = (plus.residuals[i] - minus.residuals[i]) / (2 * h);
-      const double analytic = base.rows[i][j];
-      const double error = std::abs(analytic - numeric) / (1.0 + std::abs(numeric));
-      if (error > worst) worst = error;
-      if (error > 1e-5) {
-        ADD_FAILURE() << term->name() << ": residual " << i << " state entry " << j
-                      << " analytic " << analytic << " numeric " << numeric;
-        context->SetState(state);
-        return worst;
-      }
-    }
-  }
-  context->SetState(state);
-  return worst;
+// The term's worst scaled Jacobian difference against central differences over every state
+// entry (CheckTermJacobian, which also holds Cost() to the residuals); a failed check fails the
+// test. The context's state is restored.
+double JacobianError(Term* term, EnergyContext* context) {
+  TermCheckOptions options;
+  options.tolerance = 1e-5;
+  TermCheckReport report;
+  const Status status = CheckTermJacobian(term, context, options, &report);
+  EXPECT_TRUE(status.ok()) << status.message();
+  return report.worst_error;
 }
 
 // A small two-camera scene (160 x 120): the observation renders the body at `observed_pose`
@@ -458,10 +433,9 @@ TEST(TemporalTermTest, ResidualUsesThePredictionOfTheCurrentStateAndJacobianMatc
   predictor_options.window = 6;
   PolynomialPredictor predictor(predictor_options);
   for (int k = 1; k < 6; ++k) {
-    ASSERT_TRUE(predictor
-                    .Add(scene.context.history.times[k],
-                         scene.context.history.states[k].head<36>())
-                    .ok());
+    ASSERT_TRUE(
+        predictor.Add(scene.context.history.times[k], scene.context.history.states[k].head<36>())
+            .ok());
   }
   ASSERT_TRUE(predictor.Add(1.0, state.head<36>()).ok());
   Eigen::VectorXd next;
@@ -483,10 +457,9 @@ TEST(TemporalTermTest, ResidualUsesThePredictionOfTheCurrentStateAndJacobianMatc
   EXPECT_LT(JacobianError(&outside, &scene.context), 1e-7);
   PolynomialPredictor history_only;  // quadratic over 5
   for (int k = 1; k < 6; ++k) {
-    ASSERT_TRUE(history_only
-                    .Add(scene.context.history.times[k],
-                         scene.context.history.states[k].head<36>())
-                    .ok());
+    ASSERT_TRUE(
+        history_only.Add(scene.context.history.times[k], scene.context.history.states[k].head<36>())
+            .ok());
   }
   ASSERT_TRUE(history_only.Predict(1.0 + 1.0 / 30.0, &next));
   const Eigen::VectorXd expected_outside =
@@ -520,8 +493,7 @@ TEST(CameraPriorTermTest, ResidualsAreScaledCorrectionsAndJacobianMatches) {
   const ResidualRecorder recorder = Record(&term, scene.context);
   ASSERT_EQ(recorder.residuals.size(), 6u);
   for (int k = 0; k < 6; ++k) {
-    EXPECT_NEAR(recorder.residuals[k], scene.context.state[36 + k] / (k < 3 ? 0.01 : 0.05),
-                1e-12);
+    EXPECT_NEAR(recorder.residuals[k], scene.context.state[36 + k] / (k < 3 ? 0.01 : 0.05), 1e-12);
   }
   EXPECT_LT(JacobianError(&term, &scene.context), 1e-7);
 }
@@ -551,11 +523,11 @@ TEST(TermRegistryTest, BuiltinsUserTermsAndErrors) {
   EXPECT_DOUBLE_EQ(terms[2]->weight(), 12.33);
 
   EXPECT_FALSE(RegisterBuiltinTerms(BuiltinTermOptions(), &registry).ok());  // taken
-  ASSERT_TRUE(registry
-                  .Register("pull", [](const TermConfig& config) {
-                    return std::make_unique<PullTerm>(config);
-                  })
-                  .ok());
+  ASSERT_TRUE(
+      registry
+          .Register("pull",
+                    [](const TermConfig& config) { return std::make_unique<PullTerm>(config); })
+          .ok());
   std::unique_ptr<Term> pull;
   ASSERT_TRUE(registry.Create({"pull", 3.0}, &pull).ok());
   EXPECT_DOUBLE_EQ(pull->weight(), 3.0);

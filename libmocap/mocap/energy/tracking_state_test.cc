@@ -6,8 +6,8 @@
 
 #include "mocap/body/skinning.h"
 #include "mocap/core/rotation.h"
-#include "mocap/energy/testing/energy_test_scene.h"
 #include "mocap/energy/term.h"
+#include "mocap/energy/testing/energy_test_scene.h"
 
 namespace mocap {
 namespace {
@@ -17,8 +17,7 @@ using energy_test::TwoCameras;
 
 Eigen::VectorXd RandomState(const StateLayout& layout, const Skeleton& skeleton,
                             std::mt19937* rng) {
-  Eigen::VectorXd state =
-      StateFromBodyPose(layout, energy_test::RandomPose(skeleton, 0.5, rng));
+  Eigen::VectorXd state = StateFromBodyPose(layout, energy_test::RandomPose(skeleton, 0.5, rng));
   std::uniform_real_distribution<double> uniform(-0.1, 0.1);
   for (int k = kNumBodyDofs; k < layout.size(); ++k) state[k] = uniform(*rng);
   return state;
@@ -46,9 +45,8 @@ TEST(TrackingStateTest, CorrectionMovesThePointAboutThePivot) {
   // The pivot moves by t only; other points rotate about it.
   EXPECT_LT((c * pivot - (pivot + Eigen::Vector3d(0.01, 0.02, 0.03))).norm(), 1e-12);
   const Eigen::Vector3d x(1.0, 0.5, 0.0);
-  const Eigen::Vector3d expected =
-      RotationFromVector(Eigen::Vector3d(0, 0.4, 0)) * (x - pivot) + pivot +
-      Eigen::Vector3d(0.01, 0.02, 0.03);
+  const Eigen::Vector3d expected = RotationFromVector(Eigen::Vector3d(0, 0.4, 0)) * (x - pivot) +
+                                   pivot + Eigen::Vector3d(0.01, 0.02, 0.03);
   EXPECT_LT((c * x - expected).norm(), 1e-12);
   EXPECT_TRUE(CameraCorrection(layout, state, 0, pivot).isApprox(Eigen::Isometry3d::Identity()));
 }

@@ -8,7 +8,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
-#include "mocap/calibration/absolute_orientation.h"
+#include "mocap/geometry/absolute_orientation.h"
 #include "mocap/io/file_util.h"
 
 namespace mocap {

@@ -6,6 +6,8 @@
 
 #include <glog/logging.h>
 
+#include "mocap/geometry/depth_normals.h"
+
 namespace mocap {
 
 bool PreprocessOptions::IsValid(std::string* error) const {
@@ -334,34 +336,20 @@ void Preprocessor::ComputeNormals(const FloatImage& depth, PreprocessedFrame* fr
     }
   }
 
-  // The neighbour at offset (dx, dy) * r if usable, else the centre itself.
-  auto usable = [&](int x, int y, int u, int v) {
-    if (u < 0 || v < 0 || u >= width || v >= height || !mask(u, v)) return false;
-    return std::abs(depth(u, v) - depth(x, y)) < jump * r;
-  };
   for (int y = 0; y < height; y += point_stride) {
     for (int x = 0; x < width; x += point_stride) {
       if (!mask(x, y)) continue;
-      const bool right = usable(x, y, x + r, y);
-      const bool left = usable(x, y, x - r, y);
-      const bool down = usable(x, y, x, y + r);
-      const bool up = usable(x, y, x, y - r);
-      if (!(right || left) || !(down || up)) {
+      // A neighbour is usable when it is foreground at a similar depth.
+      auto usable = [&](int u, int v) {
+        if (u < 0 || v < 0 || u >= width || v >= height || !mask(u, v)) return false;
+        return std::abs(depth(u, v) - depth(x, y)) < jump * r;
+      };
+      auto smoothed = [&](int u, int v) { return smoothed_(u, v); };
+      Eigen::Vector3f normal;
+      if (!NormalFromNeighbours(x, y, r, usable, smoothed, &normal)) {
         ++frame->num_without_normal;
         continue;
       }
-      const Eigen::Vector3f tangent_u = (right ? smoothed_(x + r, y) : smoothed_(x, y)) -
-                                        (left ? smoothed_(x - r, y) : smoothed_(x, y));
-      const Eigen::Vector3f tangent_v = (down ? smoothed_(x, y + r) : smoothed_(x, y)) -
-                                        (up ? smoothed_(x, y - r) : smoothed_(x, y));
-      // Image y runs down and x right, so v x u points towards the camera for a visible surface.
-      Eigen::Vector3f normal = tangent_v.cross(tangent_u);
-      const float norm = normal.norm();
-      if (!(norm > 1e-12f)) {
-        ++frame->num_without_normal;
-        continue;
-      }
-      normal /= norm;
       frame->points.push_back(PointAt(x, y, depth(x, y)));
       frame->point_normals.push_back(normal);
       frame->point_pixels.push_back(y * width + x);

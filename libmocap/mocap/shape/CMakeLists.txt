@@ -1,8 +1,8 @@
 mocap_add_module(NAME shape
-  SRCS still_frames.cc scan_cloud.cc kd_index.cc shape_fit.cc nonrigid_fit.cc rest_pose.cc scan.cc
+  SRCS still_frames.cc scan_cloud.cc shape_fit.cc nonrigid_fit.cc rest_pose.cc scan.cc
        turn_frames.cc
-  PUBLIC_LINK mocap_core mocap_io mocap_body mocap_preprocess
-  PRIVATE_LINK Ceres::ceres flann::flann_cpp PkgConfig::LZ4 glog::glog)
+  PUBLIC_LINK mocap_core mocap_geometry mocap_io mocap_body mocap_preprocess
+  PRIVATE_LINK Ceres::ceres glog::glog)
 
 mocap_add_test(MODULE shape NAME shape_fit_test SRCS shape_fit_test.cc LINK mocap_shape)
 mocap_add_test(MODULE shape NAME still_frames_test SRCS still_frames_test.cc LINK mocap_shape)

@@ -7,7 +7,7 @@
 #include <Eigen/SparseCholesky>
 
 #include "mocap/body/skinning.h"
-#include "mocap/shape/kd_index.h"
+#include "mocap/geometry/point_index.h"
 
 namespace mocap {
 

@@ -3,7 +3,7 @@
 #include <glog/logging.h>
 #include <Eigen/LU>
 
-#include "mocap/shape/kd_index.h"
+#include "mocap/geometry/point_index.h"
 
 namespace mocap {
 

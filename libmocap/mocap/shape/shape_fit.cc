@@ -10,7 +10,7 @@
 
 #include "mocap/body/skinning.h"
 #include "mocap/body/template_body.h"
-#include "mocap/shape/kd_index.h"
+#include "mocap/geometry/point_index.h"
 
 namespace mocap {
 namespace {

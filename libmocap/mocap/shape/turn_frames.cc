@@ -9,7 +9,7 @@
 
 #include "mocap/body/skinning.h"
 #include "mocap/io/sequence.h"
-#include "mocap/shape/kd_index.h"
+#include "mocap/geometry/point_index.h"
 #include "mocap/shape/rest_pose.h"
 
 namespace mocap {

@@ -16,7 +16,7 @@
 #include "mocap/body/template_body.h"
 #include "mocap/io/rig_io.h"
 #include "mocap/io/sequence.h"
-#include "mocap/shape/kd_index.h"
+#include "mocap/geometry/point_index.h"
 #include "mocap/shape/scan_cloud.h"
 #include "mocap/synth/simulator.h"
 #include "mocap/testing/testing.h"

@@ -1,6 +1,6 @@
 mocap_add_module(NAME synth
   SRCS kinect_noise.cc scene.cc simulator.cc part_training_data.cc
-  PUBLIC_LINK mocap_core mocap_io mocap_body mocap_render
+  PUBLIC_LINK mocap_core mocap_geometry mocap_io mocap_body mocap_render
   PRIVATE_LINK TBB::tbb)
 
 mocap_add_test(MODULE synth NAME kinect_noise_test SRCS kinect_noise_test.cc LINK mocap_synth)

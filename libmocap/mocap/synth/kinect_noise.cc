@@ -269,7 +269,6 @@ void KinectNoise::FindEdgeBand(const FloatImage& depth, const LabelImage* projec
   const int w = depth.width(), h = depth.height();
   if (edge_.width() != w || edge_.height() != h) {
     edge_.Resize(w, h);
-    band_row_.Resize(w, h);
     band_.Resize(w, h);
   }
   edge_.Fill(0);
@@ -289,37 +288,7 @@ void KinectNoise::FindEdgeBand(const FloatImage& depth, const LabelImage* projec
       if (y + 1 < h && differ(x, y, x, y + 1)) edge_(x, y) = edge_(x, y + 1) = 1;
     }
   }
-  // Square dilation by edge_band_px as two sliding-window passes (counts of edges in a window).
-  const int r = options_.edge_band_px;
-  for (int y = 0; y < h; ++y) {
-    const uint8_t* in = edge_.row(y);
-    uint8_t* out = band_row_.row(y);
-    int count = 0;
-    for (int x = 0; x < std::min(r, w); ++x) count += in[x];
-    for (int x = 0; x < w; ++x) {
-      if (x + r < w) count += in[x + r];
-      if (x - r - 1 >= 0) count -= in[x - r - 1];
-      out[x] = count > 0 ? 1 : 0;
-    }
-  }
-  // Vertical pass row by row (cache friendly): a running count of edge rows per column.
-  column_count_.assign(w, 0);
-  for (int y = 0; y < std::min(r, h); ++y) {
-    const uint8_t* in = band_row_.row(y);
-    for (int x = 0; x < w; ++x) column_count_[x] += in[x];
-  }
-  for (int y = 0; y < h; ++y) {
-    if (y + r < h) {
-      const uint8_t* in = band_row_.row(y + r);
-      for (int x = 0; x < w; ++x) column_count_[x] += in[x];
-    }
-    if (y - r - 1 >= 0) {
-      const uint8_t* in = band_row_.row(y - r - 1);
-      for (int x = 0; x < w; ++x) column_count_[x] -= in[x];
-    }
-    uint8_t* out = band_.row(y);
-    for (int x = 0; x < w; ++x) out[x] = column_count_[x] > 0 ? 1 : 0;
-  }
+  dilation_.Apply(edge_, options_.edge_band_px, &band_);
 }
 
 void KinectNoise::StampDiscs(double fraction, int max_radius, const LabelImage* mask,

@@ -27,6 +27,7 @@
 
 #include "mocap/core/camera.h"
 #include "mocap/core/image.h"
+#include "mocap/geometry/morphology.h"
 
 namespace mocap {
 
@@ -162,11 +163,10 @@ class KinectNoise {
   // theta^2 / (pi/2 - theta)^2 of the axial noise model over cos(theta) in [0, 1] (acos per
   // pixel is the slowest part otherwise).
   std::array<float, 1025> angular_table_;
-  LabelImage edge_;                // 1 on edge pixels
-  LabelImage band_row_;            // horizontal dilation of edge_
-  LabelImage band_;                // pixels within edge_band_px of an edge
-  std::vector<int> column_count_;  // edges per column in the vertical window
-  Image<Eigen::Vector3f> rays_;    // unit viewing ray per pixel, for the incidence angle
+  LabelImage edge_;  // 1 on edge pixels
+  LabelImage band_;  // pixels within edge_band_px of an edge
+  SquareDilation dilation_;
+  Image<Eigen::Vector3f> rays_;  // unit viewing ray per pixel, for the incidence angle
   CameraIntrinsics ray_intrinsics_;
   bool rays_ready_ = false;
 };

@@ -239,32 +239,8 @@ void Tracker::ApplyBackgrounds() {
     }
     if (farthest > 0.0f) {
       const float limit = farthest + static_cast<float>(options_.background_clear_depth_m);
-      // Dilation by a square window: rows first, then columns (two passes of a 1-D max).
-      LabelImage rows(width, height, 0), mask(width, height, 0);
-      for (int y = 0; y < height; ++y) {
-        int last = -1000000;
-        for (int x = 0; x < width; ++x) {
-          if (check_maps_.silhouette(x, y)) last = x;
-          if (x - last <= radius) rows(x, y) = 1;
-        }
-        last = 1000000;
-        for (int x = width - 1; x >= 0; --x) {
-          if (check_maps_.silhouette(x, y)) last = x;
-          if (last - x <= radius) rows(x, y) = 1;
-        }
-      }
-      for (int x = 0; x < width; ++x) {
-        int last = -1000000;
-        for (int y = 0; y < height; ++y) {
-          if (rows(x, y)) last = y;
-          if (y - last <= radius) mask(x, y) = 1;
-        }
-        last = 1000000;
-        for (int y = height - 1; y >= 0; --y) {
-          if (rows(x, y)) last = y;
-          if (last - y <= radius) mask(x, y) = 1;
-        }
-      }
+      dilation_.Apply(check_maps_.silhouette, radius, &clear_mask_);
+      const LabelImage& mask = clear_mask_;
       for (int y = 0; y < height; ++y) {
         for (int x = 0; x < width; ++x) {
           if (mask(x, y) && background(x, y) > 0.0f && background(x, y) < limit) {

@@ -19,6 +19,7 @@
 #include "mocap/energy/polynomial_predictor.h"
 #include "mocap/energy/solver.h"
 #include "mocap/energy/term.h"
+#include "mocap/geometry/morphology.h"
 #include "mocap/preprocess/background_model.h"
 #include "mocap/preprocess/capture_cylinder.h"
 #include "mocap/preprocess/preprocessor.h"
@@ -208,6 +209,8 @@ class Tracker {
   int frames_since_detection_ = 1 << 30;
 
   std::vector<FloatImage> backgrounds_;  // as set; empty = none
+  SquareDilation dilation_;              // of the initial silhouette, clearing the background
+  LabelImage clear_mask_;
   bool backgrounds_pending_ = false;
   Eigen::VectorXd start_state_;  // after Initialise: the first frame's starting state
   std::vector<int> site_of_joint_;

@@ -1,4 +1,4 @@
-#include "mocap/calibration/absolute_orientation.h"
+#include "mocap/geometry/absolute_orientation.h"
 
 #include <cmath>
 #include <random>

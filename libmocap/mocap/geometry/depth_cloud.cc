@@ -1,8 +1,10 @@
-#include "mocap/calibration/depth_cloud.h"
+#include "mocap/geometry/depth_cloud.h"
 
 #include <cmath>
 #include <string>
 #include <vector>
+
+#include "mocap/geometry/depth_normals.h"
 
 namespace mocap {
 
@@ -53,23 +55,16 @@ Status DepthCloud(const FloatImage& depth_m, const CameraIntrinsics& intrinsics,
     for (int x = 0; x < width; x += options.stride) {
       if (!valid(x, y)) continue;
       const float z = depth_m(x, y);
-      // Central differences where both sides are on the same surface, else one-sided.
-      auto neighbour = [&](int u, int v, Eigen::Vector3d* point) {
-        if (!valid(u, v) || std::abs(depth_m(u, v) - z) > max_jump) return false;
-        *point = intrinsics.Unproject(Eigen::Vector2d(u, v), depth_m(u, v));
-        return true;
+      // Neighbours on the same surface: within max_jump in depth.
+      auto usable = [&](int u, int v) {
+        return valid(u, v) && std::abs(depth_m(u, v) - z) <= max_jump;
       };
-      const Eigen::Vector3d centre = intrinsics.Unproject(Eigen::Vector2d(x, y), z);
-      Eigen::Vector3d right, left, down, up;
-      const bool has_right = neighbour(x + r, y, &right), has_left = neighbour(x - r, y, &left);
-      const bool has_down = neighbour(x, y + r, &down), has_up = neighbour(x, y - r, &up);
-      if (!(has_right || has_left) || !(has_down || has_up)) continue;
-      const Eigen::Vector3d du = (has_right ? right : centre) - (has_left ? left : centre);
-      const Eigen::Vector3d dv = (has_down ? down : centre) - (has_up ? up : centre);
-      Eigen::Vector3d normal = du.cross(dv);
-      const double length = normal.norm();
-      if (!(length > 0)) continue;
-      normal /= length;
+      auto point = [&](int u, int v) {
+        return intrinsics.Unproject(Eigen::Vector2d(u, v), depth_m(u, v));
+      };
+      Eigen::Vector3d normal;
+      if (!NormalFromNeighbours(x, y, r, usable, point, &normal)) continue;
+      const Eigen::Vector3d centre = point(x, y);
       if (normal.dot(centre) > 0) normal = -normal;  // towards the camera
       p.push_back(centre);
       n.push_back(normal);

@@ -1,4 +1,4 @@
-#include "mocap/calibration/depth_cloud.h"
+#include "mocap/geometry/depth_cloud.h"
 
 #include <cmath>
 
@@ -32,7 +32,7 @@ FloatImage PlaneDepth(const CameraIntrinsics& k, const Eigen::Vector3d& n, doubl
 TEST(DepthCloudTest, PointsLieOnAPlaneWithItsNormalFacingTheCamera) {
   const CameraIntrinsics k = SmallCamera();
   const Eigen::Vector3d n = Eigen::Vector3d(0.3, -0.2, -1.0).normalized();  // faces the camera
-  const double d = -2.0;                                                  // plane 2 m away
+  const double d = -2.0;                                                    // plane 2 m away
   const FloatImage depth = PlaneDepth(k, n, d);
   DepthCloudOptions options;
   Eigen::Matrix3Xd points, normals;
