@@ -10,6 +10,7 @@
 
 #include "app_util.h"
 #include "mocap/body/body_io.h"
+#include "mocap/body/body_shape.h"
 #include "mocap/body/makehuman_import.h"
 #include "mocap/body/mesh_check.h"
 
@@ -70,6 +71,12 @@ int main(int argc, char** argv) {
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
 
+  // A malformed --shape is bad usage, found before a body is built.
+  for (const std::string* shape : {&export_shape, &info_shape}) {
+    BodyShape parsed;
+    const Status status = shape->empty() ? Status::Ok() : BodyShape::Parse(*shape, &parsed);
+    if (!status.ok()) return ReportUsageError(tool, status.WithContext("--shape"));
+  }
   BodyModel body;
   if (export_cmd->parsed()) {
     Status status = LoadBody(export_spec, export_shape, &body);

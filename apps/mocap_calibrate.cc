@@ -15,11 +15,11 @@
 #include "app_util.h"
 #include "mocap/body/body_io.h"
 #include "mocap/calibration/camera_joints.h"
-#include "mocap/geometry/depth_cloud.h"
 #include "mocap/calibration/rig_calibration.h"
 #include "mocap/detection/part_forest.h"
 #include "mocap/detection/pose_detector.h"
 #include "mocap/detection/shipped_forest.h"
+#include "mocap/geometry/depth_cloud.h"
 #include "mocap/io/file_util.h"
 #include "mocap/io/image_io.h"
 #include "mocap/io/motion_csv.h"
@@ -97,7 +97,7 @@ Status WriteCheckPicture(const SequenceReader& reader, const CameraRig& rig, int
       }
     }
   }
-  return WriteColorPng(path, image);
+  return ReplaceColorPng(path, image);
 }
 
 int Run(int argc, char** argv) {
@@ -135,6 +135,21 @@ int Run(int argc, char** argv) {
     std::cerr << kTool << ": --frames " << frames_text << ": expected A:B with A < B\n";
     return kExitBadUsage;
   }
+  // --joints CAMERA=FILE,...: the form is usage; which cameras exist is the rig's to say.
+  for (size_t start = 0; !joints_text.empty() && start <= joints_text.size();) {
+    const size_t comma = std::min(joints_text.find(',', start), joints_text.size());
+    const std::string item = joints_text.substr(start, comma - start);
+    const size_t equals = item.find('=');
+    if (equals == std::string::npos || equals == 0 || equals + 1 == item.size()) {
+      return ReportUsageError(kTool,
+                              Status::Error("--joints " + item + ": expected CAMERA=FILE.csv"));
+    }
+    start = comma + 1;
+  }
+  // The outputs first: a foreign --out or --check file is refused before any work.
+  Status status = CheckOutput(out, RigFileKind(kTool));
+  if (status.ok() && !check_path.empty()) status = CheckOutput(check_path, PngFileKind());
+  if (!status.ok()) return ReportStatus(kTool, status);
   SequenceReaderOptions reader_options;
   reader_options.require_extrinsics = false;
   reader_options.default_intrinsics = true;  // with a warning (rig_io.h)
@@ -143,7 +158,7 @@ int Run(int argc, char** argv) {
   source_options.end_frame = options.end_frame;
   source_options.read_color = false;
   SequenceFrameSource source;
-  Status status = source.Open(seq, source_options, reader_options);
+  status = source.Open(seq, source_options, reader_options);
   if (!status.ok()) return ReportStatus(kTool, status);
   const SequenceReader& reader = source.reader();
   const CameraRig& rig = reader.rig();
@@ -240,7 +255,7 @@ int Run(int argc, char** argv) {
     if (!status.ok()) return ReportStatus(kTool, status);
     std::cout << "check picture: " << check_path << "\n";
   }
-  status = WriteRig(out, calibrated);
+  status = ReplaceRigFile(out, calibrated, kTool);
   if (!status.ok()) return ReportStatus(kTool, status);
   std::cout << "wrote " << out << "\n";
   return kExitOk;

@@ -8,6 +8,7 @@
 #include "app_util.h"
 #include "mocap/eval/evaluate.h"
 #include "mocap/io/file_util.h"
+#include "mocap/io/image_io.h"
 
 int main(int argc, char** argv) {
   using namespace mocap;
@@ -37,6 +38,10 @@ int main(int argc, char** argv) {
     return kExitBadUsage;
   }
   options.allow_other_sequence = allow_other;
+  // The outputs first: nothing is read while a foreign --json or --chart file is in the way.
+  Status checked = json_path.empty() ? Status::Ok() : CheckOutput(json_path, EvalJsonKind());
+  if (checked.ok() && !chart_path.empty()) checked = CheckOutput(chart_path, PngFileKind());
+  if (!checked.ok()) return ReportStatus(tool, checked);
   EvalReport report;
   const Status status = EvaluateRun(result_dir, truth, options, &report);
   if (!status.ok()) return ReportStatus(tool, status);
@@ -44,7 +49,7 @@ int main(int argc, char** argv) {
     std::cerr << tool << ": warning: " << warning << "\n";
   std::cout << FormatEvalTable(report);
   if (!json_path.empty()) {
-    const Status written = WriteFileAtomically(json_path, EvalReportToJson(report));
+    const Status written = WriteEvalJson(json_path, report);
     if (!written.ok()) return ReportStatus(tool, written);
   }
   if (!chart_path.empty()) {

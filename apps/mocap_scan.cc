@@ -31,6 +31,7 @@ Status WritePoseFiles(const BodyModel& body, const ScanSummary& summary, double 
     PoseTrack track;
     for (const Dof& dof : body.skeleton.dofs()) track.column_names.push_back(dof.name);
     track.AddFrame(frame, time, Eigen::VectorXd(summary.pose));
+    MOCAP_RETURN_IF_ERROR(CheckOutput(pose_path, PosesCsvKind()));
     MOCAP_RETURN_IF_ERROR(WritePosesCsv(pose_path, track));
   }
   if (!joints_path.empty()) {
@@ -43,22 +44,20 @@ Status WritePoseFiles(const BodyModel& body, const ScanSummary& summary, double 
       positions.push_back(posed.SitePosition(site));
     }
     joints.AddFrame(frame, time, positions);
+    MOCAP_RETURN_IF_ERROR(CheckOutput(joints_path, JointsCsvKind()));
     MOCAP_RETURN_IF_ERROR(WriteJointsCsv(joints_path, joints));
   }
   return Status::Ok();
 }
 
-// The checks WriteBodyFolder makes before replacing a folder, made before the scan's work: `out`
-// is absent, an empty folder or a body folder.
-Status CheckOutputFolder(const std::string& out) {
-  namespace fs = std::filesystem;
-  std::error_code error;
-  if (!fs::exists(out, error)) return Status::Ok();
-  if (!fs::is_directory(out, error)) return Status::Error(out + ": exists and is not a folder");
-  if (fs::is_empty(out, error) || fs::exists(fs::path(out) / kSkeletonFileName, error)) {
-    return Status::Ok();
-  }
-  return Status::Error(out + ": exists and is not a body folder; refusing to overwrite it");
+// Every output is checked before the scan's work: a foreign folder or file is refused.
+Status CheckOutputs(const std::string& out, const std::string& pose_path,
+                    const std::string& joints_path, const std::string& cloud_path) {
+  MOCAP_RETURN_IF_ERROR(CheckOutput(out, BodyFolderKind()));
+  if (!pose_path.empty()) MOCAP_RETURN_IF_ERROR(CheckOutput(pose_path, PosesCsvKind()));
+  if (!joints_path.empty()) MOCAP_RETURN_IF_ERROR(CheckOutput(joints_path, JointsCsvKind()));
+  if (!cloud_path.empty()) MOCAP_RETURN_IF_ERROR(CheckOutput(cloud_path, PlyFileKind()));
+  return Status::Ok();
 }
 
 int Run(int argc, char** argv) {
@@ -96,10 +95,10 @@ int Run(int argc, char** argv) {
     options.use_range = true;
   }
 
-  SequenceReader reader;
-  Status status = reader.Open(seq);
+  Status status = CheckOutputs(out, pose_path, joints_path, cloud_path);
   if (!status.ok()) return ReportStatus(kTool, status);
-  status = CheckOutputFolder(out);
+  SequenceReader reader;
+  status = reader.Open(seq);
   if (!status.ok()) return ReportStatus(kTool, status);
   BodyModel body;
   ScanSummary summary;
@@ -111,7 +110,8 @@ int Run(int argc, char** argv) {
   status = WritePoseFiles(body, summary, reader.rig().fps, pose_path, joints_path);
   if (!status.ok()) return ReportStatus(kTool, status);
   if (!cloud_path.empty()) {
-    status = WritePlyMesh(cloud_path, cloud.points, Eigen::Matrix3Xi(3, 0));
+    status = CheckOutput(cloud_path, PlyFileKind());
+    if (status.ok()) status = WritePlyMesh(cloud_path, cloud.points, Eigen::Matrix3Xi(3, 0));
     if (!status.ok()) return ReportStatus(kTool, status);
   }
   std::cout << summary.Text();

@@ -1,6 +1,7 @@
 // mocap-synth: a synthetic sequence of a body moving in front of simulated Kinect v1 sensors
 // (DESIGN.md §7, §8; docs/simulator.md).
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
                                     rig_spec = "builtin:two-kinect";
   std::string noise = "kinect-v1";
   SimulatorOptions options;
-  bool interference = false, center = false, camera_joints = false;
+  bool interference = false, center = false;
   std::vector<std::string> absent_texts, dark_texts;
   app.add_option("--motion", motion_spec, "FILE.bvh, a poses .csv, or builtin:NAME")->required();
   app.add_option("--out", out_dir, "output sequence folder")->required();
@@ -41,7 +42,10 @@ int main(int argc, char** argv) {
   app.add_option("--noise", noise, "sensor model")
       ->check(CLI::IsMember({"kinect-v1", "none"}))
       ->capture_default_str();
-  app.add_option("--seed", options.seed, "random seed")->capture_default_str();
+  int64_t seed = static_cast<int64_t>(options.seed);
+  app.add_option("--seed", seed, "random seed (>= 0)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_flag("--interference", interference,
                "add the mutual interference of the sensors (extra dropouts, kinect-v1 only)");
   app.add_flag("--center", center,
@@ -51,7 +55,7 @@ int main(int argc, char** argv) {
                  "output frames A:B in which the person is out of view (repeatable)");
   app.add_option("--dark", dark_texts,
                  "CAMERA=A:B: that camera delivers empty frames A <= frame < B (repeatable)");
-  app.add_flag("--camera-joints", camera_joints,
+  app.add_flag("--camera-joints", options.camera_joints,
                "also write truth/joints_<camera>.csv: the truth joints in each camera's frame "
                "(what a per-camera skeleton tracker reports; input of mocap-calibrate --joints)");
   app.add_option("--threads", options.threads, "worker threads (0 = all cores)")
@@ -59,6 +63,7 @@ int main(int argc, char** argv) {
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
   ParseSensorNoise(noise, &options.noise);
+  options.seed = static_cast<uint64_t>(seed);
   for (const std::string& text : absent_texts) {
     SimulatorOptions::FrameRange range;
     if (!ParseFrameRange(text, &range.begin, &range.end).ok() || range.end < 0) {
@@ -70,8 +75,10 @@ int main(int argc, char** argv) {
   if (interference) options.kinect.interference_fraction = 0.03;
 
   // The cheap checks first: building the template body takes seconds.
+  Status status = CheckOutput(out_dir, SimulatedSequenceKind());
+  if (!status.ok()) return ReportStatus(tool, status);
   CameraRig rig;
-  Status status = ParseRigSpec(rig_spec, &rig);
+  status = ParseRigSpec(rig_spec, &rig);
   if (!status.ok()) return ReportStatus(tool, status);
   for (const std::string& text : dark_texts) {
     const size_t equals = text.find('=');
@@ -94,7 +101,7 @@ int main(int argc, char** argv) {
   if (subject == "builtin:default") {
     BodyShape body_shape;
     status = BodyShape::Parse(shape, &body_shape);
-    if (!status.ok()) return ReportStatus(tool, status.WithContext("--shape"));
+    if (!status.ok()) return ReportUsageError(tool, status.WithContext("--shape"));
   }
   BodyModel body;
   status = LoadBody(subject, shape, &body);
@@ -105,11 +112,11 @@ int main(int argc, char** argv) {
   if (center) {
     // The motion frames the output covers (at the motion's own rate).
     const double rig_fps = rig.fps > 0 ? rig.fps : 30.0;
-    const int end = options.frames > 0
-                        ? options.start +
-                              static_cast<int>(std::ceil((options.frames - 1) * motion.fps /
-                                                         rig_fps)) + 1
-                        : motion.num_frames();
+    const int end =
+        options.frames > 0
+            ? options.start +
+                  static_cast<int>(std::ceil((options.frames - 1) * motion.fps / rig_fps)) + 1
+            : motion.num_frames();
     CenterMotionHorizontally(options.start, end, &motion);
   }
 
@@ -120,18 +127,6 @@ int main(int argc, char** argv) {
   };
   status = SimulateSequence(body, motion, rig, options, out_dir);
   progress.reset();
-  if (!status.ok() || !camera_joints) return ReportStatus(tool, status);
-  const std::string truth_dir = JoinPath(out_dir, "truth");
-  JointTrack truth;
-  status = ReadJointsCsv(JoinPath(truth_dir, "joints.csv"), &truth);
   if (!status.ok()) return ReportStatus(tool, status);
-  for (const RigCamera& camera : rig.cameras) {
-    JointTrack seen = truth;
-    for (auto& positions : seen.positions) {
-      for (Eigen::Vector3d& p : positions) p = camera.camera.camera_from_world() * p;
-    }
-    status = WriteJointsCsv(JoinPath(truth_dir, "joints_" + camera.camera.name + ".csv"), seen);
-    if (!status.ok()) return ReportStatus(tool, status);
-  }
   return kExitOk;
 }

@@ -75,9 +75,8 @@ int main(int argc, char** argv) {
   Status status = forest_options.Validate();
   if (!status.ok()) return ReportStatus(tool, status);
   // Fail now rather than after the training.
-  const std::filesystem::path out_folder = std::filesystem::path(out).parent_path();
-  if (!out_folder.empty() && !std::filesystem::is_directory(out_folder))
-    return ReportStatus(tool, Status::Error(out + ": no such folder " + out_folder.string()));
+  const Status output = CheckOutput(out, PartForestFileKind());  // before hours of training
+  if (!output.ok()) return ReportStatus(tool, output);
   std::unique_ptr<tbb::global_control> parallelism;
   if (threads > 0)
     parallelism = std::make_unique<tbb::global_control>(
@@ -126,7 +125,8 @@ int main(int argc, char** argv) {
   for (int t = 0; t < forest.num_trees(); ++t)
     std::printf("tree %d: %zu nodes, %d leaves, depth %d\n", t, forest.tree(t).nodes.size(),
                 forest.tree(t).num_leaves(), forest.tree(t).Depth());
-  status = forest.Write(out);
+  status = CheckOutput(out, PartForestFileKind());
+  if (status.ok()) status = forest.Write(out);
   if (!status.ok()) return ReportStatus(tool, status);
 
   // Held-out images: indices far from the training ones (image i depends only on seed and i).

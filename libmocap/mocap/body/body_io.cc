@@ -1,9 +1,5 @@
 #include "mocap/body/body_io.h"
 
-#include <fcntl.h>   // AT_FDCWD
-#include <stdio.h>   // renameat2
-#include <unistd.h>  // getpid
-
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -102,7 +98,8 @@ bool DofTypeFromName(const std::string& name, DofType* type) {
 
 Status SkeletonYaml(const Skeleton& skeleton, std::string* text) {
   std::ostringstream out;
-  out << "# libmocap body skeleton (docs/body_model.md): metres and radians, rest pose in the\n"
+  out << kSkeletonMarker
+      << " (docs/body_model.md): metres and radians, rest pose in the\n"
          "# skeleton frame (+Y up, the subject faces +Z, its left is +X).\n";
   out << "format: " << kFormatName << "\n";
   out << "version: " << kBodyFolderVersion << "\n";
@@ -861,81 +858,11 @@ Status ParsePly(const std::string& path, const std::string& data, Eigen::Matrix3
 // ---------------------------------------------------------------------------------------------
 // Folders
 
-// The absolute, normalised form of a folder path without a trailing slash.
-fs::path NormalisedFolder(const std::string& dir) {
-  std::error_code ignored;
-  fs::path path = fs::absolute(fs::path(dir), ignored).lexically_normal();
-  if (path.filename().empty() && path.has_parent_path()) path = path.parent_path();
-  return path;
-}
-
-bool IsBodyFileName(const std::string& name) {
-  return name == kSkeletonFileName || name == kMeshFileName || name == kSkinningFileName ||
-         name == kConfidenceFileName;
-}
-
-// Ok when `dir` may be replaced: absent, an empty folder, or a body folder.
-Status CheckReplaceable(const fs::path& dir, const std::string& name_for_messages, bool* exists) {
-  std::error_code error;
-  const fs::file_status status = fs::symlink_status(dir, error);
-  *exists = fs::exists(status);
-  if (!*exists) return Status::Ok();
-  if (fs::is_symlink(status)) {
-    return Status::Error(name_for_messages + ": is a symbolic link; refusing to replace it");
-  }
-  if (!fs::is_directory(status))
-    return Status::Error(name_for_messages + ": exists and is not a folder");
-  bool has_skeleton = false, empty = true;
-  for (fs::directory_iterator it(dir, error), end; !error && it != end; it.increment(error)) {
-    empty = false;
-    const std::string name = it->path().filename().string();
-    if (!IsBodyFileName(name)) {
-      return Status::Error(name_for_messages + ": exists and is not a body folder (it holds '" +
-                           name + "'); refusing to overwrite it");
-    }
-    if (name == kSkeletonFileName) has_skeleton = true;
-  }
-  if (error) return Status::Error(name_for_messages + ": cannot list (" + error.message() + ")");
-  if (!empty && !has_skeleton) {
-    return Status::Error(name_for_messages + ": exists and is not a body folder (no " +
-                         kSkeletonFileName + "); refusing to overwrite it");
-  }
-  return Status::Ok();
-}
-
-// Puts the finished temporary folder in place of `dir`, which is absent, empty or a body folder.
-Status MoveIntoPlace(const fs::path& temporary, const fs::path& dir, bool exists) {
-  std::error_code error;
-  if (!exists) {
-    fs::rename(temporary, dir, error);
-    if (!error) return Status::Ok();
-    return Status::Error(dir.string() + ": cannot move the new body folder into place (" +
-                         error.message() + ")");
-  }
-  // Swap the two folders in one step where the file system allows it; then `temporary` holds
-  // the old body and is removed.
-  if (renameat2(AT_FDCWD, temporary.c_str(), AT_FDCWD, dir.c_str(), RENAME_EXCHANGE) != 0) {
-    // Fallback: move the old folder aside first, so `dir` is briefly absent but never partial.
-    fs::path old = temporary;
-    old += ".old";
-    fs::rename(dir, old, error);
-    if (error) {
-      return Status::Error(dir.string() + ": cannot replace (" + error.message() + ")");
-    }
-    fs::rename(temporary, dir, error);
-    if (error) {
-      std::error_code ignored;
-      fs::rename(old, dir, ignored);  // put the old body back
-      return Status::Error(dir.string() + ": cannot replace (" + error.message() + ")");
-    }
-    fs::remove_all(old, error);
-    return Status::Ok();
-  }
-  fs::remove_all(temporary, error);
-  return Status::Ok();
-}
-
 }  // namespace
+
+OutputKind PlyFileKind() {
+  return FileKindByPrefix("PLY file", "ply\nformat binary_little_endian 1.0\ncomment libmocap");
+}
 
 Status WritePlyMesh(const std::string& path, const Eigen::Matrix3Xd& vertices,
                     const Eigen::Matrix3Xi& triangles) {
@@ -989,51 +916,43 @@ Status ReadPlyMesh(const std::string& path, Eigen::Matrix3Xd* vertices,
   return ParsePly(path, data, vertices, triangles);
 }
 
+OutputKind BodyFolderKind() {
+  OutputKind kind;
+  kind.description = "body folder";
+  kind.is_ours = [](const std::string& dir) {
+    return CheckOwnedFolder(
+        dir, "libmocap", {kSkeletonFileName, kMeshFileName, kSkinningFileName, kConfidenceFileName},
+        [](const std::string& folder) {
+          std::string text;
+          if (ReadFile(JoinPath(folder, kSkeletonFileName), &text).ok() &&
+              text.rfind(kSkeletonMarker, 0) == 0) {
+            return Status::Ok();
+          }
+          return Status::Error(folder + ": not a body folder of ours (its " +
+                               std::string(kSkeletonFileName) +
+                               " was not written by libmocap); refusing to replace it");
+        });
+  };
+  return kind;
+}
+
 Status WriteBodyFolder(const std::string& dir, const BodyModel& body) {
   if (dir.empty()) return Status::Error("no body folder name given");
-  const fs::path target = NormalisedFolder(dir);
   MOCAP_RETURN_IF_ERROR(body.Validate().WithContext("cannot write " + dir));
   std::string skeleton_text;
   MOCAP_RETURN_IF_ERROR(SkeletonYaml(body.skeleton, &skeleton_text).WithContext(dir));
-  bool exists = false;
-  MOCAP_RETURN_IF_ERROR(CheckReplaceable(target, dir, &exists));
-  if (!target.has_parent_path() || target.filename().empty()) {
-    return Status::Error(dir + ": not a usable folder name");
-  }
-  MOCAP_RETURN_IF_ERROR(EnsureDirectory(target.parent_path().string()));
-
-  // A hidden sibling, so the final rename stays within one file system. create_directory (not
-  // mkdtemp) so that the folder gets the usual permissions under the umask.
-  fs::path temporary;
-  for (int attempt = 0;; ++attempt) {
-    temporary = target.parent_path() / ("." + target.filename().string() + ".tmp" +
-                                        std::to_string(getpid()) + "_" + std::to_string(attempt));
-    std::error_code error;
-    if (fs::create_directory(temporary, error)) break;
-    if (error || attempt >= 1000) {
-      return Status::Error(target.string() + ": cannot create a temporary folder beside it (" +
-                           (error ? error.message() : std::string("all names taken")) + ")");
-    }
-  }
-  auto write_all = [&]() -> Status {
+  return ReplaceFolderAtomically(dir, BodyFolderKind(), [&](const std::string& folder) -> Status {
+    MOCAP_RETURN_IF_ERROR(WriteFileAtomically(JoinPath(folder, kSkeletonFileName), skeleton_text));
     MOCAP_RETURN_IF_ERROR(
-        WriteFileAtomically((temporary / kSkeletonFileName).string(), skeleton_text));
+        WritePlyMesh(JoinPath(folder, kMeshFileName), body.rest_vertices, body.triangles));
     MOCAP_RETURN_IF_ERROR(
-        WritePlyMesh((temporary / kMeshFileName).string(), body.rest_vertices, body.triangles));
-    MOCAP_RETURN_IF_ERROR(
-        WriteFileAtomically((temporary / kSkinningFileName).string(), SkinningCsv(body)));
+        WriteFileAtomically(JoinPath(folder, kSkinningFileName), SkinningCsv(body)));
     if (!body.confidence.empty()) {
-      MOCAP_RETURN_IF_ERROR(WriteFileAtomically((temporary / kConfidenceFileName).string(),
+      MOCAP_RETURN_IF_ERROR(WriteFileAtomically(JoinPath(folder, kConfidenceFileName),
                                                 ConfidenceCsv(body.confidence)));
     }
-    return MoveIntoPlace(temporary, target, exists);
-  };
-  const Status status = write_all();
-  if (!status.ok()) {
-    std::error_code ignored;
-    fs::remove_all(temporary, ignored);
-  }
-  return status;
+    return Status::Ok();
+  });
 }
 
 Status ReadBodyFolder(const std::string& dir, BodyModel* body) {

@@ -18,6 +18,7 @@
 
 #include "mocap/body/body_model.h"
 #include "mocap/core/status.h"
+#include "mocap/io/atomic_output.h"
 
 namespace mocap {
 
@@ -29,11 +30,17 @@ constexpr const char* kConfidenceFileName = "confidence.csv";  // optional
 // The skeleton.yaml format version this build writes and reads.
 constexpr int kBodyFolderVersion = 1;
 
+// The first characters of every skeleton.yaml we write: the marker of a body folder of ours.
+constexpr const char* kSkeletonMarker = "# libmocap body skeleton";
+
+// Body folders: an existing one is replaceable when it is empty, or holds nothing but the body
+// files and a skeleton.yaml that starts with kSkeletonMarker (atomic_output.h).
+OutputKind BodyFolderKind();
+
 // Writes the body (which must pass BodyModel::Validate) as a folder. The files are written into a
-// temporary folder beside `dir` that then replaces `dir` in one rename, so `dir` is never left
-// half-written. Missing parent folders are created. An existing `dir` is replaced only when it is
-// empty or a body folder (it holds skeleton.yaml and nothing but the body files); anything else
-// is refused.
+// temporary folder beside `dir` that then replaces `dir` in one exchange, so `dir` is never left
+// half-written (ReplaceFolderAtomically). Missing parent folders are created. An existing `dir`
+// is replaced only when BodyFolderKind accepts it; anything else is refused.
 Status WriteBodyFolder(const std::string& dir, const BodyModel& body);
 
 // Reads and checks a body folder: every file present and well formed, known part names, finite
@@ -53,6 +60,8 @@ Status LoadBody(const std::string& spec, const std::string& shape_text, BodyMode
 // binary little- or big-endian) whose vertex element has x, y, z and whose face element holds
 // triangles in a vertex_indices (or vertex_index) list; other elements and properties are
 // skipped. Vertices and triangles come back in file order (nothing is merged or reordered).
+// PLY files of ours (WritePlyMesh's header): what a tool may replace.
+OutputKind PlyFileKind();
 Status WritePlyMesh(const std::string& path, const Eigen::Matrix3Xd& vertices,
                     const Eigen::Matrix3Xi& triangles);
 Status ReadPlyMesh(const std::string& path, Eigen::Matrix3Xd* vertices,

@@ -265,7 +265,7 @@ TEST(BodyIoTest, RefusesToOverwriteOtherFolders) {
   Spit(dir + "/holiday.jpg", "precious");
   Status status = WriteBodyFolder(dir, SmallBody());
   ASSERT_FALSE(status.ok());
-  EXPECT_NE(status.message().find("not a body folder"), std::string::npos) << status.message();
+  EXPECT_NE(status.message().find("holiday.jpg"), std::string::npos) << status.message();
   EXPECT_EQ(Slurp(dir + "/holiday.jpg"), "precious");
 
   // A body folder with a stranger in it is not overwritten either.

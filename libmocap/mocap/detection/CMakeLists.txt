@@ -1,7 +1,7 @@
 mocap_add_module(NAME detection
   SRCS part_forest.cc joint_proposals.cc pose_initializer.cc pose_detector.cc shipped_forest.cc
-  PUBLIC_LINK mocap_core mocap_body
-  PRIVATE_LINK mocap_io mocap_render TBB::tbb Ceres::ceres)
+  PUBLIC_LINK mocap_core mocap_io mocap_body
+  PRIVATE_LINK mocap_render TBB::tbb Ceres::ceres)
 # FindShippedForest: the installed copy (apps/CMakeLists.txt installs it) and the source tree's.
 set_source_files_properties(shipped_forest.cc PROPERTIES COMPILE_DEFINITIONS
   "MOCAP_INSTALL_DATA_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/mocap\";MOCAP_SOURCE_DATA_DIR=\"${PROJECT_SOURCE_DIR}/data\"")

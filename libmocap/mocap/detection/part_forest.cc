@@ -348,6 +348,10 @@ std::string PartForest::Serialize() const {
   return std::move(w.bytes());
 }
 
+OutputKind PartForestFileKind() {
+  return FileKindByPrefix("part forest file", std::string(kMagic, sizeof(kMagic)));
+}
+
 Status PartForest::Write(const std::string& path) const {
   CHECK(!trees_.empty());
   return WriteFileAtomically(path, Serialize());

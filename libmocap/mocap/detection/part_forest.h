@@ -21,6 +21,7 @@
 #include "mocap/body/skeleton.h"
 #include "mocap/core/image.h"
 #include "mocap/core/status.h"
+#include "mocap/io/atomic_output.h"
 
 namespace mocap {
 
@@ -82,6 +83,10 @@ using PartProbabilityImage = Image<std::array<float, kNumParts>>;
 // <= 0 read background_depth). The pixel itself must be foreground with depth > 0.
 float PartFeature(const FloatImage& depth, const LabelImage& foreground, int x, int y,
                   const PartForestNode& feature, float background_depth);
+
+// Forest files of ours (they start with the MOCAPRDF magic): what mocap-train-detector may
+// replace (atomic_output.h).
+OutputKind PartForestFileKind();
 
 class PartForest {
  public:

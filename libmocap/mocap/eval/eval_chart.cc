@@ -11,6 +11,7 @@
 
 #include "mocap/eval/evaluate.h"
 #include "mocap/io/file_util.h"
+#include "mocap/io/image_io.h"
 
 namespace mocap {
 
@@ -131,9 +132,12 @@ Status WriteErrorChart(const EvalReport& report, const std::string& png_path) {
     x += 40 + cv::getTextSize(legend[i], cv::FONT_HERSHEY_SIMPLEX, 0.5, 1, &baseline).width;
   }
 
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", image, png)) return Status::Error(png_path + ": PNG encoding failed");
-  return WriteFileAtomically(png_path, std::string(png.begin(), png.end()));
+  ColorImage picture(image.cols, image.rows);
+  for (int y = 0; y < image.rows; ++y) {
+    const uint8_t* bgr = image.ptr<uint8_t>(y);
+    for (int x = 0; x < image.cols; ++x, bgr += 3) picture(x, y) = Rgb8{bgr[2], bgr[1], bgr[0]};
+  }
+  return ReplaceColorPng(png_path, picture);
 }
 
 }  // namespace mocap

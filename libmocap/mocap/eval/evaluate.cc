@@ -300,8 +300,32 @@ Status EvaluateRun(const std::string& result_dir, const std::string& truth,
   return Status::Ok();
 }
 
+OutputKind EvalJsonKind() {
+  OutputKind kind;
+  kind.description = "evaluation JSON";
+  kind.folder = false;
+  kind.is_ours = [](const std::string& path) {
+    std::string text;
+    if (ReadFile(path, &text).ok()) {
+      const nlohmann::json json = nlohmann::json::parse(text, nullptr, false);
+      if (json.is_object() && json.contains("format") && json["format"] == "mocap-eval") {
+        return Status::Ok();
+      }
+    }
+    return Status::Error(path +
+                         ": exists and is not an evaluation JSON of ours; refusing to "
+                         "overwrite it (choose another --json file)");
+  };
+  return kind;
+}
+
+Status WriteEvalJson(const std::string& path, const EvalReport& report) {
+  return ReplaceFileAtomically(path, EvalJsonKind(), EvalReportToJson(report));
+}
+
 std::string EvalReportToJson(const EvalReport& report) {
   nlohmann::ordered_json json;
+  json["format"] = "mocap-eval";
   json["mpjpe_mm"] = report.mpjpe_mm;
   json["mpjpe13_mm"] = report.mpjpe13_mm;
   nlohmann::ordered_json per_joint = nlohmann::ordered_json::object();

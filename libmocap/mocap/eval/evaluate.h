@@ -81,6 +81,11 @@ Status EvaluateRun(const std::string& result_dir, const std::string& truth,
 // nothing), plus alignment (4x4, row by row) with Align::kRigid.
 std::string EvalReportToJson(const EvalReport& report);
 
+// What mocap-eval --json writes: an existing file is replaced only when it is such a JSON of ours
+// ("format": "mocap-eval").
+OutputKind EvalJsonKind();
+Status WriteEvalJson(const std::string& path, const EvalReport& report);
+
 // A readable table: per joint error, offset-corrected error and PCK, then the means.
 std::string FormatEvalTable(const EvalReport& report);
 

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 
@@ -254,6 +255,24 @@ Status ReplaceFileAtomically(const std::string& path, const OutputKind& kind,
   bool exists = false;
   MOCAP_RETURN_IF_ERROR(CheckTarget(target, kind, &exists));
   return WriteFileAtomically(path, contents, /*durable=*/true);
+}
+
+OutputKind FileKindByPrefix(const std::string& description, const std::string& marker) {
+  OutputKind kind;
+  kind.description = description;
+  kind.folder = false;
+  kind.is_ours = [description, marker](const std::string& path) {
+    std::string head(marker.size(), '\0');
+    std::FILE* file = std::fopen(path.c_str(), "rb");
+    const bool ours = file != nullptr &&
+                      std::fread(head.data(), 1, head.size(), file) == head.size() &&
+                      head == marker;
+    if (file != nullptr) std::fclose(file);
+    if (ours) return Status::Ok();
+    return Status::Error(path + ": exists and is not a " + description +
+                         " of ours; refusing to overwrite it (choose another name)");
+  };
+  return kind;
 }
 
 Status CheckOwnedFolder(const std::string& path, const std::string& tool,

@@ -70,6 +70,10 @@ Status ReplaceFileAtomically(const std::string& path, const OutputKind& kind,
 // pattern, the pid in it, and for folders the marker file inside). Returns how many it removed.
 int RemoveStaleTemporaries(const std::string& path);
 
+// A file kind recognised by how it starts: an existing file is ours when its first bytes are
+// `marker` (e.g. "# libmocap camera rig, written by mocap-calibrate").
+OutputKind FileKindByPrefix(const std::string& description, const std::string& marker);
+
 // `path` without trailing slashes ("R/" -> "R"; "/" stays "/").
 std::string WithoutTrailingSlashes(const std::string& path);
 

@@ -33,15 +33,14 @@ OutputKind NotesKind() {
   OutputKind kind;
   kind.description = "notes folder";
   kind.is_ours = [](const std::string& path) {
-    return CheckOwnedFolder(path, "the notes tool", {"notes.txt", "index.txt", "page_*"},
-                            [](const std::string& dir) {
-                              std::string text;
-                              if (ReadFile(JoinPath(dir, "index.txt"), &text).ok() &&
-                                  text == "ours") {
-                                return Status::Ok();
-                              }
-                              return Status::Error(dir + ": no marker");
-                            });
+    return CheckOwnedFolder(
+        path, "the notes tool", {"notes.txt", "index.txt", "page_*"}, [](const std::string& dir) {
+          std::string text;
+          if (ReadFile(JoinPath(dir, "index.txt"), &text).ok() && text == "ours") {
+            return Status::Ok();
+          }
+          return Status::Error(dir + ": no marker");
+        });
   };
   return kind;
 }
@@ -85,9 +84,8 @@ TEST(AtomicOutputTest, RefusesWhatItDidNotWrite) {
   Status status = CheckOutput(target, NotesKind());
   ASSERT_FALSE(status.ok());
   EXPECT_NE(status.message().find("thesis.tex"), std::string::npos) << status.message();
-  status = ReplaceFolderAtomically(target, NotesKind(), [](const std::string& folder) {
-    return WriteNotes(folder, "new");
-  });
+  status = ReplaceFolderAtomically(
+      target, NotesKind(), [](const std::string& folder) { return WriteNotes(folder, "new"); });
   EXPECT_FALSE(status.ok());
   EXPECT_EQ(Read(JoinPath(target, "thesis.tex")), "x");
   EXPECT_EQ(Read(JoinPath(target, "notes.txt")), "mine");

@@ -51,6 +51,30 @@ Status DecodeFile(const std::string& path, bool require_png, cv::Mat* mat) {
   return Status::Ok();
 }
 
+uint32_t Crc32(const unsigned char* data, size_t size, uint32_t crc = 0xffffffffu) {
+  for (size_t i = 0; i < size; ++i) {
+    crc ^= data[i];
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+  }
+  return crc;
+}
+
+// The tEXt chunk "Software: libmocap" that marks a PNG as written by us (PngFileKind).
+const std::string& MarkerChunk() {
+  static const std::string chunk = [] {
+    const std::string body = std::string("tEXtSoftware") + '\0' + kPngMarkerText;
+    std::string out(4, '\0');
+    const uint32_t length = static_cast<uint32_t>(body.size() - 4);
+    for (int k = 0; k < 4; ++k) out[k] = static_cast<char>(length >> (24 - 8 * k));
+    out += body;
+    const uint32_t crc =
+        Crc32(reinterpret_cast<const unsigned char*>(body.data()), body.size()) ^ 0xffffffffu;
+    for (int k = 0; k < 4; ++k) out += static_cast<char>(crc >> (24 - 8 * k));
+    return out;
+  }();
+  return chunk;
+}
+
 Status EncodeAndWrite(const std::string& path, const cv::Mat& mat) {
   if (mat.empty()) return Status::Error(path + ": cannot write an empty image");
   std::vector<uchar> encoded;
@@ -62,8 +86,12 @@ Status EncodeAndWrite(const std::string& path, const cv::Mat& mat) {
   } catch (const cv::Exception& e) {
     return Status::Error(path + ": PNG encoding failed (" + e.msg + ")");
   }
-  return WriteFileAtomically(
-      path, std::string(reinterpret_cast<const char*>(encoded.data()), encoded.size()));
+  std::string png(reinterpret_cast<const char*>(encoded.data()), encoded.size());
+  // The marker goes just before the IEND chunk (the last 12 bytes of every PNG).
+  if (png.size() > 12 && png.compare(png.size() - 8, 4, "IEND") == 0) {
+    png.insert(png.size() - 12, MarkerChunk());
+  }
+  return WriteFileAtomically(path, png);
 }
 
 uint32_t ReadBigEndian32(const unsigned char* p) {
@@ -103,6 +131,23 @@ const std::array<Rgb8, 256>& TurboTable() {
 }
 
 }  // namespace
+
+OutputKind PngFileKind() {
+  OutputKind kind;
+  kind.description = "PNG picture";
+  kind.folder = false;
+  kind.is_ours = [](const std::string& path) {
+    std::string data;
+    const bool ours = ReadFile(path, &data).ok() && data.size() > 8 &&
+                      data.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 &&
+                      data.find(MarkerChunk()) != std::string::npos;
+    if (ours) return Status::Ok();
+    return Status::Error(path +
+                         ": exists and is not a picture written by libmocap; refusing to "
+                         "overwrite it (choose another name)");
+  };
+  return kind;
+}
 
 Status ReadPngInfo(const std::string& path, PngInfo* info) {
   std::error_code error;
@@ -194,6 +239,14 @@ Status WriteColorPng(const std::string& path, const ColorImage& color) {
     }
   }
   return EncodeAndWrite(path, bgr);
+}
+
+Status ReplaceColorPng(const std::string& path, const ColorImage& color) {
+  MOCAP_RETURN_IF_ERROR(CheckOutput(path, PngFileKind()));
+  const std::filesystem::path target(path);
+  MOCAP_RETURN_IF_ERROR(
+      EnsureDirectory(target.has_parent_path() ? target.parent_path().string() : "."));
+  return WriteColorPng(path, color);
 }
 
 Status ReadLabelPng(const std::string& path, LabelImage* labels) {

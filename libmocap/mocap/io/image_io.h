@@ -11,6 +11,7 @@
 
 #include "mocap/core/image.h"
 #include "mocap/core/status.h"
+#include "mocap/io/atomic_output.h"
 
 namespace mocap {
 
@@ -37,6 +38,14 @@ struct PngInfo {
   int channels = 0;
 };
 Status ReadPngInfo(const std::string& path, PngInfo* info);
+
+// Every PNG we write carries a tEXt chunk "Software: libmocap"; PngFileKind() accepts an existing
+// file only when it has it (a picture of ours that a tool may replace: atomic_output.h).
+constexpr const char* kPngMarkerText = "libmocap";
+OutputKind PngFileKind();
+// WriteColorPng of a standalone picture a tool writes: refuses to replace a file that is not a
+// picture of ours (CheckOutput with PngFileKind).
+Status ReplaceColorPng(const std::string& path, const ColorImage& color);
 
 // A turbo-like colour map of depth: near_mm is dark blue, far_mm dark red, values outside are
 // clamped, 0 (no measurement) is black.

@@ -244,4 +244,10 @@ Status WritePosesCsv(const std::string& path, const PoseTrack& track) {
   return csv.Write(path);
 }
 
+OutputKind JointsCsvKind() {
+  return FileKindByPrefix("joints CSV file", "frame,time,joint,x,y,z\n");
+}
+
+OutputKind PosesCsvKind() { return FileKindByPrefix("poses CSV file", "frame,time,"); }
+
 }  // namespace mocap

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "mocap/core/status.h"
+#include "mocap/io/atomic_output.h"
 
 namespace mocap {
 
@@ -41,6 +42,10 @@ struct JointTrack {
 // and every frame must hold exactly those joints once each; frame numbers strictly increase;
 // numbers must be finite. Errors name the file and line.
 Status ReadJointsCsv(const std::string& path, JointTrack* track);
+// Standalone joints / poses CSV files a tool writes (mocap-scan --joints, --pose): an existing
+// file is replaced only when it starts with our header.
+OutputKind JointsCsvKind();
+OutputKind PosesCsvKind();
 // Writes atomically; CHECKs the track's shape, returns an error for non-finite numbers or joint
 // names that are not evaluation joints.
 Status WriteJointsCsv(const std::string& path, const JointTrack& track);

@@ -443,9 +443,25 @@ std::string RigToYaml(const CameraRig& rig) {
   return out.str();
 }
 
-Status WriteRig(const std::string& path, const CameraRig& rig) {
+std::string RigFileMarker(const std::string& writer) {
+  return "# libmocap camera rig, written by " + writer;
+}
+
+OutputKind RigFileKind(const std::string& writer) {
+  return FileKindByPrefix("rig file written by " + writer, RigFileMarker(writer) + " (");
+}
+
+Status WriteRig(const std::string& path, const CameraRig& rig, const std::string& writer) {
   MOCAP_RETURN_IF_ERROR(ValidateRig(rig, path));
-  return WriteFileAtomically(path, RigToYaml(rig));
+  return WriteFileAtomically(
+      path, RigFileMarker(writer) + " (docs/sequence_format.md)\n" + RigToYaml(rig));
+}
+
+Status ReplaceRigFile(const std::string& path, const CameraRig& rig, const std::string& writer) {
+  MOCAP_RETURN_IF_ERROR(ValidateRig(rig, path));
+  return ReplaceFileAtomically(
+      path, RigFileKind(writer),
+      RigFileMarker(writer) + " (docs/sequence_format.md)\n" + RigToYaml(rig));
 }
 
 Eigen::Isometry3d MakeLookAtCamera(const Eigen::Vector3d& position, const Eigen::Vector3d& target,

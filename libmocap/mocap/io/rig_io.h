@@ -22,6 +22,7 @@
 
 #include "mocap/core/camera.h"
 #include "mocap/core/status.h"
+#include "mocap/io/atomic_output.h"
 
 namespace mocap {
 
@@ -70,7 +71,14 @@ Status ParseRigYaml(const std::string& name, const std::string& yaml, CameraRig*
 // unique folder-safe names, fps > 0, at least one camera). `context` prefixes messages.
 Status ValidateRig(const CameraRig& rig, const std::string& context);
 // Writes rig.yaml atomically (after ValidateRig). Numbers are written so they read back exactly.
-Status WriteRig(const std::string& path, const CameraRig& rig);
+Status WriteRig(const std::string& path, const CameraRig& rig,
+                const std::string& writer = "libmocap");
+// The first line of a rig file written by `writer` ("# libmocap camera rig, written by W"): the
+// marker by which a tool knows a rig file it may replace (RigFileKind).
+std::string RigFileMarker(const std::string& writer);
+OutputKind RigFileKind(const std::string& writer);
+// Writes a rig file that replaces only a rig file of the same writer (or nothing).
+Status ReplaceRigFile(const std::string& path, const CameraRig& rig, const std::string& writer);
 std::string RigToYaml(const CameraRig& rig);
 
 // world_from_camera of a camera at `position` looking at `target`, OpenCV axes (x right, y down,

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include <glog/logging.h>
+#include <yaml-cpp/yaml.h>
 
 #include "mocap/io/csv.h"
 #include "mocap/io/file_util.h"
@@ -32,22 +33,28 @@ std::string FrameName(const char* folder, int frame_index) {
   return name;
 }
 
-// Removes a previous sequence's own files from `dir` (see SequenceWriterOptions::overwrite).
-Status ClearSequence(const std::string& dir) {
-  std::error_code error;
-  fs::remove(fs::path(dir) / "rig.yaml", error);
-  fs::remove_all(fs::path(dir) / "truth", error);
-  for (const fs::directory_entry& entry : fs::directory_iterator(dir, error)) {
-    if (!entry.is_directory()) continue;
-    if (fs::exists(entry.path() / kFramesCsv) || fs::is_directory(entry.path() / "depth")) {
-      fs::remove_all(entry.path(), error);
-      if (error) {
-        return Status::Error(entry.path().string() + ": cannot remove (" + error.message() + ")");
-      }
-    }
+constexpr char kMarkerFile[] = "sequence.yaml";
+
+std::string MarkerLine(const std::string& writer) {
+  return "# libmocap sequence, written by " + writer + "\n";
+}
+
+// The entries a sequence.yaml lists, false when `dir` has no sequence.yaml of `writer`.
+bool ReadMarker(const std::string& dir, const std::string& writer,
+                std::vector<std::string>* entries) {
+  std::string text;
+  if (!ReadFile(JoinPath(dir, kMarkerFile), &text).ok()) return false;
+  const std::string line = MarkerLine(writer);
+  if (text.compare(0, line.size(), line) != 0) return false;
+  try {
+    const YAML::Node node = YAML::Load(text);
+    if (!node.IsMap() || !node["contents"] || !node["contents"].IsSequence()) return false;
+    entries->clear();
+    for (const YAML::Node& entry : node["contents"]) entries->push_back(entry.as<std::string>());
+  } catch (const YAML::Exception&) {
+    return false;
   }
-  if (error) return Status::Error(dir + ": cannot clear (" + error.message() + ")");
-  return Status::Ok();
+  return true;
 }
 
 bool IsSafeRelativePath(const std::string& path) {
@@ -187,14 +194,11 @@ Status SequenceWriter::Open(const std::string& dir, const CameraRig& rig,
   std::error_code error;
   if (fs::exists(dir, error)) {
     if (!fs::is_directory(dir, error)) return Status::Error(dir + ": exists and is not a folder");
-    if (!fs::is_empty(dir, error)) {
-      if (!fs::exists(fs::path(dir) / "rig.yaml", error)) {
-        return Status::Error(dir +
-                             ": exists, is not empty and is not a sequence folder "
-                             "(no rig.yaml); not overwriting it");
+    // Empty, or a fresh StagedFolder (only its own hidden marker).
+    for (fs::directory_iterator it(dir, error), end; !error && it != end; it.increment(error)) {
+      if (it->path().filename().string().rfind(".mocap-", 0) != 0) {
+        return Status::Error(dir + ": is not empty; a sequence is written into a new folder");
       }
-      if (!options.overwrite) return Status::Error(dir + ": a sequence is already there");
-      MOCAP_RETURN_IF_ERROR(ClearSequence(dir));
     }
   }
   MOCAP_RETURN_IF_ERROR(EnsureDirectory(dir));
@@ -206,6 +210,7 @@ Status SequenceWriter::Open(const std::string& dir, const CameraRig& rig,
   MOCAP_RETURN_IF_ERROR(WriteRig(JoinPath(dir, "rig.yaml"), rig));
   dir_ = dir;
   rig_ = rig;
+  writer_ = options.writer;
   frames_.assign(rig.cameras.size(), {});
   has_truth_ = false;
   truth_ = JointTrack();
@@ -298,7 +303,29 @@ Status SequenceWriter::Close() {
     MOCAP_RETURN_IF_ERROR(EnsureDirectory(JoinPath(dir_, "truth")));
     MOCAP_RETURN_IF_ERROR(WriteJointsCsv(JoinPath(dir_, kTruthJoints), truth_));
   }
-  return Status::Ok();
+  // The marker last: every entry a writer of this sequence puts at the top of the folder
+  // (truth/ may be filled by the caller after Close).
+  std::string marker = MarkerLine(writer_) + "format: mocap-sequence\nwriter: " + writer_ +
+                       "\ncontents: [rig.yaml, truth";
+  for (const RigCamera& camera : rig_.cameras) marker += ", " + camera.camera.name;
+  return WriteFileAtomically(JoinPath(dir_, kMarkerFile), marker + "]\n");
+}
+
+OutputKind SequenceFolderKind(const std::string& writer) {
+  OutputKind kind;
+  kind.description = "sequence folder";
+  kind.is_ours = [writer](const std::string& dir) {
+    std::vector<std::string> entries;
+    if (!ReadMarker(dir, writer, &entries)) {
+      std::error_code error;
+      if (fs::is_empty(dir, error)) return Status::Ok();
+      return Status::Error(dir + ": not a sequence folder written by " + writer + " (no " +
+                           kMarkerFile + " of it); refusing to replace it (choose another --out)");
+    }
+    entries.push_back(kMarkerFile);
+    return CheckOwnedFolder(dir, writer, entries, [](const std::string&) { return Status::Ok(); });
+  };
+  return kind;
 }
 
 Status ComputeSequenceIdentity(const std::string& dir, SourceIdentity* identity) {

@@ -13,6 +13,7 @@
 
 #include "mocap/core/image.h"
 #include "mocap/core/status.h"
+#include "mocap/io/atomic_output.h"
 #include "mocap/io/motion_csv.h"
 #include "mocap/io/rig_io.h"
 
@@ -28,10 +29,9 @@ struct SequenceFrame {
 };
 
 struct SequenceWriterOptions {
-  // When the output folder already holds a sequence (it has rig.yaml), replace it: rig.yaml,
-  // truth/ and every sub-folder with a frames.csv or depth/ are removed; other files stay. A
-  // non-empty folder without rig.yaml is never touched (an error).
-  bool overwrite = true;
+  // The tool named in SEQ/sequence.yaml, the marker of a sequence folder of ours: only the same
+  // writer may replace the folder later (SequenceFolderKind).
+  std::string writer = "libmocap";
   // Threads that encode and write the PNGs in the background, so that AddFrame returns while
   // its images are still being written (PNG encoding is the slow part); 0 writes them inside
   // AddFrame.
@@ -41,9 +41,11 @@ struct SequenceWriterOptions {
   int max_pending_frames = 8;
 };
 
-// Writes a sequence folder. Open() creates SEQ/ and writes rig.yaml; AddFrame() checks its input
-// and has the PNGs written (in the background by default, see SequenceWriterOptions); Close()
-// waits for them and writes every frames.csv and truth/joints.csv. Every file is written
+// Writes a new sequence folder (absent or empty; to replace a sequence, write into a StagedFolder
+// of SequenceFolderKind, atomic_output.h). Open() creates SEQ/ and writes rig.yaml; AddFrame()
+// checks its input and has the PNGs written (in the background by default, see
+// SequenceWriterOptions); Close() waits for them and writes every frames.csv, truth/joints.csv and
+// last sequence.yaml (the marker naming the writer and every entry it wrote). Every file is written
 // atomically. A background write that fails is reported, naming the file, by the next AddFrame
 // and by Close (no frames.csv is written then); nothing more is written after it. Not
 // thread-safe: call from one thread.
@@ -80,6 +82,7 @@ class SequenceWriter {
 
   bool open_ = false;
   std::string dir_;
+  std::string writer_;
   CameraRig rig_;
   std::vector<std::vector<SequenceFrame>> frames_;
   bool has_truth_ = false;
@@ -139,6 +142,11 @@ struct SourceIdentity {
   std::string rig_hash;     // its calibration: rig.yaml
   bool empty() const { return path.empty() && frames_hash.empty() && rig_hash.empty(); }
 };
+
+// Sequence folders written by `writer` (SequenceWriterOptions::writer): an existing folder is
+// replaceable when it is empty, or when its sequence.yaml names this writer and the folder holds
+// nothing but the entries sequence.yaml lists (a file a user added is never lost).
+OutputKind SequenceFolderKind(const std::string& writer);
 
 // The identity of the sequence folder `dir`: its path as given, and FNV-1a 64-bit hashes (hex)
 // of every camera's frames.csv in rig order and of rig.yaml. Errors: unreadable files.

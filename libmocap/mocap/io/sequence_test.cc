@@ -7,6 +7,7 @@
 #include <glog/logging.h>
 #include <gtest/gtest.h>
 
+#include "mocap/io/atomic_output.h"
 #include "mocap/io/file_util.h"
 #include "mocap/io/image_io.h"
 #include "mocap/testing/testing.h"
@@ -236,13 +237,12 @@ TEST(Sequence, UncalibratedRigNeedsTheLenientOption) {
   EXPECT_FALSE(reader.has_truth());
 }
 
-TEST(Sequence, WriterChecksItsInputAndOverwritesOnlySequences) {
+TEST(Sequence, WriterChecksItsInputAndWritesOnlyNewFolders) {
   const std::string root = testing::MakeTempDir("sequence");
   SequenceWriter writer;
-  // A non-empty folder that is not a sequence is never overwritten.
+  // A non-empty folder is never written into.
   ASSERT_TRUE(WriteFileAtomically(JoinPath(root, "precious.txt"), "x").ok());
-  EXPECT_NE(writer.Open(root, SmallRig()).message().find("not a sequence folder"),
-            std::string::npos);
+  EXPECT_NE(writer.Open(root, SmallRig()).message().find("is not empty"), std::string::npos);
   EXPECT_TRUE(fs::exists(JoinPath(root, "precious.txt")));
 
   const std::string dir = JoinPath(root, "seq");
@@ -264,17 +264,27 @@ TEST(Sequence, WriterChecksItsInputAndOverwritesOnlySequences) {
             std::string::npos);
   ASSERT_TRUE(writer.AddFrame(2, 0, 0, MakeDepth(0, 2)).ok());
   ASSERT_TRUE(writer.Close().ok());
-  ASSERT_TRUE(WriteFileAtomically(JoinPath(dir, "README"), "mine").ok());
+  EXPECT_NE(writer.Open(dir, SmallRig()).message().find("is not empty"), std::string::npos);
 
-  // Writing a new, two-camera sequence over it removes cam2 but keeps the README.
-  ASSERT_TRUE(writer.Open(dir, SmallRig()).ok());
-  ASSERT_TRUE(writer.Close().ok());
-  EXPECT_FALSE(fs::exists(JoinPath(dir, "cam2")));
-  EXPECT_TRUE(fs::exists(JoinPath(dir, "README")));
-  EXPECT_EQ(OpenError(dir), "ok");
-  SequenceWriterOptions keep;
-  keep.overwrite = false;
-  EXPECT_NE(writer.Open(dir, SmallRig(), keep).message().find("already there"), std::string::npos);
+  // Replacing it goes through a staged folder of the writer's kind: ours is replaced whole
+  // (cam2 goes), a file a user added stops the replacement.
+  SequenceWriterOptions named;
+  named.writer = "test-writer";
+  StagedFolder staged;
+  ASSERT_FALSE(staged.Begin(dir, SequenceFolderKind("test-writer")).ok());  // written by libmocap
+  const std::string ours = JoinPath(root, "ours");
+  for (int round = 0; round < 2; ++round) {
+    ASSERT_TRUE(staged.Begin(ours, SequenceFolderKind("test-writer")).ok());
+    ASSERT_TRUE(writer.Open(staged.folder(), round == 0 ? rig : SmallRig(), named).ok());
+    ASSERT_TRUE(writer.Close().ok());
+    ASSERT_TRUE(staged.Commit().ok());
+  }
+  EXPECT_FALSE(fs::exists(JoinPath(ours, "cam2")));
+  EXPECT_EQ(OpenError(ours), "ok");
+  ASSERT_TRUE(WriteFileAtomically(JoinPath(ours, "README"), "mine").ok());
+  const Status refused = staged.Begin(ours, SequenceFolderKind("test-writer"));
+  EXPECT_NE(refused.message().find("README"), std::string::npos) << refused.message();
+  EXPECT_FALSE(staged.Begin(ours, SequenceFolderKind("another-writer")).ok());
 
   CameraRig bad = SmallRig();
   bad.cameras[1].camera.name = "cam0";

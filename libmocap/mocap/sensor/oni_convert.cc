@@ -7,6 +7,8 @@
 
 namespace mocap {
 
+constexpr const char* kConvertWriter = "mocap-convert";
+
 Status ConvertOniToSequence(const std::vector<std::string>& inputs, const std::string& out_dir,
                             const OniConvertOptions& options, OniConvertSummary* summary) {
   if (inputs.empty()) return Status::Error("no input recordings");
@@ -50,8 +52,13 @@ Status ConvertOniToSequence(const std::vector<std::string>& inputs, const std::s
     sources.push_back(std::move(source));
   }
 
+  // Written beside out_dir and swapped in at the end; only a sequence of ours is replaced.
+  StagedFolder staged;
+  MOCAP_RETURN_IF_ERROR(staged.Begin(out_dir, SequenceFolderKind(kConvertWriter)));
   SequenceWriter writer;
-  MOCAP_RETURN_IF_ERROR(writer.Open(out_dir, rig));
+  SequenceWriterOptions writer_options;
+  writer_options.writer = kConvertWriter;
+  MOCAP_RETURN_IF_ERROR(writer.Open(staged.folder(), rig, writer_options));
   OniConvertSummary result;
   result.frames.assign(inputs.size(), 0);
   result.dropped_frames.assign(inputs.size(), 0);
@@ -79,6 +86,7 @@ Status ConvertOniToSequence(const std::vector<std::string>& inputs, const std::s
     sources[i].reset();  // release the player before opening the next
   }
   MOCAP_RETURN_IF_ERROR(writer.Close());
+  MOCAP_RETURN_IF_ERROR(staged.Commit());
   for (const RigCamera& camera : rig.cameras) result.needs_calibration |= !camera.has_extrinsics;
   result.rig = rig;
   if (summary) *summary = std::move(result);

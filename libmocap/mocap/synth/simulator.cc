@@ -22,6 +22,8 @@
 
 namespace mocap {
 
+constexpr const char* kSimulatorWriter = "mocap-synth";
+
 namespace fs = std::filesystem;
 
 constexpr double kPi = 3.14159265358979323846;
@@ -58,7 +60,8 @@ Status SimulatorOptions::Validate() const {
     if (camera.camera < 0 || camera.frames.begin < 0 || camera.frames.end <= camera.frames.begin) {
       return Status::Error("dark camera " + std::to_string(camera.camera) + " frames " +
                            std::to_string(camera.frames.begin) + ":" +
-                           std::to_string(camera.frames.end) + ": need a camera index >= 0 and "
+                           std::to_string(camera.frames.end) +
+                           ": need a camera index >= 0 and "
                            "0 <= begin < end");
     }
   }
@@ -330,55 +333,6 @@ int AvailableFrames(const Motion& motion, double fps, int start) {
 
 namespace {
 
-bool IsSequenceFolder(const fs::path& dir) {
-  std::error_code ec;
-  return fs::is_regular_file(dir / "rig.yaml", ec);
-}
-
-// The parts of a sequence folder SequenceWriter would replace.
-bool IsSequencePart(const fs::directory_entry& entry) {
-  std::error_code ec;
-  const std::string name = entry.path().filename().string();
-  if (name == "rig.yaml" || name == "truth") return true;
-  if (!entry.is_directory(ec)) return false;
-  return fs::exists(entry.path() / "frames.csv", ec) ||
-         fs::is_directory(entry.path() / "depth", ec);
-}
-
-Status CheckOutputFolder(const fs::path& out) {
-  std::error_code ec;
-  if (!fs::exists(out, ec)) return Status::Ok();
-  if (!fs::is_directory(out, ec))
-    return Status::Error(out.string() + ": exists and is not a folder");
-  if (fs::is_empty(out, ec) || IsSequenceFolder(out)) return Status::Ok();
-  return Status::Error(
-      out.string() +
-      ": exists, is not empty and holds no sequence (no rig.yaml); not replacing it");
-}
-
-// Moves the finished temporary folder into place.
-Status PlaceSequence(const fs::path& temp, const fs::path& out) {
-  std::error_code ec;
-  if (!fs::exists(out, ec)) {
-    fs::rename(temp, out, ec);
-    if (ec)
-      return Status::Error(out.string() + ": cannot move the sequence into place: " + ec.message());
-    return Status::Ok();
-  }
-  for (const fs::directory_entry& entry : fs::directory_iterator(out, ec)) {
-    if (IsSequencePart(entry)) fs::remove_all(entry.path(), ec);
-    if (ec) return Status::Error(entry.path().string() + ": cannot remove: " + ec.message());
-  }
-  for (const fs::directory_entry& entry : fs::directory_iterator(temp, ec)) {
-    fs::rename(entry.path(), out / entry.path().filename(), ec);
-    if (ec)
-      return Status::Error(out.string() + ": cannot move " + entry.path().filename().string() +
-                           " into place: " + ec.message());
-  }
-  fs::remove_all(temp, ec);
-  return Status::Ok();
-}
-
 Status RunSimulation(const BodyModel& subject, const std::vector<BodyPose>& poses,
                      const CameraRig& rig, const SimulatorOptions& options,
                      const std::string& dir) {
@@ -419,7 +373,9 @@ Status RunSimulation(const BodyModel& subject, const std::vector<BodyPose>& pose
   }
 
   SequenceWriter writer;
-  MOCAP_RETURN_IF_ERROR(writer.Open(dir, rig));
+  SequenceWriterOptions writer_options;
+  writer_options.writer = kSimulatorWriter;
+  MOCAP_RETURN_IF_ERROR(writer.Open(dir, rig, writer_options));
 
   // Frames are simulated in parallel in `slots` FrameSimulators and written in order. Tokens
   // finish in order, so frame k and frame k + slots are never alive together: slot = k % slots.
@@ -483,10 +439,21 @@ Status RunSimulation(const BodyModel& subject, const std::vector<BodyPose>& pose
   MOCAP_RETURN_IF_ERROR(
       WriteMotionCsv(JoinPath(truth, "poses.csv"), subject.skeleton, truth_motion));
   MOCAP_RETURN_IF_ERROR(WriteBodyFolder(JoinPath(truth, "body"), subject));
+  for (size_t c = 0; c < rig.cameras.size() && options.camera_joints; ++c) {
+    JointTrack seen = joints;
+    const Eigen::Isometry3d camera_from_world = rig.cameras[c].camera.camera_from_world();
+    for (auto& positions : seen.positions) {
+      for (Eigen::Vector3d& p : positions) p = camera_from_world * p;
+    }
+    MOCAP_RETURN_IF_ERROR(
+        WriteJointsCsv(JoinPath(truth, "joints_" + rig.cameras[c].camera.name + ".csv"), seen));
+  }
   return Status::Ok();
 }
 
 }  // namespace
+
+OutputKind SimulatedSequenceKind() { return SequenceFolderKind(kSimulatorWriter); }
 
 Status SimulateSequence(const BodyModel& subject, const Motion& motion, const CameraRig& rig,
                         const SimulatorOptions& options, const std::string& out_dir) {
@@ -511,19 +478,12 @@ Status SimulateSequence(const BodyModel& subject, const Motion& motion, const Ca
   const double start_time = options.start / motion.fps;
   for (int k = 0; k < frames; ++k) poses[k] = InterpolateMotion(motion, start_time + k / rig.fps);
 
-  fs::path out = fs::path(out_dir).lexically_normal();
-  if (out.filename().empty()) out = out.parent_path();  // a trailing '/'
-  MOCAP_RETURN_IF_ERROR(CheckOutputFolder(out));
-  std::error_code ec;
-  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  MOCAP_RETURN_IF_ERROR(EnsureDirectory(parent.string()));
-  const fs::path temp =
-      parent / ("." + out.filename().string() + ".partial-" + std::to_string(::getpid()));
-  fs::remove_all(temp, ec);
-  Status status = RunSimulation(subject, poses, rig, options, temp.string());
-  if (status.ok()) status = PlaceSequence(temp, out);
-  if (!status.ok()) fs::remove_all(temp, ec);
-  return status;
+  // Written beside out_dir and swapped in whole: an interrupt leaves the old sequence or none,
+  // never a part; only a sequence of mocap-synth's is replaced.
+  StagedFolder staged;
+  MOCAP_RETURN_IF_ERROR(staged.Begin(out_dir, SimulatedSequenceKind()));
+  MOCAP_RETURN_IF_ERROR(RunSimulation(subject, poses, rig, options, staged.folder()));
+  return staged.Commit();
 }
 
 }  // namespace mocap

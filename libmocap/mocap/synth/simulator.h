@@ -60,6 +60,9 @@ struct SimulatorOptions {
   };
   std::vector<FrameRange> absent;
   std::vector<DarkCamera> dark;
+  // Also write truth/joints_<camera>.csv: the truth joints in each camera's frame (what a
+  // per-camera skeleton tracker reports; input of mocap-calibrate --joints).
+  bool camera_joints = false;
   // Worker threads (frames are simulated in parallel and written in order); 0 = TBB's default.
   int threads = 0;
   // Called after each written frame with (frames written, total), from one thread.
@@ -138,10 +141,12 @@ int AvailableFrames(const Motion& motion, double fps, int start);
 
 // Simulates the sequence and writes out_dir (DESIGN.md §5): rig.yaml, <cam>/depth, <cam>/color,
 // <cam>/frames.csv, truth/joints.csv (the 15 evaluation joints, the subject's sites),
-// truth/poses.csv (frame, time, the 36 named DoFs) and truth/body/ (the subject). Everything is
-// written into a temporary folder next to out_dir that replaces it only when complete: an error
-// leaves no partial sequence. An existing out_dir must be empty or a sequence (as for
-// SequenceWriter); only its sequence parts are replaced.
+// truth/poses.csv (frame, time, the 36 named DoFs), truth/body/ (the subject) and sequence.yaml.
+// Everything is written into a temporary folder next to out_dir that is swapped in only when
+// complete (StagedFolder): an error or an interrupt leaves the old folder as it was. An existing
+// out_dir must be empty or a sequence written by mocap-synth with nothing added to it
+// (SimulatedSequenceKind).
+OutputKind SimulatedSequenceKind();
 Status SimulateSequence(const BodyModel& subject, const Motion& motion, const CameraRig& rig,
                         const SimulatorOptions& options, const std::string& out_dir);
 

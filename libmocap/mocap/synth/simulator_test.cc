@@ -558,7 +558,7 @@ TEST(SimulatorTest, BadInputIsAnErrorAndLeavesNothing) {
   std::ofstream(root + "/other/notes.txt") << "keep";
   status = SimulateSequence(Subject(), motion, TwoKinectRig(), FastOptions(), root + "/other");
   EXPECT_FALSE(status.ok());
-  EXPECT_NE(status.message().find("not replacing"), std::string::npos) << status.message();
+  EXPECT_NE(status.message().find("refusing to replace"), std::string::npos) << status.message();
   Motion bad = motion;
   bad.poses[1][7] = std::nan("");
   EXPECT_FALSE(SimulateSequence(Subject(), bad, TwoKinectRig(), FastOptions(), root + "/seq").ok());
@@ -569,16 +569,17 @@ TEST(SimulatorTest, BadInputIsAnErrorAndLeavesNothing) {
   }
   EXPECT_EQ(entries, 1) << "only other/ is there";
   EXPECT_TRUE(fs::exists(root + "/other/notes.txt"));
-  // An existing sequence is replaced, other files in its folder stay.
+  // A sequence of mocap-synth's is replaced whole; once a user added a file it is not.
   ASSERT_TRUE(
       SimulateSequence(Subject(), motion, TwoKinectRig(), FastOptions(), root + "/seq").ok());
-  std::ofstream(root + "/seq/README") << "mine";
   options = FastOptions();
   options.frames = 2;
   ASSERT_TRUE(SimulateSequence(Subject(), motion, TwoKinectRig(), options, root + "/seq").ok());
   SequenceReader reader;
   ASSERT_TRUE(reader.Open(root + "/seq").ok());
   EXPECT_EQ(reader.num_frames(0), 2);
+  std::ofstream(root + "/seq/README") << "mine";
+  EXPECT_FALSE(SimulateSequence(Subject(), motion, TwoKinectRig(), options, root + "/seq").ok());
   EXPECT_TRUE(fs::exists(root + "/seq/README"));
 }
 
