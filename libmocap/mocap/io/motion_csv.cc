@@ -51,10 +51,12 @@ Status ReadJointsCsv(const std::string& path, JointTrack* track) {
   MOCAP_RETURN_IF_ERROR(csv.RequireColumn("x", &c_x));
   MOCAP_RETURN_IF_ERROR(csv.RequireColumn("y", &c_y));
   MOCAP_RETURN_IF_ERROR(csv.RequireColumn("z", &c_z));
+  const int c_confidence = csv.Column("confidence");  // optional
 
   JointTrack result;
-  // The frame being assembled: joints seen so far and their positions.
+  // The frame being assembled: joints seen so far and their positions (and confidences).
   std::vector<Eigen::Vector3d> current;
+  std::vector<double> current_confidence;
   std::vector<bool> seen;
   int current_frame = 0;
   double current_time = 0;
@@ -77,6 +79,7 @@ Status ReadJointsCsv(const std::string& path, JointTrack* track) {
     result.frames.push_back(current_frame);
     result.times.push_back(current_time);
     result.positions.push_back(current);
+    if (c_confidence >= 0) result.confidence.push_back(current_confidence);
     return Status::Ok();
   };
 
@@ -93,6 +96,13 @@ Status ReadJointsCsv(const std::string& path, JointTrack* track) {
     MOCAP_RETURN_IF_ERROR(csv.GetDouble(c_x, &p.x()));
     MOCAP_RETURN_IF_ERROR(csv.GetDouble(c_y, &p.y()));
     MOCAP_RETURN_IF_ERROR(csv.GetDouble(c_z, &p.z()));
+    double confidence = 1.0;
+    if (c_confidence >= 0) {
+      MOCAP_RETURN_IF_ERROR(csv.GetDouble(c_confidence, &confidence));
+      if (confidence < 0.0 || confidence > 1.0) {
+        return csv.ColumnError(c_confidence, "must be in [0, 1]");
+      }
+    }
     if (EvaluationJointIndex(joint) < 0) {
       return csv.ColumnError(c_joint, "unknown joint '" + joint + "'");
     }
@@ -111,9 +121,11 @@ Status ReadJointsCsv(const std::string& path, JointTrack* track) {
       frame_start_line = csv.line();
       if (first_frame_done) {
         current.assign(result.joint_names.size(), Eigen::Vector3d::Zero());
+        current_confidence.assign(result.joint_names.size(), 1.0);
         seen.assign(result.joint_names.size(), false);
       } else {
         current.clear();
+        current_confidence.clear();
       }
     }
     if (time != current_time) {
@@ -127,6 +139,7 @@ Status ReadJointsCsv(const std::string& path, JointTrack* track) {
       }
       result.joint_names.push_back(joint);
       current.push_back(p);
+      current_confidence.push_back(confidence);
     } else {
       const int j = result.JointIndex(joint);
       if (j < 0) {
@@ -136,6 +149,7 @@ Status ReadJointsCsv(const std::string& path, JointTrack* track) {
         return csv.Error("joint '" + joint + "' twice in frame " + std::to_string(frame));
       seen[j] = true;
       current[j] = p;
+      current_confidence[j] = confidence;
     }
   }
   if (in_frame) MOCAP_RETURN_IF_ERROR(finish_frame());
@@ -151,9 +165,14 @@ Status WriteJointsCsv(const std::string& path, const JointTrack& track) {
       return Status::Error(path + ": '" + name + "' is not an evaluation joint");
     }
   }
-  CsvWriter csv({"frame", "time", "joint", "x", "y", "z"});
+  const bool with_confidence = !track.confidence.empty();
+  if (with_confidence) CHECK_EQ(track.confidence.size(), track.frames.size());
+  std::vector<std::string> header = {"frame", "time", "joint", "x", "y", "z"};
+  if (with_confidence) header.push_back("confidence");
+  CsvWriter csv(header);
   for (size_t i = 0; i < track.frames.size(); ++i) {
     CHECK_EQ(track.positions[i].size(), track.joint_names.size());
+    if (with_confidence) CHECK_EQ(track.confidence[i].size(), track.joint_names.size());
     if (i > 0 && track.frames[i] <= track.frames[i - 1]) {
       return Status::Error(path + ": frame numbers must increase (frame " +
                            std::to_string(track.frames[i]) + " after " +
@@ -171,6 +190,14 @@ Status WriteJointsCsv(const std::string& path, const JointTrack& track) {
       }
       csv.Add(track.frames[i]).Add(track.times[i]).Add(track.joint_names[j]);
       csv.Add(p.x()).Add(p.y()).Add(p.z());
+      if (with_confidence) {
+        const double c = track.confidence[i][j];
+        if (!(c >= 0.0 && c <= 1.0)) {
+          return Status::Error(path + ": frame " + std::to_string(track.frames[i]) + ": joint '" +
+                               track.joint_names[j] + "': confidence must be in [0, 1]");
+        }
+        csv.Add(c);
+      }
       csv.EndRow();
     }
   }

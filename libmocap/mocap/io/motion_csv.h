@@ -26,6 +26,9 @@ struct JointTrack {
   std::vector<int> frames;
   std::vector<double> times;                            // seconds
   std::vector<std::vector<Eigen::Vector3d>> positions;  // world metres
+  // How sure the tracker is of each joint, in [0, 1], per frame and joint (the optional trailing
+  // `confidence` column of joints.csv); empty when the file has none.
+  std::vector<std::vector<double>> confidence;
 
   int num_frames() const { return static_cast<int>(frames.size()); }
   // Index of a joint in joint_names, or -1.
@@ -36,12 +39,14 @@ struct JointTrack {
   int FindFrame(int frame) const;
 };
 
-// joints.csv: header frame,time,joint,x,y,z; one row per frame and joint, a frame's rows together.
-// Reading: joint names must be evaluation joints; joint_names is their order in the first frame,
+// joints.csv: header frame,time,joint,x,y,z[,confidence]; one row per frame and joint, a frame's
+// rows together. Reading: a `confidence` column, when present, must hold numbers in [0, 1]; joint
+// names must be evaluation joints; joint_names is their order in the first frame,
 // and every frame must hold exactly those joints once each; frame numbers strictly increase;
 // numbers must be finite. Errors name the file and line.
 Status ReadJointsCsv(const std::string& path, JointTrack* track);
-// Writes atomically; CHECKs the track's shape, returns an error for non-finite numbers or joint
+// Writes atomically (with the confidence column when track.confidence is not empty); CHECKs the
+// track's shape, returns an error for non-finite numbers or joint
 // names that are not evaluation joints.
 Status WriteJointsCsv(const std::string& path, const JointTrack& track);
 

@@ -94,6 +94,39 @@ TEST(MotionCsv, MalformedJointsAreErrorsNamingFileAndLine) {
             "/nonexistent/joints.csv: no such file");
 }
 
+TEST(MotionCsv, ConfidenceColumnIsOptionalAndRoundTrips) {
+  // Files without the column (older trackers) read with an empty confidence.
+  const std::string dir = testing::MakeTempDir("motion_csv");
+  JointTrack track = MakeTrack(3);
+  ASSERT_TRUE(WriteJointsCsv(JoinPath(dir, "plain.csv"), track).ok());
+  JointTrack back;
+  ASSERT_TRUE(ReadJointsCsv(JoinPath(dir, "plain.csv"), &back).ok());
+  EXPECT_TRUE(back.confidence.empty());
+
+  track.confidence.assign(3, std::vector<double>(15, 0.25));
+  track.confidence[2][14] = 1.0 / 3.0;
+  ASSERT_TRUE(WriteJointsCsv(JoinPath(dir, "c.csv"), track).ok());
+  std::string text;
+  ASSERT_TRUE(ReadFile(JoinPath(dir, "c.csv"), &text).ok());
+  EXPECT_EQ(text.substr(0, text.find('\n')), "frame,time,joint,x,y,z,confidence");
+  ASSERT_TRUE(ReadJointsCsv(JoinPath(dir, "c.csv"), &back).ok());
+  ASSERT_EQ(back.confidence.size(), 3u);
+  EXPECT_EQ(back.confidence[0][0], 0.25);
+  EXPECT_EQ(back.confidence[2][14], 1.0 / 3.0);
+
+  // Rows of a frame in another order keep each joint's own confidence.
+  EXPECT_EQ(ReadError("frame,time,joint,x,y,z,confidence\n0,0,head,1,2,3,1.5\n"),
+            "joints.csv:2: column 'confidence': must be in [0, 1]");
+  const std::string reordered =
+      "frame,time,joint,x,y,z,confidence\n0,0,neck,1,2,3,0.5\n0,0,head,4,5,6,0.9\n"
+      "1,1,head,1,2,3,0.1\n1,1,neck,1,2,3,0.2\n";
+  ASSERT_TRUE(WriteFileAtomically(JoinPath(dir, "r.csv"), reordered).ok());
+  ASSERT_TRUE(ReadJointsCsv(JoinPath(dir, "r.csv"), &back).ok());
+  EXPECT_EQ(back.confidence[1], (std::vector<double>{0.2, 0.1}));  // neck, head
+  track.confidence[1][3] = -0.1;
+  EXPECT_FALSE(WriteJointsCsv(JoinPath(dir, "bad.csv"), track).ok());
+}
+
 TEST(MotionCsv, WritingRejectsNonFiniteAndUnknownJoints) {
   const std::string dir = testing::MakeTempDir("motion_csv");
   JointTrack track = MakeTrack(2);
