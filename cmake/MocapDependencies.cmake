@@ -10,6 +10,7 @@ find_package(yaml-cpp REQUIRED)  # 0.7: target "yaml-cpp", no namespace.
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
+find_package(TinyGLTF REQUIRED)  # libtinygltf-dev: glTF export (export/gltf_writer.cc)
 find_package(flann REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)  # FLANN's headers need lz4.
