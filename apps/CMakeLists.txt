@@ -11,7 +11,7 @@ endif()
 
 # Each tool is listed here once its source exists.
 foreach(app mocap_body mocap_synth mocap_convert mocap_track mocap_eval mocap_calibrate mocap_scan
-    mocap_train_detector)
+    mocap_train_detector mocap_export)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${app}.cc)
     string(REPLACE "_" "-" app_name ${app})
     mocap_add_app(NAME ${app_name} SRCS ${app}.cc)

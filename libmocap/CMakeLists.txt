@@ -1,6 +1,6 @@
 # Modules in dependency order: a module uses only modules listed before it (DESIGN.md §2).
 set(MOCAP_MODULES core io sensor body render preprocess energy detection tracking calibration
-    shape synth eval)
+    shape synth eval export)
 
 if(MOCAP_BUILD_TESTS)
   add_library(mocap_test_main STATIC mocap/testing/test_main.cc mocap/testing/testing.cc)

@@ -1,9 +1,19 @@
 # End-to-end tests over whole sequences and the installed package.
 foreach(test_source install_test mocap_eval_test mocap_convert_test cli_body_test mocap_synth_test
-    mocap_track_test mocap_track_recovery_test mocap_calibrate_test mocap_scan_test)
+    mocap_track_test mocap_track_recovery_test mocap_calibrate_test mocap_scan_test mocap_export_test)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${test_source}.cmake)
     add_test(NAME e2e/${test_source}
       COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/${test_source}.cmake)
   endif()
 endforeach()
+# The glTF files of e2e/mocap_export_test through the Khronos validator and three.js (node; skips
+# without node / npm; the packages are cached in <build>/npm-gltf).
+if(TEST e2e/mocap_export_test)
+  set_tests_properties(e2e/mocap_export_test PROPERTIES FIXTURES_SETUP export_outputs)
+  add_test(NAME e2e/mocap_export_gltf_test
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/node/gltf_test.sh ${PROJECT_BINARY_DIR}/npm-gltf
+            ${PROJECT_BINARY_DIR}/tests/mocap_export_test)
+  set_tests_properties(e2e/mocap_export_gltf_test PROPERTIES FIXTURES_REQUIRED export_outputs
+    SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()
