@@ -374,6 +374,25 @@ bool ExportOptions::NeedsBody() const {
          format == ExportFormat::kBvh || format == ExportFormat::kMot;
 }
 
+Status LoadResultBody(const std::string& result_dir, const ResultFolder& result,
+                      const std::string& spec, BodyModel* body, std::vector<BodyPose>* poses,
+                      std::string* resolved) {
+  const std::string given = spec.empty() ? result.summary.body : spec;
+  if (given.empty()) {
+    return Status::Error(JoinPath(result_dir, "summary.json") +
+                         ": names no body; pass the body it was tracked with (--body)");
+  }
+  if (result.joints.num_frames() == 0) {
+    return Status::Error(JoinPath(result_dir, "joints.csv") + ": no frames");
+  }
+  const std::string path = ResolveBodySpec(given, result_dir);
+  MOCAP_RETURN_IF_ERROR(LoadBody(path, "", body));
+  MOCAP_RETURN_IF_ERROR(PosesOfResult(result, body->skeleton, result_dir, poses));
+  MOCAP_RETURN_IF_ERROR(CheckBodyMatches(*body, path, result, poses->front()));
+  *resolved = path;
+  return Status::Ok();
+}
+
 Eigen::Vector3d ExportPoint(const Eigen::Vector3d& p, const ExportOptions& options) {
   const Eigen::Vector3d axes = options.up == UpAxis::kY ? p : Eigen::Vector3d(p.z(), p.x(), p.y());
   return axes * UnitsPerMetre(options.EffectiveUnits());
@@ -567,16 +586,8 @@ Status ExportResult(const std::string& result_dir, const std::string& out,
   BodyModel body;
   std::vector<BodyPose> poses;
   if (options.NeedsBody()) {
-    const std::string spec = options.body.empty() ? result.summary.body : options.body;
-    if (spec.empty()) {
-      return Status::Error(JoinPath(result_dir, "summary.json") +
-                           ": names no body; pass the body it was tracked with (--body)");
-    }
-    const std::string resolved = ResolveBodySpec(spec, result_dir);
-    MOCAP_RETURN_IF_ERROR(LoadBody(resolved, "", &body));
-    MOCAP_RETURN_IF_ERROR(PosesOfResult(result, body.skeleton, result_dir, &poses));
-    MOCAP_RETURN_IF_ERROR(CheckBodyMatches(body, resolved, result, poses.front()));
-    out_summary.body = resolved;
+    MOCAP_RETURN_IF_ERROR(
+        LoadResultBody(result_dir, result, options.body, &body, &poses, &out_summary.body));
     if (smooth) {
       std::vector<Eigen::VectorXd> rows(poses.begin(), poses.end());
       ZeroLagLowPassRows(joints.frames, filter, &rows);

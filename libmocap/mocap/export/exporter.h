@@ -11,8 +11,10 @@
 
 #include <Eigen/Core>
 
+#include "mocap/body/body_model.h"
 #include "mocap/core/status.h"
 #include "mocap/io/atomic_output.h"
+#include "mocap/io/result_io.h"
 
 namespace mocap {
 
@@ -78,6 +80,16 @@ struct ExportSummary {
 // than a quarter frame.
 Status ResultFrameRate(const std::vector<int>& frames, const std::vector<double>& times,
                        double* fps);
+
+// The body a result was tracked with and its poses: `spec` ("builtin:default" or a body folder;
+// empty = summary.json's "body", which names a folder as mocap-track was given it, so a relative
+// one not found from here is also tried beside the result folder) is loaded, poses.csv is read
+// as its 36 DoFs per tracked frame (root rotation kept continuous), and the body must be the
+// result's: its sites at the first pose within 1 cm of the first frame's joints. *resolved gets
+// the spec as used.
+Status LoadResultBody(const std::string& result_dir, const ResultFolder& result,
+                      const std::string& spec, BodyModel* body, std::vector<BodyPose>* poses,
+                      std::string* resolved);
 
 // Our world point in the export's units and axes.
 Eigen::Vector3d ExportPoint(const Eigen::Vector3d& world_metres, const ExportOptions& options);
