@@ -17,3 +17,17 @@ if(TEST e2e/mocap_export_test)
   set_tests_properties(e2e/mocap_export_gltf_test PROPERTIES FIXTURES_REQUIRED export_outputs
     SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
+# mocap-view on the same result: errors and the page's structure (cmake), then a screenshot in
+# headless Chromium (node + playwright-core; skips without /usr/bin/chromium, node or npm).
+if(TEST e2e/mocap_export_test)
+  add_test(NAME e2e/mocap_view_test
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/mocap_view_test.cmake)
+  set_tests_properties(e2e/mocap_view_test PROPERTIES FIXTURES_REQUIRED export_outputs)
+  add_test(NAME e2e/mocap_view_screenshot_test
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/node/viewer_test.sh ${PROJECT_BINARY_DIR}/npm-view
+            ${PROJECT_BINARY_DIR}/tests/mocap_export_test ${PROJECT_BINARY_DIR}/bin/mocap-view
+            ${PROJECT_BINARY_DIR}/tests/mocap_view_screenshot_test)
+  set_tests_properties(e2e/mocap_view_screenshot_test PROPERTIES FIXTURES_REQUIRED export_outputs
+    SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()
