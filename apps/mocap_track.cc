@@ -1,6 +1,7 @@
 // mocap-track SEQ|REC.oni... --out RESULT [--rig RIG.yaml] [--body builtin:default|BODY_DIR]
 //             [--cameras 0,1] [--temporal none|linear|quadratic] [--init auto|truth]
-//             [--frames A:B] [--threads N] [--overlay DIR] [--weights NAME=W,...]
+//             [--frames A:B] [--threads N] [--overlay DIR] [--overlay-video FILE.mp4]
+//             [--weights NAME=W,...]
 // Tracks the body through a sequence folder or OpenNI2 recordings (DESIGN.md §5, §7;
 // docs/tracking.md) with the library's sequence driver, and writes the result folder atomically.
 #include <iostream>
@@ -26,6 +27,7 @@ int Run(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string out, rig_path, body_spec = "builtin:default", cameras_text, frames_text;
   std::string temporal_name = "quadratic", init_name = "auto", weights_text, overlay_dir;
+  std::string overlay_video;
   SequenceTrackerOptions options;
   ShowDefaultsInHelp(app);
   app.add_option("SEQ", inputs, "sequence folder, or one .oni recording / device per camera")
@@ -43,6 +45,12 @@ int Run(int argc, char** argv) {
   app.add_option("--frames", frames_text, "frame range A:B (A <= frame < B) of a sequence folder");
   app.add_option("--weights", weights_text, "term weights, e.g. extra=0.3,previous=5 (0 = off)");
   app.add_option("--overlay", overlay_dir, "write the fit pictures here (<camera>/000000.png)");
+  app.add_option("--overlay-video", overlay_video, "the fit pictures side by side as an .mp4")
+      ->check([](const std::string& path) {
+        return path.size() > 4 && path.compare(path.size() - 4, 4, ".mp4") == 0
+                   ? ""
+                   : "expected FILE.mp4";
+      });
   app.add_option("--threads", options.tracker.threads, "threads")->check(CLI::Range(1, 256));
   app.add_option("--iterations", options.tracker.solver.max_iterations,
                  "solver iterations per frame at most")
@@ -83,17 +91,18 @@ int Run(int argc, char** argv) {
   if (status.ok()) status = LoadBody(body_spec, "", &body);
   if (!status.ok()) return ReportStatus(kTool, status);
   OverlayWriter overlays;
-  if (!overlay_dir.empty()) {
-    status = overlays.Begin(overlay_dir, source->rig(), options.cameras);
-    if (!status.ok()) return ReportStatus(kTool, status);
+  if (!overlay_dir.empty()) status = overlays.Begin(overlay_dir, source->rig(), options.cameras);
+  if (status.ok() && !overlay_video.empty()) {
+    status = overlays.BeginVideo(overlay_video, source->rig(), options.cameras);
   }
+  if (!status.ok()) return ReportStatus(kTool, status);
 
   options.writer = kTool;
   options.body_name = body_spec;
   ProgressLine progress(kTool, "frames", source->num_frames());
   auto each_frame = [&](const SequenceFrameReport& report) {
     progress.Update(report.frames_done);
-    return overlay_dir.empty() ? Status::Ok() : overlays.Write(report);
+    return overlays.Write(report);
   };
   SequenceTrackingResult result;
   status = TrackSequence(source.get(), body, options, each_frame, &result);
@@ -101,7 +110,7 @@ int Run(int argc, char** argv) {
     status = WriteResultFiles(result_folder.folder(), MakeResultFolder(body.skeleton, result));
   }
   if (status.ok()) status = result_folder.Commit();
-  if (status.ok() && !overlay_dir.empty()) status = overlays.Commit();
+  if (status.ok()) status = overlays.Commit();
   if (!status.ok()) return ReportStatus(kTool, status);
   progress.Finish(result.summary.BriefReport());
   return kExitOk;

@@ -3,7 +3,7 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(glog REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video videoio calib3d)
 find_package(OpenMesh REQUIRED)  # OpenMesh's config takes no version.
 find_package(embree 3.13 REQUIRED)
 find_package(yaml-cpp REQUIRED)  # 0.7: target "yaml-cpp", no namespace.
