@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
       int green = 0;
       for (int y = 0; y < frame.rows; ++y) {
         const cv::Vec3b* row = frame.ptr<cv::Vec3b>(y);
-        for (int x = x0; x < x1; ++x) green += row[x][1] > row[x][2] + 40 && row[x][1] > row[x][0] + 40;
+        for (int x = x0; x < x1; ++x)
+          green += row[x][1] > row[x][2] + 40 && row[x][1] > row[x][0] + 40;
       }
       const double share = static_cast<double>(green) / ((x1 - x0) * frame.rows);
       worst_share = std::min(worst_share, share);
