@@ -131,7 +131,9 @@ std::string TrackingSummary::BriefReport() const {
   std::ostringstream out;
   out << frames.value_or(0) << " frames tracked";
   out << ", " << (reinit_frames ? reinit_frames->size() : 0) << " re-initialised, "
-      << skipped_frames.size() << " skipped, " << failed_frames.size() << " flagged as failed";
+      << skipped_frames.size() << " skipped, " << failed_frames.size() << " flagged as failed, "
+      << lost_limb_frames.size() << " with a lost limb (" << limb_recovery_frames.size()
+      << " limb recoveries)";
   if (effective_ratio && !effective_ratio->empty()) {
     out << "; effective ratio";
     for (size_t c = 0; c < effective_ratio->size(); ++c) {
@@ -160,6 +162,8 @@ std::string TrackingSummary::ToJson() const {
   }
   json["skipped_frames"] = skipped;
   json["failed_frames"] = failed_frames;
+  json["lost_limb_frames"] = lost_limb_frames;
+  json["limb_recovery_frames"] = limb_recovery_frames;
   Json ratios = Json::array();
   for (double ratio : effective_ratio.value_or(std::vector<double>()))
     ratios.push_back(Finite(ratio));
@@ -220,6 +224,8 @@ Status ParseTrackingSummary(const std::string& text, const std::string& name,
     }
   }
   MOCAP_RETURN_IF_ERROR(parse.Frames("failed_frames", &out.failed_frames));
+  MOCAP_RETURN_IF_ERROR(parse.Frames("lost_limb_frames", &out.lost_limb_frames));
+  MOCAP_RETURN_IF_ERROR(parse.Frames("limb_recovery_frames", &out.limb_recovery_frames));
   MOCAP_RETURN_IF_ERROR(parse.Names("cameras", &out.cameras));
   if (parse.Has("effective_ratio")) {
     std::vector<double> ratios;

@@ -42,6 +42,10 @@ struct TrackingSummary {
   std::optional<std::vector<int>> reinit_frames;  // re-initialised after a failure
   std::vector<SkippedFrame> skipped_frames;
   std::vector<int> failed_frames;  // flagged by the failure detector
+  // Frames in which a limb was lost at the final state (its distal parts seen through), and in
+  // which the limb search recovered one (docs/tracking.md, "Lost limbs").
+  std::vector<int> lost_limb_frames;
+  std::vector<int> limb_recovery_frames;
   std::vector<std::string> cameras;
   std::optional<std::vector<double>> effective_ratio;  // per camera, mean over frames
   std::string temporal;

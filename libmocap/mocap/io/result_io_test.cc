@@ -78,7 +78,7 @@ TEST(ResultIoTest, RoundTrip) {
   EXPECT_EQ(s.threads, 2);
   EXPECT_EQ(s.sequence.frames_hash, "0123456789abcdef");
   EXPECT_EQ(s.sequence.rig_hash, "fedcba9876543210");
-  EXPECT_NE(s.BriefReport().find("3 frames tracked, 1 re-initialised, 1 skipped"),
+  EXPECT_NE(s.BriefReport().find("3 frames tracked, 1 re-initialised, 1 skipped, 1 flagged as failed"),
             std::string::npos)
       << s.BriefReport();
   // Our own result is replaced.

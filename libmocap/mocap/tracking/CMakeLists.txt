@@ -1,5 +1,5 @@
 mocap_add_module(NAME tracking
-  SRCS failure_detector.cc tracker.cc sequence_tracker.cc overlay_writer.cc
+  SRCS failure_detector.cc limb_check.cc tracker.cc sequence_tracker.cc overlay_writer.cc
   PUBLIC_LINK mocap_body mocap_core mocap_geometry mocap_energy mocap_preprocess mocap_io
               mocap_sensor mocap_detection
   PRIVATE_LINK opencv_core opencv_videoio)

@@ -316,6 +316,10 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
         out.poses.AddFrame(frame.index, time, frame_result.state);
         out.motion.poses.push_back(BodyPoseOfState(frame_result.state));
         if (frame_result.failure.failed) summary.failed_frames.push_back(frame.index);
+        if (!frame_result.lost_limbs.empty()) summary.lost_limb_frames.push_back(frame.index);
+        if (!frame_result.recovered_limbs.empty()) {
+          summary.limb_recovery_frames.push_back(frame.index);
+        }
         if (frame_result.detected && had_state) summary.reinit_frames->push_back(frame.index);
         statistics.Add(frame_result);
       }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <utility>
 
 #include <glog/logging.h>
@@ -15,6 +17,12 @@
 
 namespace mocap {
 namespace {
+
+double MeanRatio(const std::vector<double>& ratios) {
+  double sum = 0.0;
+  for (double ratio : ratios) sum += ratio;
+  return ratios.empty() ? 0.0 : sum / static_cast<double>(ratios.size());
+}
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -57,6 +65,7 @@ Status TrackerOptions::Validate() const {
   if (!background.IsValid(&error)) return Status::Error("background options: " + error);
   if (!failure.IsValid(&error)) return Status::Error("failure options: " + error);
   if (failure_check_stride < 1) return Status::Error("failure_check_stride must be >= 1");
+  if (!limb_check.IsValid(&error) || !limb_search.IsValid(&error)) return Status::Error(error);
   if (prediction_window < 1) return Status::Error("prediction_window must be at least 1");
   if (!(expected_region_radius_m > 0.0)) {
     return Status::Error("expected_region_radius_m must be positive");
@@ -189,6 +198,19 @@ Status Tracker::Init() {
   predictor_ = PolynomialPredictor(predictor_options);
 
   capture_centre_ = CaptureCentre(cameras_);
+  limb_search_.reset();
+  if (options_.limb_check.enabled && options_.limb_search.enabled) {
+    limb_search_ = std::make_unique<LimbSearch>(body_, options_.limb_search);
+  }
+  limb_retry_wait_.fill(0);
+  // How far from its root joint a limb reaches: its two long segments and the hand or foot.
+  for (int l = 0; l < kNumLimbs; ++l) {
+    const std::array<Part, 3> parts = LimbParts(static_cast<Limb>(l));
+    const Skeleton& skeleton = body_.skeleton;
+    const double segments = (skeleton.rest_joint_centre(parts[1]) - skeleton.rest_joint_centre(parts[0])).norm() +
+                            (skeleton.rest_joint_centre(parts[2]) - skeleton.rest_joint_centre(parts[1])).norm();
+    limb_reach_[l] = 1.35 * segments;
+  }
 
   context_ = EnergyContext();
   context_.body = &body_;
@@ -361,30 +383,18 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   // term will look features up in it next frame). The solver leaves its maps rendered at the
   // final state, so at the solver's stride they serve as they are.
   const auto check_start = std::chrono::steady_clock::now();
-  std::vector<RegionCounts> counts(cameras_.size());
   const int check_stride = uses_color_ ? 1 : options_.failure_check_stride;
-  const bool reuse_solver_maps = check_stride == options_.solver.render_stride;
-  if (!reuse_solver_maps) body_renderer_->UpdateBody(context_.vertices);
-  for (int c = 0; c < num_cameras(); ++c) {
-    RenderMaps* maps = &context_.cameras[c].maps;
-    if (!reuse_solver_maps) {
-      maps = &final_maps_[c];
-      body_renderer_->Render(context_.cameras[c].render_camera, check_stride, maps);
-    }
-    MOCAP_RETURN_IF_ERROR(CountRegions(
-        observations_[c].foreground, observations_[c].depth, maps->depth, maps->silhouette,
-        options_.failure.depth_tolerance_m, &counts[c], check_stride));
-    result->effective_ratio.push_back(counts[c].effective_ratio());
-  }
+  MOCAP_RETURN_IF_ERROR(
+      CheckFit(check_stride, /*render=*/check_stride != options_.solver.render_stride, result));
   result->times.render += MillisecondsSince(check_start);
-  // A camera that delivered no depth at all this frame (unplugged, dark) says nothing about the
-  // fit: the verdict comes from the others (unless none has depth).
-  std::vector<RegionCounts> seeing;
-  for (int c = 0; c < num_cameras(); ++c) {
-    if (observations_[c].num_valid > 0) seeing.push_back(counts[c]);
+  // A lost limb (its distal parts seen through, or a pose of it that explains the views much
+  // better) is searched for alone, the rest of the body held.
+  if (!result->failure.failed && limb_search_ != nullptr) {
+    const auto search_start = std::chrono::steady_clock::now();
+    MOCAP_RETURN_IF_ERROR(RecoverLimbs(check_stride, result));
+    result->limb_search_ms = MillisecondsSince(search_start);
   }
-  result->failure =
-      detector_.Decide(seeing.empty() ? counts : seeing, body_.skeleton, context_.pose);
+  for (int& wait : limb_retry_wait_) wait = std::max(0, wait - 1);
 
   result->state = context_.state;
   result->camera_corrections.resize(cameras_.size());
@@ -411,7 +421,7 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   // run away (a quadratic over drifting states accelerates; seen as metres of drift within 30
   // frames on a fast clip), while a restart predicts "stay here" until the fit recovers or the
   // caller re-initialises.
-  if (result->failure.failed) {
+  if (result->failure.failed || !result->recovered_limbs.empty()) {
     predictor_.Reset();
     context_.history.Clear();
   }
@@ -427,6 +437,175 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   context_.history.Push(time, context_.state, options_.prediction_window + 1);
   last_time_ = time;
   result->times.total = MillisecondsSince(frame_start);
+  return Status::Ok();
+}
+
+Status Tracker::CheckFit(int stride, bool render, TrackerFrameResult* result,
+                         const SupportMaps* rest) {
+  std::vector<RegionCounts> counts(cameras_.size());
+  part_counts_.resize(cameras_.size());
+  unexplained_ = UnexplainedNearLimbs();
+  std::array<Eigen::Vector3d, kNumLimbs> roots;
+  for (int l = 0; l < kNumLimbs; ++l) {
+    roots[l] = context_.posed.joint_position(LimbParts(static_cast<Limb>(l))[0]);
+  }
+  result->effective_ratio.clear();
+  if (render) body_renderer_->UpdateBody(context_.vertices);
+  for (int c = 0; c < num_cameras(); ++c) {
+    RenderMaps* maps = &context_.cameras[c].maps;
+    if (render) {
+      maps = &final_maps_[c];
+      body_renderer_->Render(context_.cameras[c].render_camera, stride, maps);
+    }
+    MOCAP_RETURN_IF_ERROR(CountRegions(observations_[c].foreground, observations_[c].depth,
+                                       maps->depth, maps->silhouette,
+                                       options_.failure.depth_tolerance_m, &counts[c], stride));
+    result->effective_ratio.push_back(counts[c].effective_ratio());
+    CountPartEvidence(observations_[c], *maps, options_.failure.depth_tolerance_m, stride,
+                      &part_counts_[c], rest != nullptr ? &rest->rest[c] : nullptr);
+    if (limb_search_ != nullptr) {
+      CountUnexplainedNearLimbs(context_.cameras[c], *maps, options_.failure.depth_tolerance_m,
+                                stride, roots, limb_reach_, &unexplained_);
+    }
+  }
+  // A camera that delivered no depth at all this frame (unplugged, dark) says nothing about the
+  // fit: the verdict comes from the others (unless none has depth).
+  std::vector<RegionCounts> seeing;
+  for (int c = 0; c < num_cameras(); ++c) {
+    if (observations_[c].num_valid > 0) seeing.push_back(counts[c]);
+  }
+  result->failure =
+      detector_.Decide(seeing.empty() ? counts : seeing, body_.skeleton, context_.pose);
+  result->lost_limbs.clear();
+  for (Limb limb :
+       LostLimbs(part_counts_, options_.limb_check, cameras_[0].intrinsics.width)) {
+    result->lost_limbs.push_back(limb);
+  }
+  return Status::Ok();
+}
+
+double Tracker::LimbFraction(Limb limb, Evidence evidence, bool distal) const {
+  const std::array<Part, 3> parts = LimbParts(limb);
+  int64_t rendered = 0, counted = 0;
+  for (const PartCounts& counts : part_counts_) {
+    for (int k = distal ? 1 : 0; k < 3; ++k) {
+      const PartEvidence& part = counts[PartIndex(parts[k])];
+      rendered += part.rendered;
+      counted += evidence == Evidence::kFree        ? part.free
+                 : evidence == Evidence::kSupported ? part.supported
+                                                    : part.exclusive;
+    }
+  }
+  return rendered > 0 ? static_cast<double>(counted) / static_cast<double>(rendered) : 0.0;
+}
+
+void Tracker::RenderRestOfBody(Limb limb, int stride) {
+  // The limb's vertices collapsed onto its root joint: its triangles vanish, the rest renders.
+  const std::array<Part, 3> parts = LimbParts(limb);
+  const Eigen::Vector3d root = context_.posed.joint_position(parts[0]);
+  rest_vertices_ = context_.vertices;
+  for (int v = 0; v < static_cast<int>(body_.labels.size()); ++v) {
+    const int label = body_.labels[v];
+    if (label == PartIndex(parts[0]) || label == PartIndex(parts[1]) ||
+        label == PartIndex(parts[2])) {
+      rest_vertices_.col(v) = root;
+    }
+  }
+  body_renderer_->UpdateBody(rest_vertices_);
+  rest_maps_.resize(cameras_.size());
+  rest_support_.rest.resize(cameras_.size());
+  rest_support_.stride = stride;
+  for (int c = 0; c < num_cameras(); ++c) {
+    body_renderer_->Render(context_.cameras[c].render_camera, stride, &rest_maps_[c]);
+    RestExplained(observations_[c], rest_maps_[c], options_.failure.depth_tolerance_m, stride,
+                  &rest_support_.rest[c]);
+  }
+}
+
+Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
+  const LimbSearchOptions& search = options_.limb_search;
+  SolverOptions solver = options_.solver;
+  solver.max_iterations = search.iterations;
+  std::vector<Eigen::VectorXd> candidates;
+  const UnexplainedNearLimbs unexplained = unexplained_;
+  for (int l = 0; l < kNumLimbs; ++l) {
+    const Limb limb = static_cast<Limb>(l);
+    int& wait = limb_retry_wait_[l];
+    if (wait > 0) continue;
+    const bool lost = std::find(result->lost_limbs.begin(), result->lost_limbs.end(), limb) !=
+                      result->lost_limbs.end();
+    // Weakly held: little of the limb's distal parts is where the person is and some of it is
+    // seen through (not merely occluded).
+    const bool weak =
+        LimbFraction(limb, Evidence::kSupported, /*distal=*/true) < search.weak_support &&
+        LimbFraction(limb, Evidence::kFree, /*distal=*/true) > search.weak_free;
+    const bool unexplained_nearby = unexplained.area_m2[l] >= search.trigger_unexplained_m2;
+    if (!lost && !weak && !unexplained_nearby) continue;
+    result->searched_limbs.push_back(limb);
+    const Eigen::VectorXd tracked = context_.state;
+    // The tracked limb's evidence against the rest of the body without it.
+    RenderRestOfBody(limb, stride);
+    TrackerFrameResult trial;
+    MOCAP_RETURN_IF_ERROR(CheckFit(stride, /*render=*/true, &trial, &rest_support_));
+    const double tracked_ratio = MeanRatio(trial.effective_ratio);
+    const double tracked_free = LimbFraction(limb, Evidence::kFree, /*distal=*/false);
+    const double tracked_exclusive = LimbFraction(limb, Evidence::kExclusive, /*distal=*/false);
+    candidates.clear();
+    limb_search_->Candidates(context_, rest_support_, limb, tracked, search.local,
+                             search.local_candidates, &candidates);
+    limb_search_->Candidates(context_, rest_support_, limb, tracked, search.global,
+                             search.global_candidates, &candidates);
+    // The candidates are solved without the history: its priors would pull the limb back to
+    // where it was lost.
+    const PoseHistory history = context_.history;
+    context_.history.Clear();
+    Eigen::VectorXd best_state = tracked;
+    double best_gain = 0.0;
+    bool found = false;
+    for (const Eigen::VectorXd& candidate : candidates) {
+      context_.SetState(candidate);
+      context_.predicted_state = candidate;
+      SolverSummary summary;
+      MOCAP_RETURN_IF_ERROR(
+          SolvePose(solver, term_pointers_, body_renderer_.get(), &context_, &summary));
+      MOCAP_RETURN_IF_ERROR(CheckFit(stride, /*render=*/true, &trial, &rest_support_));
+      if (trial.failure.failed) continue;
+      const double distal_free = LimbFraction(limb, Evidence::kFree, /*distal=*/true);
+      const double free = LimbFraction(limb, Evidence::kFree, /*distal=*/false);
+      const double exclusive = LimbFraction(limb, Evidence::kExclusive, /*distal=*/false);
+      const double ratio = MeanRatio(trial.effective_ratio);
+      // Better: the limb (all its parts) explains much more of the person that the rest of the
+      // body does not, and is seen through less, the whole body explaining the views (nearly)
+      // as well; or somewhat better with the views clearly better explained. Its distal parts
+      // must not be lost.
+      const double gain = (exclusive - tracked_exclusive) - (free - tracked_free);
+      if (std::getenv("MOCAP_DEBUG_LIMBS")) fprintf(stderr, "    candidate ratio %.3f free %.2f excl %.2f gain %.2f (tracked %.3f %.2f %.2f)\n", ratio, free, exclusive, gain, tracked_ratio, tracked_free, tracked_exclusive);
+      const bool better =
+          distal_free < options_.limb_check.max_free_fraction &&
+          ((gain >= search.min_gain && ratio >= tracked_ratio - search.max_ratio_loss) ||
+           (gain >= search.min_gain_with_ratio &&
+            ratio >= tracked_ratio + search.min_ratio_gain));
+      if (better && gain > best_gain) {
+        best_gain = gain;
+        best_state = context_.state;
+        found = true;
+      }
+    }
+    context_.history = history;
+    if (std::getenv("MOCAP_DEBUG_LIMBS")) fprintf(stderr, "t=%.3f searched %s lost=%d weak=%d unexplained=%.3f found=%d gain %.2f\n", context_.time, LimbName(limb), lost, weak, unexplained.area_m2[l], found, best_gain);
+    context_.SetState(found ? best_state : tracked);
+    if (found) {
+      result->recovered_limbs.push_back(limb);
+    } else {
+      wait = search.retry_frames;
+    }
+    // The check of the state kept (the candidates' renders replaced the check maps).
+    const std::vector<Limb> searched = result->searched_limbs;
+    const std::vector<Limb> recovered = result->recovered_limbs;
+    MOCAP_RETURN_IF_ERROR(CheckFit(stride, /*render=*/true, result));
+    result->searched_limbs = searched;
+    result->recovered_limbs = recovered;
+  }
   return Status::Ok();
 }
 

@@ -4,6 +4,7 @@
 // predict the state (PolynomialPredictor) -> SolvePose from the prediction -> failure check
 // (effective ratio per camera of the final render against the observed foreground).
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <string>
@@ -24,6 +25,7 @@
 #include "mocap/preprocess/capture_cylinder.h"
 #include "mocap/preprocess/preprocessor.h"
 #include "mocap/tracking/failure_detector.h"
+#include "mocap/tracking/limb_check.h"
 
 namespace mocap {
 
@@ -56,6 +58,10 @@ struct TrackerOptions {
   int prediction_window = 5;
   // Failure detection (effective ratio below 15 % in any camera, joint limits).
   FailureDetectorOptions failure;
+  // Lost limbs (docs/tracking.md, "Lost limbs"): each limb's distal parts checked against the
+  // free space the cameras see through, and a lost limb searched for alone.
+  LimbCheckOptions limb_check;
+  LimbSearchOptions limb_search;
   // Pixel stride of the failure check's render of the final state (its counts are scaled by
   // stride^2). 1 when the rgb term is on: its next frame needs every pixel of that render.
   int failure_check_stride = 2;
@@ -101,6 +107,12 @@ struct TrackerFrameResult {
   // World positions of the 15 evaluation joints (EvaluationJointNames order).
   std::vector<Eigen::Vector3d> joints;
   FailureReport failure;  // per-camera region counts and the verdict
+  // Limbs whose distal parts the cameras see through at the final state (LostLimbs), and those
+  // the limb search moved this frame (before the final check).
+  std::vector<Limb> lost_limbs;
+  std::vector<Limb> searched_limbs;
+  std::vector<Limb> recovered_limbs;
+  double limb_search_ms = 0.0;
   // Per camera the correction C_c of how it sees the body at the solution (tracking_state.h;
   // identity for camera 0): the camera's calibration error as this frame's fit measured it.
   std::vector<Eigen::Isometry3d> camera_corrections;
@@ -193,6 +205,21 @@ class Tracker {
   bool initialised_ = false;
   void ApplyBackgrounds();
 
+  // The failure check of the current state at `stride`: region counts, part evidence, the
+  // verdict and the lost limbs into *result (rendering into final_maps_ when `render`, else
+  // reading the solver's maps).
+  // With `rest`, the part evidence counts exclusive support against that rest-of-body mask.
+  Status CheckFit(int stride, bool render, TrackerFrameResult* result,
+                  const SupportMaps* rest = nullptr);
+  // Renders the body without `limb` into rest_maps_ and its masks into rest_support_.
+  void RenderRestOfBody(Limb limb, int stride);
+  // Searches each lost limb of *result (LimbSearch) and keeps a better pose; rechecks.
+  Status RecoverLimbs(int stride, TrackerFrameResult* result);
+  // The seen-through (free), supported or exclusively supported share of a limb's pixels (only
+  // its distal parts' when `distal`) in the last CheckFit.
+  enum class Evidence { kFree, kSupported, kExclusive };
+  double LimbFraction(Limb limb, Evidence evidence, bool distal) const;
+
   // Runs the detector on the frame and Initialise()s from its best candidate.
   Status DetectAndInitialise(const std::vector<const DepthImage*>& depths,
                              TrackerFrameResult* result);
@@ -228,6 +255,14 @@ class Tracker {
   std::vector<ColorImage> previous_colors_;
   std::vector<bool> have_previous_color_;
   bool uses_color_ = false;
+  std::unique_ptr<LimbSearch> limb_search_;
+  std::vector<PartCounts> part_counts_;
+  UnexplainedNearLimbs unexplained_;
+  std::array<double, kNumLimbs> limb_reach_{};
+  Eigen::Matrix3Xd rest_vertices_;
+  std::vector<RenderMaps> rest_maps_;
+  SupportMaps rest_support_;
+  std::array<int, kNumLimbs> limb_retry_wait_{};
   PolynomialPredictor predictor_;
   FailureDetector detector_;
   EnergyContext context_;

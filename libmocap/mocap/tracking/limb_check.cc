@@ -1,0 +1,307 @@
+#include "mocap/tracking/limb_check.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glog/logging.h>
+
+#include "mocap/energy/tracking_state.h"
+
+namespace mocap {
+
+void CountPartEvidence(const PreprocessedFrame& observation, const RenderMaps& maps,
+                       double depth_tolerance_m, int stride, PartCounts* counts,
+                       const LabelImage* rest) {
+  CHECK_GE(stride, 1);
+  counts->fill(PartEvidence());
+  const int width = maps.depth.width(), height = maps.depth.height();
+  CHECK(observation.depth.width() == width && observation.depth.height() == height);
+  CHECK(rest == nullptr || (rest->width() == width && rest->height() == height));
+  const float tolerance = static_cast<float>(depth_tolerance_m);
+  const int64_t weight = static_cast<int64_t>(stride) * stride;
+  for (int y = 0; y < height; y += stride) {
+    const float* rendered = maps.depth.row(y);
+    const uint8_t* part = maps.part.row(y);
+    const float* observed = observation.depth.row(y);
+    const uint8_t* person = observation.foreground.row(y);
+    const uint8_t* explained = rest != nullptr ? rest->row(y) : nullptr;
+    for (int x = 0; x < width; x += stride) {
+      if (!(rendered[x] > 0.0f) || part[x] >= kNumParts) continue;
+      PartEvidence& evidence = (*counts)[part[x]];
+      evidence.rendered += weight;
+      const float z = observed[x];
+      if (!(z > 0.0f)) continue;
+      if (std::abs(z - rendered[x]) < tolerance) {
+        if (person[x]) {
+          evidence.supported += weight;
+          if (explained == nullptr || !explained[x]) evidence.exclusive += weight;
+        }
+      } else if (z > rendered[x]) {
+        evidence.free += weight;
+      }
+    }
+  }
+}
+
+void RestExplained(const PreprocessedFrame& observation, const RenderMaps& rest_maps,
+                   double depth_tolerance_m, int stride, LabelImage* rest) {
+  const int width = rest_maps.depth.width(), height = rest_maps.depth.height();
+  rest->Resize(width, height, 0);
+  const float tolerance = static_cast<float>(depth_tolerance_m);
+  for (int y = 0; y < height; y += stride) {
+    const float* rendered = rest_maps.depth.row(y);
+    const float* observed = observation.depth.row(y);
+    const uint8_t* person = observation.foreground.row(y);
+    uint8_t* out = rest->row(y);
+    for (int x = 0; x < width; x += stride) {
+      out[x] = rendered[x] > 0.0f && person[x] && observed[x] > 0.0f &&
+               std::abs(observed[x] - rendered[x]) < tolerance;
+    }
+  }
+}
+
+void CountUnexplainedNearLimbs(const CameraData& camera, const RenderMaps& maps,
+                               double depth_tolerance_m, int stride,
+                               const std::array<Eigen::Vector3d, kNumLimbs>& roots,
+                               const std::array<double, kNumLimbs>& reach_m,
+                               UnexplainedNearLimbs* out) {
+  const PreprocessedFrame& observation = *camera.observation;
+  const CameraIntrinsics& k = camera.camera.intrinsics;
+  const int width = maps.depth.width(), height = maps.depth.height();
+  const int margin = std::max(1, 2 * width / 640);
+  const float tolerance = static_cast<float>(depth_tolerance_m);
+  auto rendered_near = [&](int x, int y) {
+    for (int v = std::max(0, y - margin); v <= std::min(height - 1, y + margin); ++v) {
+      for (int u = std::max(0, x - margin); u <= std::min(width - 1, x + margin); ++u) {
+        if ((u % stride) == 0 && (v % stride) == 0 && maps.depth(u, v) > 0.0f) return true;
+      }
+    }
+    return false;
+  };
+  for (int y = 0; y < height; y += stride) {
+    const float* rendered = maps.depth.row(y);
+    const float* observed = observation.depth.row(y);
+    const uint8_t* person = observation.foreground.row(y);
+    for (int x = 0; x < width; x += stride) {
+      const float z = observed[x];
+      if (!person[x] || !(z > 0.0f)) continue;
+      const bool in_front = rendered[x] > 0.0f && rendered[x] - z > tolerance;
+      if (!in_front && (rendered[x] > 0.0f || rendered_near(x, y))) continue;
+      const Eigen::Vector3d world =
+          camera.transform.Unapply(k.Unproject(Eigen::Vector2d(x, y), z));
+      const double area = (z / k.fx) * (z / k.fy) * stride * stride;
+      for (int l = 0; l < kNumLimbs; ++l) {
+        if ((world - roots[l]).squaredNorm() <= reach_m[l] * reach_m[l]) out->area_m2[l] += area;
+      }
+    }
+  }
+}
+
+const char* LimbName(Limb limb) {
+  switch (limb) {
+    case Limb::kLeftArm:
+      return "left_arm";
+    case Limb::kRightArm:
+      return "right_arm";
+    case Limb::kLeftLeg:
+      return "left_leg";
+    case Limb::kRightLeg:
+      return "right_leg";
+  }
+  return "limb";
+}
+
+std::array<Part, 3> LimbParts(Limb limb) {
+  switch (limb) {
+    case Limb::kLeftArm:
+      return {Part::kLeftUpperArm, Part::kLeftForearm, Part::kLeftHand};
+    case Limb::kRightArm:
+      return {Part::kRightUpperArm, Part::kRightForearm, Part::kRightHand};
+    case Limb::kLeftLeg:
+      return {Part::kLeftThigh, Part::kLeftShank, Part::kLeftFoot};
+    case Limb::kRightLeg:
+      return {Part::kRightThigh, Part::kRightShank, Part::kRightFoot};
+  }
+  return {Part::kLeftUpperArm, Part::kLeftForearm, Part::kLeftHand};
+}
+
+void LimbDofs(Limb limb, int* first, int* count) {
+  // skeleton.h's layout: shoulder 3, elbow 2, wrist 1 from 12 (left) and 18 (right); hip 3,
+  // knee 2, ankle 1 from 24 and 30.
+  static const int kFirst[kNumLimbs] = {12, 18, 24, 30};
+  *first = kFirst[static_cast<int>(limb)];
+  *count = 6;
+}
+
+bool LimbCheckOptions::IsValid(std::string* error) const {
+  if (!(max_free_fraction > 0.0 && max_free_fraction <= 1.0) || min_rendered_pixels < 0) {
+    *error = "limb check: max_free_fraction must be in (0, 1] and min_rendered_pixels >= 0";
+    return false;
+  }
+  return true;
+}
+
+bool LimbSearchOptions::IsValid(std::string* error) const {
+  for (const LimbGrid* grid : {&local, &global}) {
+    for (int k = 0; k < 4; ++k) {
+      if (grid->samples[k] < 1 || grid->samples[k] > 32 || !(grid->half_width[k] >= 0.0)) {
+        *error = "limb search: grid samples per DoF must be in 1..32, half widths >= 0";
+        return false;
+      }
+    }
+  }
+  if (points_per_part < 1 || local_candidates < 0 || global_candidates < 0 ||
+      local_candidates + global_candidates < 1 || iterations < 1 || retry_frames < 0 ||
+      !(trigger_unexplained_m2 >= 0.0) || !(min_gain >= 0.0) || !(max_ratio_loss >= 0.0) ||
+      !(min_gain_with_ratio >= 0.0) || !(min_ratio_gain >= 0.0)) {
+    *error = "limb search: need points_per_part, candidates, iterations >= 1, retry_frames >= 0";
+    return false;
+  }
+  return true;
+}
+
+std::vector<Limb> LostLimbs(const std::vector<PartCounts>& cameras, const LimbCheckOptions& options,
+                            int image_width) {
+  std::vector<Limb> lost;
+  if (!options.enabled) return lost;
+  const double scale = image_width > 0 ? (image_width / 640.0) * (image_width / 640.0) : 1.0;
+  for (int l = 0; l < kNumLimbs; ++l) {
+    const Limb limb = static_cast<Limb>(l);
+    const std::array<Part, 3> parts = LimbParts(limb);
+    int64_t rendered = 0, free = 0;
+    for (const PartCounts& counts : cameras) {
+      for (int k = 1; k < 3; ++k) {
+        rendered += counts[PartIndex(parts[k])].rendered;
+        free += counts[PartIndex(parts[k])].free;
+      }
+    }
+    if (rendered >= options.min_rendered_pixels * scale &&
+        free > options.max_free_fraction * rendered) {
+      lost.push_back(limb);
+    }
+  }
+  return lost;
+}
+
+LimbSearch::LimbSearch(const BodyModel& body, LimbSearchOptions options)
+    : body_(body), options_(options) {
+  std::string error;
+  CHECK(options_.IsValid(&error)) << error;
+  std::array<int, kNumParts> count{};
+  for (uint8_t label : body.labels) {
+    if (label < kNumParts) ++count[label];
+  }
+  std::array<int, kNumParts> seen{};
+  for (int v = 0; v < static_cast<int>(body.labels.size()); ++v) {
+    const int part = body.labels[v];
+    if (part >= kNumParts) continue;
+    // Every step-th vertex of the part, for an even spread over it.
+    const int step = std::max(1, count[part] / options_.points_per_part);
+    if (seen[part]++ % step == 0) points_[part].push_back(body.rest_vertices.col(v));
+  }
+}
+
+double LimbSearch::MaxScore(Limb limb, int num_cameras) const {
+  double points = 0.0;
+  for (Part part : LimbParts(limb)) points += static_cast<double>(points_[PartIndex(part)].size());
+  return points * num_cameras;
+}
+
+double LimbSearch::Score(const EnergyContext& context, const SupportMaps& support, Limb limb,
+                         const Eigen::VectorXd& state) {
+  BodyPose pose = state.head<kNumBodyDofs>();
+  posed_.Compute(body_.skeleton, pose);
+  const std::array<Part, 3> parts = LimbParts(limb);
+  const float tolerance = 0.05f;
+  const int stride = support.stride;
+  double score = 0.0;
+  for (Part part : parts) {
+    const Eigen::Isometry3d& world_from_rest = posed_.world_from_rest(part);
+    for (const Eigen::Vector3d& rest : points_[PartIndex(part)]) {
+      const Eigen::Vector3d world = world_from_rest * rest;
+      for (size_t c = 0; c < context.cameras.size(); ++c) {
+        const CameraData& camera = context.cameras[c];
+        const Eigen::Vector3d in_camera = camera.transform.Apply(world);
+        Eigen::Vector2d pixel;
+        if (!camera.camera.intrinsics.Project(in_camera, &pixel)) continue;
+        const int x = static_cast<int>(std::lround(pixel.x() / stride)) * stride;
+        const int y = static_cast<int>(std::lround(pixel.y() / stride)) * stride;
+        const PreprocessedFrame& observation = *camera.observation;
+        if (!observation.depth.Contains(x, y)) continue;  // outside the view: unobserved
+        const float observed = observation.depth(x, y);
+        if (!(observed > 0.0f)) continue;
+        const float z = static_cast<float>(in_camera.z());
+        if (std::abs(observed - z) < tolerance) {
+          // Credit for the person only where the rest of the body does not explain it.
+          const bool explained = c < support.rest.size() && support.rest[c](x, y) != 0;
+          if (observation.foreground(x, y) && !explained) score += 1.0;
+        } else if (observed > z) {
+          score -= 1.0;  // seen through: the limb is not there
+        }
+      }
+    }
+  }
+  return score;
+}
+
+void LimbSearch::Candidates(const EnergyContext& context, const SupportMaps& support, Limb limb,
+                            const Eigen::VectorXd& state, const LimbGrid& grid, int count,
+                            std::vector<Eigen::VectorXd>* candidates, double* best_score) {
+  int first = 0, num_dofs = 0;
+  LimbDofs(limb, &first, &num_dofs);
+  // The grid DoFs: the root joint's three and the middle joint's flexion.
+  const int grid_dofs[4] = {first, first + 1, first + 2, first + 3};
+  std::array<std::vector<double>, 4> values;
+  for (int k = 0; k < 4; ++k) {
+    const Dof& dof = body_.skeleton.dof(grid_dofs[k]);
+    const double lower = std::isfinite(dof.lower) ? dof.lower : -M_PI;
+    const double upper = std::isfinite(dof.upper) ? dof.upper : M_PI;
+    const int n = grid.samples[k];
+    const double half_width = grid.half_width[k];
+    for (int i = 0; i < n; ++i) {
+      if (half_width > 0.0) {
+        const double offset = n > 1 ? -half_width + 2.0 * half_width * i / (n - 1) : 0.0;
+        values[k].push_back(std::clamp(state[grid_dofs[k]] + offset, lower, upper));
+      } else {
+        values[k].push_back(lower + (i + 0.5) / n * (upper - lower));
+      }
+    }
+  }
+  grid_.clear();
+  ranked_.clear();
+  Eigen::VectorXd candidate = state;
+  for (double a : values[0]) {
+    for (double b : values[1]) {
+      for (double c : values[2]) {
+        for (double d : values[3]) {
+          candidate[grid_dofs[0]] = a;
+          candidate[grid_dofs[1]] = b;
+          candidate[grid_dofs[2]] = c;
+          candidate[grid_dofs[3]] = d;
+          ranked_.emplace_back(-Score(context, support, limb, candidate),
+                               static_cast<int>(grid_.size()));
+          grid_.push_back(candidate);
+        }
+      }
+    }
+  }
+  std::sort(ranked_.begin(), ranked_.end());
+  if (best_score != nullptr) *best_score = ranked_.empty() ? -HUGE_VAL : -ranked_[0].first;
+  int added = 0;
+  for (const auto& [negative_score, index] : ranked_) {
+    if (added >= count) break;
+    const Eigen::VectorXd& pose = grid_[index];
+    bool distinct = true;
+    for (const Eigen::VectorXd& taken : *candidates) {
+      double largest = 0.0;
+      for (int dof : grid_dofs) largest = std::max(largest, std::abs(taken[dof] - pose[dof]));
+      distinct = distinct && largest >= 0.3;
+    }
+    if (distinct) {
+      candidates->push_back(pose);
+      ++added;
+    }
+  }
+}
+
+}  // namespace mocap
