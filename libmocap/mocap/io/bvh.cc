@@ -9,6 +9,7 @@
 
 #include <glog/logging.h>
 
+#include "mocap/core/text.h"
 #include "mocap/io/file_util.h"
 
 namespace mocap {
@@ -47,7 +48,7 @@ class Lexer {
   Status ExpectKeyword(const std::string& keyword) {
     std::string token;
     MOCAP_RETURN_IF_ERROR(Expect("'" + keyword + "'", &token));
-    if (token != keyword) return Error("expected '" + keyword + "' but found '" + token + "'");
+    if (token != keyword) return Error("expected '" + keyword + "' but found " + Excerpt(token));
     return Status::Ok();
   }
 
@@ -58,9 +59,9 @@ class Lexer {
     errno = 0;
     *value = std::strtod(token.c_str(), &end);
     if (end == token.c_str() || *end != '\0' || errno == ERANGE) {
-      return Error("expected " + what + " but found '" + token + "'");
+      return Error("expected " + what + " but found " + Excerpt(token));
     }
-    if (!std::isfinite(*value)) return Error(what + " is not finite ('" + token + "')");
+    if (!std::isfinite(*value)) return Error(what + " is not finite (" + Excerpt(token) + ")");
     return Status::Ok();
   }
 
@@ -111,11 +112,11 @@ Status ParseJointBlock(Lexer* lexer, int parent, const std::string& name, bool e
   int end_sites = 0;
   std::string token;
   for (;;) {
-    MOCAP_RETURN_IF_ERROR(lexer->Expect("'}' closing joint '" + name + "'", &token));
+    MOCAP_RETURN_IF_ERROR(lexer->Expect("'}' closing joint " + Excerpt(name), &token));
     if (token == "}") break;
     if (token == "OFFSET") {
-      if (have_offset) return lexer->Error("second OFFSET in joint '" + name + "'");
-      if (have_children) return lexer->Error("OFFSET after the children of joint '" + name + "'");
+      if (have_offset) return lexer->Error("second OFFSET in joint " + Excerpt(name));
+      if (have_children) return lexer->Error("OFFSET after the children of joint " + Excerpt(name));
       Eigen::Vector3d offset;
       for (int k = 0; k < 3; ++k)
         MOCAP_RETURN_IF_ERROR(lexer->ExpectNumber("an OFFSET value", &offset[k]));
@@ -123,32 +124,34 @@ Status ParseJointBlock(Lexer* lexer, int parent, const std::string& name, bool e
       have_offset = true;
     } else if (token == "CHANNELS") {
       if (end_site) return lexer->Error("CHANNELS in an End Site");
-      if (have_channels) return lexer->Error("second CHANNELS in joint '" + name + "'");
-      if (have_children) return lexer->Error("CHANNELS after the children of joint '" + name + "'");
+      if (have_channels) return lexer->Error("second CHANNELS in joint " + Excerpt(name));
+      if (have_children)
+        return lexer->Error("CHANNELS after the children of joint " + Excerpt(name));
       MOCAP_RETURN_IF_ERROR(lexer->Expect("the channel count", &token));
       char* end = nullptr;
       const long count = std::strtol(token.c_str(), &end, 10);
       if (end == token.c_str() || *end != '\0' || count < 0 || count > 6) {
-        return lexer->Error("bad channel count '" + token + "' (expected 0 to 6)");
+        return lexer->Error("bad channel count " + Excerpt(token) + " (expected 0 to 6)");
       }
       std::vector<BvhChannel> channels;
       for (long k = 0; k < count; ++k) {
         MOCAP_RETURN_IF_ERROR(lexer->Expect("a channel name", &token));
         BvhChannel channel;
         if (!BvhChannelFromName(token, &channel))
-          return lexer->Error("unknown channel '" + token + "'");
+          return lexer->Error("unknown channel " + Excerpt(token));
         for (BvhChannel seen : channels) {
           if (seen == channel)
-            return lexer->Error("channel '" + token + "' repeated in joint '" + name + "'");
+            return lexer->Error("channel " + Excerpt(token) + " repeated in joint " +
+                                Excerpt(name));
         }
         channels.push_back(channel);
       }
       skeleton->joints[index].channels = std::move(channels);
       have_channels = true;
     } else if (token == "JOINT" || token == "End") {
-      if (end_site) return lexer->Error("'" + token + "' inside an End Site");
+      if (end_site) return lexer->Error(Excerpt(token) + " inside an End Site");
       if (!have_offset)
-        return lexer->Error("joint '" + name + "' has no OFFSET before its children");
+        return lexer->Error("joint " + Excerpt(name) + " has no OFFSET before its children");
       have_children = true;
       std::string child_name;
       bool child_end = false;
@@ -163,11 +166,11 @@ Status ParseJointBlock(Lexer* lexer, int parent, const std::string& name, bool e
       }
       MOCAP_RETURN_IF_ERROR(ParseJointBlock(lexer, index, child_name, child_end, skeleton));
     } else {
-      return lexer->Error("expected OFFSET, CHANNELS, JOINT, End Site or '}' in joint '" + name +
-                          "' but found '" + token + "'");
+      return lexer->Error("expected OFFSET, CHANNELS, JOINT, End Site or '}' in joint " +
+                          Excerpt(name) + " but found " + Excerpt(token));
     }
   }
-  if (!have_offset) return lexer->Error("joint '" + name + "' has no OFFSET");
+  if (!have_offset) return lexer->Error("joint " + Excerpt(name) + " has no OFFSET");
   return Status::Ok();
 }
 
@@ -184,7 +187,7 @@ Status ParseFrameLine(const char* begin, const char* end, int expected, double* 
     while (q < end && !(*q == ' ' || *q == '\t' || *q == '\r' || *q == ',')) ++q;
     const size_t length = static_cast<size_t>(q - p);
     if (length >= sizeof(buffer)) {
-      bad_token->assign(p, std::min<size_t>(length, 40));
+      bad_token->assign(p, length);
       return Status::Error("bad number");
     }
     std::copy(p, q, buffer);
@@ -247,15 +250,16 @@ Status ParseMotion(const std::string& text, size_t pos, int line, const std::str
   if (!next_line(&begin, &end)) return error(line, "unexpected end of file, expected 'Frames:'");
   std::string header(begin, end);
   long num_frames = -1;
+  const int frames_line = line;
   {
     char* parse_end = nullptr;
     if (header.rfind("Frames:", 0) != 0)
-      return error(line, "expected 'Frames:' but found '" + header + "'");
+      return error(line, "expected 'Frames:' but found " + Excerpt(header));
     const char* number = header.c_str() + 7;
     num_frames = std::strtol(number, &parse_end, 10);
     while (*parse_end == ' ' || *parse_end == '\t' || *parse_end == '\r') ++parse_end;
     if (parse_end == number || *parse_end != '\0' || num_frames < 0 || num_frames > 100000000) {
-      return error(line, "bad frame count in '" + header + "'");
+      return error(line, "bad frame count in " + Excerpt(header));
     }
   }
   // "Frame Time: T"
@@ -265,19 +269,27 @@ Status ParseMotion(const std::string& text, size_t pos, int line, const std::str
   {
     const std::string key = "Frame Time:";
     if (header.rfind(key, 0) != 0)
-      return error(line, "expected 'Frame Time:' but found '" + header + "'");
+      return error(line, "expected 'Frame Time:' but found " + Excerpt(header));
     const char* number = header.c_str() + key.size();
     char* parse_end = nullptr;
     const double frame_time = std::strtod(number, &parse_end);
     while (*parse_end == ' ' || *parse_end == '\t' || *parse_end == '\r') ++parse_end;
     if (parse_end == number || *parse_end != '\0' || !std::isfinite(frame_time) ||
         frame_time <= 0) {
-      return error(line,
-                   "bad frame time in '" + header + "' (expected a positive number of seconds)");
+      return error(line, "bad frame time in " + Excerpt(header) +
+                             " (expected a positive number of seconds)");
     }
     motion->frame_time = frame_time;
   }
 
+  // Every frame count must be backed by the file's bytes (issue 15): frames without channels take
+  // no lines, so a hierarchy without channels could claim any number of them for nothing.
+  if (num_channels == 0 && num_frames > 1) {
+    return error(frames_line,
+                 std::to_string(num_frames) +
+                     " frames declared, but the hierarchy has no channels, so a frame holds "
+                     "no values (at most 1 frame)");
+  }
   // Row-major while parsing; transposed into the matrix at the end.
   std::vector<double> values;
   values.reserve(
@@ -286,7 +298,7 @@ Status ParseMotion(const std::string& text, size_t pos, int line, const std::str
   std::string bad_token;
   long frame = 0;
   for (; frame < num_frames; ++frame) {
-    if (num_channels == 0) break;  // frames without values take no lines
+    if (num_channels == 0) break;  // a frame without values takes no line
     if (!next_line(&begin, &end)) {
       return error(line, "file truncated: " + std::to_string(frame) + " of " +
                              std::to_string(num_frames) + " frames");
@@ -294,8 +306,8 @@ Status ParseMotion(const std::string& text, size_t pos, int line, const std::str
     int count = 0;
     const Status status = ParseFrameLine(begin, end, num_channels, row.data(), &count, &bad_token);
     if (!status.ok()) {
-      return error(line, "frame " + std::to_string(frame) + ": " + status.message() + " '" +
-                             bad_token + "'");
+      return error(line, "frame " + std::to_string(frame) + ": " + status.message() + " " +
+                             Excerpt(bad_token));
     }
     if (count != num_channels) {
       return error(line, "frame " + std::to_string(frame) + " has " + std::to_string(count) +
@@ -390,7 +402,7 @@ Status BvhSkeleton::Validate() const {
   std::vector<std::vector<int>> children(joints.size());
   for (size_t j = 0; j < joints.size(); ++j) {
     const BvhJoint& joint = joints[j];
-    const std::string what = "BVH joint " + std::to_string(j) + " ('" + joint.name + "')";
+    const std::string what = "BVH joint " + std::to_string(j) + " (" + Excerpt(joint.name) + ")";
     if (joint.parent >= static_cast<int>(j) || joint.parent < -1) {
       return Status::Error(what + ": its parent must come before it");
     }
@@ -451,7 +463,7 @@ Status ParseBvh(const std::string& text, const std::string& source_name, BvhSkel
   for (;;) {
     MOCAP_RETURN_IF_ERROR(lexer.Expect("ROOT or MOTION", &token));
     if (token == "MOTION") break;
-    if (token != "ROOT") return lexer.Error("expected ROOT or MOTION but found '" + token + "'");
+    if (token != "ROOT") return lexer.Error("expected ROOT or MOTION but found " + Excerpt(token));
     std::string name;
     MOCAP_RETURN_IF_ERROR(lexer.Expect("a root name", &name));
     if (name == "{" || name == "}") return lexer.Error("ROOT without a name");

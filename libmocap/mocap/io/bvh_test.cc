@@ -326,6 +326,36 @@ TEST(BvhTest, ErrorsNameFileAndLine) {
   EXPECT_NE(missing.message().find("/nonexistent/dir/x.bvh"), std::string::npos);
 }
 
+// Issue 15 item 5: a 1.8 KB file claiming 10^8 frames of nothing must not size anything.
+TEST(BvhTest, FrameCountsWithoutChannelsAreBoundedByTheFile) {
+  const std::string hierarchy =
+      "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 0\n JOINT Knee\n {\n  OFFSET 0 -1 0\n"
+      "  CHANNELS 0\n  End Site\n  {\n   OFFSET 0 -1 0\n  }\n }\n}\nMOTION\n";
+  ExpectError(hierarchy + "Frames: 100000000\nFrame Time: 0.01\n", "17",
+              "100000000 frames declared, but the hierarchy has no channels");
+  BvhSkeleton skeleton;
+  BvhMotion motion;
+  ASSERT_TRUE(
+      ParseBvh(hierarchy + "Frames: 1\nFrame Time: 0.01\n", "t.bvh", &skeleton, &motion).ok());
+  EXPECT_EQ(motion.num_frames(), 1);
+  EXPECT_EQ(motion.frames.cols(), 0);
+}
+
+// Issue 15 item 10: what the file holds is quoted as a short printable excerpt.
+TEST(BvhTest, MessagesQuoteAShortPrintableExcerpt) {
+  BvhSkeleton skeleton;
+  BvhMotion motion;
+  const std::string garbage = std::string(3000, 'G') + "\x01\x02";
+  Status status = ParseBvh(garbage, "g.bvh", &skeleton, &motion);
+  EXPECT_EQ(status.message(),
+            "g.bvh:1: expected 'HIERARCHY' but found '" + std::string(40, 'G') + "...'");
+  status = ParseBvh(std::string("HIERARCHY\nROOT \x89\x01\x02{"), "b.bvh", &skeleton, &motion);
+  EXPECT_EQ(status.message(), "b.bvh:2: unexpected end of file, expected '{'");
+  status = ParseBvh(std::string("HIERARCHY\nROOT a\n{\nOFFSET 0 0 \x89\x01\n"), "c.bvh", &skeleton,
+                    &motion);
+  EXPECT_EQ(status.message(), "c.bvh:4: expected an OFFSET value but found '\\x89\\x01'");
+}
+
 TEST(BvhTest, AcceptsCrlfBlankLinesAndEmptyMotion) {
   std::string crlf;
   for (char c : std::string(kSample)) {

@@ -6,6 +6,7 @@
 
 #include <glog/logging.h>
 
+#include "mocap/core/text.h"
 #include "mocap/io/file_util.h"
 
 namespace mocap {
@@ -100,7 +101,8 @@ Status CsvReader::Open(const std::string& path) {
 Status CsvReader::OpenText(const std::string& name, std::string text) {
   path_ = name;
   text_ = std::move(text);
-  position_ = 0;
+  // A UTF-8 byte order mark (spreadsheet programs write one) is not part of the first column name.
+  position_ = text_.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
   next_line_ = 1;
   line_ = 0;
   header_.clear();
@@ -112,7 +114,7 @@ Status CsvReader::OpenText(const std::string& name, std::string text) {
   for (const std::string& name_in_header : header_) {
     if (name_in_header.empty()) return Error("empty column name in the header");
     if (!seen.insert(name_in_header).second) {
-      return Error("duplicate column '" + name_in_header + "' in the header");
+      return Error("duplicate column " + Excerpt(name_in_header) + " in the header");
     }
   }
   return Status::Ok();
@@ -126,7 +128,12 @@ int CsvReader::Column(const std::string& name) const {
 
 Status CsvReader::RequireColumn(const std::string& name, int* column) const {
   *column = Column(name);
-  if (*column < 0) return Status::Error(path_ + ": missing column '" + name + "'");
+  if (*column < 0) {
+    std::string header;
+    for (const std::string& field : header_) header += (header.empty() ? "" : ",") + field;
+    return Status::Error(path_ + ": missing column '" + name + "' (the header is " +
+                         Excerpt(header, 60) + ")");
+  }
   return Status::Ok();
 }
 
@@ -163,18 +170,18 @@ Status CsvReader::GetString(int column, std::string* value) const {
 
 Status CsvReader::GetDouble(int column, double* value) const {
   if (ParseDouble(field(column), value)) return Status::Ok();
-  return ColumnError(column, "not a number '" + field(column) + "'");
+  return ColumnError(column, "not a number " + Excerpt(field(column)));
 }
 
 Status CsvReader::GetInt(int column, int64_t* value) const {
   if (ParseInt64(field(column), value)) return Status::Ok();
-  return ColumnError(column, "not an integer '" + field(column) + "'");
+  return ColumnError(column, "not an integer " + Excerpt(field(column)));
 }
 
 Status CsvReader::GetInt(int column, int* value) const {
   int64_t wide = 0;
   if (!ParseInt64(field(column), &wide) || wide < INT32_MIN || wide > INT32_MAX) {
-    return ColumnError(column, "not an integer '" + field(column) + "'");
+    return ColumnError(column, "not an integer " + Excerpt(field(column)));
   }
   *value = static_cast<int>(wide);
   return Status::Ok();
@@ -186,9 +193,9 @@ Status CsvReader::Error(const std::string& message) const {
 
 Status CsvReader::ColumnError(int column, const std::string& message) const {
   const std::string name = column >= 0 && static_cast<size_t>(column) < header_.size()
-                               ? header_[column]
-                               : std::to_string(column);
-  return Error("column '" + name + "': " + message);
+                               ? Excerpt(header_[column])
+                               : "'" + std::to_string(column) + "'";
+  return Error("column " + name + ": " + message);
 }
 
 CsvWriter::CsvWriter(std::vector<std::string> header) : num_columns_(header.size()) {

@@ -91,7 +91,40 @@ TEST(Csv, MalformedFilesAreErrors) {
   ASSERT_TRUE(reader.OpenText("q.csv", "a\n\"open\n").ok());
   EXPECT_EQ(reader.Next(&end).message(), "q.csv:2: unterminated quote");
   int column = 0;
-  EXPECT_EQ(reader.RequireColumn("z", &column).message(), "q.csv: missing column 'z'");
+  EXPECT_EQ(reader.RequireColumn("z", &column).message(),
+            "q.csv: missing column 'z' (the header is 'a')");
+}
+
+// Issue 15: spreadsheet programs start a CSV with a UTF-8 byte order mark.
+TEST(Csv, AByteOrderMarkIsNotPartOfTheFirstColumn) {
+  CsvReader reader;
+  ASSERT_TRUE(reader.OpenText("b.csv", "\xEF\xBB\xBFindex,x\n1,2\n").ok());
+  EXPECT_EQ(reader.Column("index"), 0);
+  bool end = true;
+  ASSERT_TRUE(reader.Next(&end).ok());
+  EXPECT_EQ(reader.line(), 2);
+  int value = 0;
+  ASSERT_TRUE(reader.GetInt(0, &value).ok());
+  EXPECT_EQ(value, 1);
+  // Only at the very start: elsewhere the bytes stay part of the text.
+  ASSERT_TRUE(reader.OpenText("c.csv", "a,\xEF\xBB\xBF" "b\n").ok());
+  EXPECT_EQ(reader.Column("b"), -1);
+}
+
+// Issue 15: messages quote a short, printable excerpt of what the file holds.
+TEST(Csv, MessagesQuoteAShortPrintableExcerpt) {
+  CsvReader reader;
+  const std::string garbage = "x\n" + std::string(5000, 'z') + "\x01\n";
+  ASSERT_TRUE(reader.OpenText("g.csv", garbage).ok());
+  bool end = false;
+  ASSERT_TRUE(reader.Next(&end).ok());
+  double value = 0;
+  EXPECT_EQ(reader.GetDouble(0, &value).message(),
+            "g.csv:2: column 'x': not a number '" + std::string(40, 'z') + "...'");
+  ASSERT_TRUE(reader.OpenText("h.csv", "\x89PNG\r\n\x1a\x02\n1\n").ok());
+  int column = 0;
+  EXPECT_EQ(reader.RequireColumn("index", &column).message(),
+            "h.csv: missing column 'index' (the header is '\\x89PNG')");
 }
 
 TEST(Csv, FormatDoubleIsShortest) {

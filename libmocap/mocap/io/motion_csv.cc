@@ -6,6 +6,7 @@
 
 #include <glog/logging.h>
 
+#include "mocap/core/text.h"
 #include "mocap/io/csv.h"
 
 namespace mocap {
@@ -94,7 +95,7 @@ Status ReadJointsCsv(const std::string& path, JointTrack* track) {
     MOCAP_RETURN_IF_ERROR(csv.GetDouble(c_y, &p.y()));
     MOCAP_RETURN_IF_ERROR(csv.GetDouble(c_z, &p.z()));
     if (EvaluationJointIndex(joint) < 0) {
-      return csv.ColumnError(c_joint, "unknown joint '" + joint + "'");
+      return csv.ColumnError(c_joint, "unknown joint " + Excerpt(joint));
     }
     if (!in_frame || frame != current_frame) {
       if (in_frame) {
@@ -123,17 +124,17 @@ Status ReadJointsCsv(const std::string& path, JointTrack* track) {
       // The first frame defines the joint set and order.
       if (std::find(result.joint_names.begin(), result.joint_names.end(), joint) !=
           result.joint_names.end()) {
-        return csv.Error("joint '" + joint + "' twice in frame " + std::to_string(frame));
+        return csv.Error("joint " + Excerpt(joint) + " twice in frame " + std::to_string(frame));
       }
       result.joint_names.push_back(joint);
       current.push_back(p);
     } else {
       const int j = result.JointIndex(joint);
       if (j < 0) {
-        return csv.Error("joint '" + joint + "' is not in the first frame");
+        return csv.Error("joint " + Excerpt(joint) + " is not in the first frame");
       }
       if (seen[j])
-        return csv.Error("joint '" + joint + "' twice in frame " + std::to_string(frame));
+        return csv.Error("joint " + Excerpt(joint) + " twice in frame " + std::to_string(frame));
       seen[j] = true;
       current[j] = p;
     }
@@ -148,7 +149,7 @@ Status WriteJointsCsv(const std::string& path, const JointTrack& track) {
   CHECK_EQ(track.frames.size(), track.positions.size());
   for (const std::string& name : track.joint_names) {
     if (EvaluationJointIndex(name) < 0) {
-      return Status::Error(path + ": '" + name + "' is not an evaluation joint");
+      return Status::Error(path + ": " + Excerpt(name) + " is not an evaluation joint");
     }
   }
   CsvWriter csv({"frame", "time", "joint", "x", "y", "z"});
@@ -221,7 +222,7 @@ Status WritePosesCsv(const std::string& path, const PoseTrack& track) {
   std::set<std::string> names;
   for (const std::string& name : track.column_names) {
     if (name.empty() || name == "frame" || name == "time" || !names.insert(name).second) {
-      return Status::Error(path + ": bad or duplicate column name '" + name + "'");
+      return Status::Error(path + ": bad or duplicate column name " + Excerpt(name));
     }
     header.push_back(name);
   }

@@ -87,7 +87,8 @@ TEST(MotionCsv, MalformedJointsAreErrorsNamingFileAndLine) {
             "together)");
   EXPECT_EQ(ReadError(header + "0,0,head,1,2,3\n1,1,neck,1,2,3\n"),
             "joints.csv:3: joint 'neck' is not in the first frame");
-  EXPECT_EQ(ReadError("frame,time,joint,x,y\n"), "joints.csv: missing column 'z'");
+  EXPECT_EQ(ReadError("frame,time,joint,x,y\n"),
+            "joints.csv: missing column 'z' (the header is 'frame,time,joint,x,y')");
   EXPECT_EQ(ReadError(header), "ok");  // no frames is a valid (empty) track
   JointTrack track;
   EXPECT_EQ(ReadJointsCsv("/nonexistent/joints.csv", &track).message(),

@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "mocap/core/rotation.h"
+#include "mocap/core/text.h"
 #include "mocap/io/csv.h"
 #include "mocap/io/file_util.h"
 
@@ -36,7 +37,7 @@ class Parser {
     if (!node.IsDefined() || node.IsNull()) return "nothing";
     if (node.IsSequence()) return "a list";
     if (node.IsMap()) return "a map";
-    return "'" + node.Scalar() + "'";
+    return Excerpt(node.Scalar());
   }
 
   // The child `key` of the map `parent` (whose path is `path`); an error when missing.
@@ -62,18 +63,18 @@ class Parser {
     for (char c : text) lower.push_back(static_cast<char>(std::tolower(c)));
     if (lower == ".nan" || lower == ".inf" || lower == "-.inf" || lower == "nan" ||
         lower == "inf" || lower == "-inf" || lower == "infinity" || lower == "-infinity") {
-      return Error(node, path, "not a finite number '" + node.Scalar() + "'");
+      return Error(node, path, "not a finite number " + Excerpt(node.Scalar()));
     }
     double parsed = 0;
     const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), parsed);
     if (error == std::errc::result_out_of_range) {
-      return Error(node, path, "not a finite number '" + node.Scalar() + "'");
+      return Error(node, path, "not a finite number " + Excerpt(node.Scalar()));
     }
     if (error != std::errc() || end != text.data() + text.size() || text.empty()) {
       return Error(node, path, "expected a number, found " + Describe(node));
     }
     if (!std::isfinite(parsed)) {
-      return Error(node, path, "not a finite number '" + node.Scalar() + "'");
+      return Error(node, path, "not a finite number " + Excerpt(node.Scalar()));
     }
     *value = parsed;
     return Status::Ok();
@@ -205,7 +206,7 @@ class Parser {
     for (const auto& entry : map) {
       const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : "?";
       if (!known.count(key)) {
-        LOG(WARNING) << file_ << ": " << Join(path, key) << ": unknown key (ignored)";
+        LOG(WARNING) << file_ << ": " << Join(path, NameOrExcerpt(key)) << ": unknown key (ignored)";
       }
     }
   }
@@ -356,7 +357,8 @@ Status ParseRigYaml(const std::string& name, const std::string& yaml, CameraRig*
   try {
     root = YAML::Load(yaml);
   } catch (const YAML::Exception& e) {
-    return Status::Error(name + ":" + std::to_string(e.mark.line + 1) + ": bad YAML: " + e.msg);
+    return Status::Error(name + ":" + std::to_string(e.mark.line + 1) +
+                         ": bad YAML: " + Excerpt(e.msg, 120));
   }
   try {
     CameraRig parsed;
@@ -364,7 +366,7 @@ Status ParseRigYaml(const std::string& name, const std::string& yaml, CameraRig*
     *rig = std::move(parsed);
   } catch (const YAML::Exception& e) {
     // The parser checks node types before use; this is a last line of defence.
-    return Status::Error(name + ": bad rig: " + e.msg);
+    return Status::Error(name + ": bad rig: " + Excerpt(e.msg, 120));
   }
   return Status::Ok();
 }
@@ -387,13 +389,13 @@ Status ValidateRig(const CameraRig& rig, const std::string& context) {
     const std::string key = "cameras[" + std::to_string(i) + "]";
     const std::string& name = camera.camera.name;
     if (!IsFolderSafeName(name)) {
-      return error(key + ".name: '" + name +
-                   "' is not a valid camera name (letters, digits, '_', '-', '.'; it names a "
+      return error(key + ".name: " + Excerpt(name) +
+                   " is not a valid camera name (letters, digits, '_', '-', '.'; it names a "
                    "folder)");
     }
     if (name == "truth") return error(key + ".name: 'truth' is reserved for the ground truth");
     if (!names.insert(name).second)
-      return error(key + ".name: duplicate camera name '" + name + "'");
+      return error(key + ".name: duplicate camera name " + Excerpt(name));
     std::string message;
     if (!camera.camera.intrinsics.IsValid(&message)) {
       return error(key + ".depth: bad intrinsics: " + message);

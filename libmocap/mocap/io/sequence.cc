@@ -13,6 +13,7 @@
 
 #include <glog/logging.h>
 
+#include "mocap/core/text.h"
 #include "mocap/io/csv.h"
 #include "mocap/io/file_util.h"
 #include "mocap/io/image_io.h"
@@ -363,8 +364,8 @@ Status SequenceReader::Open(const std::string& dir, const SequenceReaderOptions&
                                            std::to_string(frames.back().timestamp_us) + ")");
       }
       if (!IsSafeRelativePath(frame.depth)) {
-        return csv.ColumnError(c_depth,
-                               "'" + frame.depth + "' is not a path relative to the camera folder");
+        return csv.ColumnError(
+            c_depth, Excerpt(frame.depth) + " is not a path relative to the camera folder");
       }
       if (!frame.color.empty()) {
         if (!camera.has_color) {
@@ -373,7 +374,7 @@ Status SequenceReader::Open(const std::string& dir, const SequenceReaderOptions&
         }
         if (!IsSafeRelativePath(frame.color)) {
           return csv.ColumnError(
-              c_color, "'" + frame.color + "' is not a path relative to the camera folder");
+              c_color, Excerpt(frame.color) + " is not a path relative to the camera folder");
         }
       }
       if (options.check_files) {
@@ -381,7 +382,7 @@ Status SequenceReader::Open(const std::string& dir, const SequenceReaderOptions&
           if (file->empty()) continue;
           const std::string full = JoinPath(camera_dir, *file);
           if (!fs::is_regular_file(full, error)) {
-            return csv.Error("missing image " + full);
+            return csv.Error("missing image " + Excerpt(full, camera_dir.size() + 100));
           }
         }
       }

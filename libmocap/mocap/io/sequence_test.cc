@@ -134,8 +134,8 @@ TEST(Sequence, DepthInOtherUnitsIsReadAsMillimetres) {
 TEST(Sequence, MissingImagesAreFoundUpFrontOrOnRead) {
   const std::string dir = WriteSmallSequence();
   fs::remove(JoinPath(dir, "cam1/depth/000002.png"));
-  EXPECT_EQ(OpenError(dir), JoinPath(dir, "cam1/frames.csv") + ":4: missing image " +
-                                JoinPath(dir, "cam1/depth/000002.png"));
+  EXPECT_EQ(OpenError(dir), JoinPath(dir, "cam1/frames.csv") + ":4: missing image '" +
+                                JoinPath(dir, "cam1/depth/000002.png") + "'");
   SequenceReaderOptions lazy;
   lazy.check_files = false;
   SequenceReader reader;
@@ -192,7 +192,20 @@ TEST(Sequence, MalformedFramesCsvIsAnErrorNamingTheLine) {
             csv + ":3: column 'color': a colour image, but rig.yaml gives camera 'cam1' no colour");
   EXPECT_EQ(error_with("1,34333,depth/000001.png,", "1,34333"),
             csv + ":3: expected 4 fields, found 2");
-  EXPECT_EQ(error_with("index,", "frame,"), csv + ": missing column 'index'");
+  EXPECT_EQ(error_with("index,", "frame,"),
+            csv + ": missing column 'index' (the header is 'frame,timestamp_us,depth,color')");
+}
+
+// Issue 15: a frames.csv saved by a spreadsheet program (with a byte order mark) reads.
+TEST(Sequence, FramesCsvWithAByteOrderMarkReads) {
+  const std::string dir = WriteSmallSequence();
+  const std::string csv = JoinPath(dir, "cam1/frames.csv");
+  std::string original;
+  ASSERT_TRUE(ReadFile(csv, &original).ok());
+  ASSERT_TRUE(WriteFileAtomically(csv, "\xEF\xBB\xBF" + original).ok());
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(dir).ok()) << OpenError(dir);
+  EXPECT_EQ(reader.num_frames(1), 3);
 }
 
 TEST(Sequence, FolderLevelErrors) {
