@@ -6,6 +6,7 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video calib3d)
 find_package(OpenMesh REQUIRED)  # OpenMesh's config takes no version.
 find_package(embree 3.13 REQUIRED)
+find_package(PNG REQUIRED)  # image_io decodes PNGs itself (its own error and warning handlers).
 find_package(yaml-cpp REQUIRED)  # 0.7: target "yaml-cpp", no namespace.
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)

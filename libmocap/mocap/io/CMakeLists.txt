@@ -1,7 +1,7 @@
 mocap_add_module(NAME io
   SRCS file_util.cc csv.cc image_io.cc rig_io.cc motion_csv.cc sequence.cc bvh.cc
   PUBLIC_LINK mocap_core
-  PRIVATE_LINK opencv_core opencv_imgcodecs yaml-cpp)
+  PRIVATE_LINK opencv_core opencv_imgcodecs PNG::PNG yaml-cpp)
 
 mocap_add_test(MODULE io NAME bvh_test SRCS bvh_test.cc LINK mocap_io)
 # Our BVH files must load in a standard importer: three.js's BVHLoader under node (skips when node
@@ -25,7 +25,7 @@ if(MOCAP_BUILD_TESTS)
 endif()
 
 mocap_add_test(MODULE io NAME csv_test SRCS csv_test.cc LINK mocap_io)
-mocap_add_test(MODULE io NAME image_io_test SRCS image_io_test.cc LINK mocap_io)
+mocap_add_test(MODULE io NAME image_io_test SRCS image_io_test.cc LINK mocap_io PNG::PNG)
 mocap_add_test(MODULE io NAME rig_io_test SRCS rig_io_test.cc LINK mocap_io)
 mocap_add_test(MODULE io NAME motion_csv_test SRCS motion_csv_test.cc LINK mocap_io)
 mocap_add_test(MODULE io NAME sequence_test SRCS sequence_test.cc LINK mocap_io)

@@ -6,11 +6,15 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <memory>
 #include <vector>
 
+#include <png.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "mocap/core/text.h"
 #include "mocap/io/file_util.h"
 
 namespace mocap {
@@ -32,20 +36,119 @@ std::string DescribeMat(const cv::Mat& mat) {
   return std::string(bits) + " " + std::to_string(mat.channels()) + "-channel";
 }
 
-// Reads and decodes an image with its own bit depth and channels; errors name the file.
+// The most pixel bytes a decoded image may have (a 16-bit 8K x 8K image is 128 MiB).
+constexpr size_t kMaxImageBytes = size_t{512} << 20;
+// Deflate expands at most about 1032:1, so a PNG's pixels cannot honestly be larger than this
+// many times its file (plus room for the headers of a tiny file).
+constexpr size_t kMaxDeflateRatio = 1100;
+
+// Everything a longjmp out of libpng may cross lives here, behind a pointer, so that it is in
+// memory (not in a register setjmp saved) when the error path reads and destroys it.
+struct PngReadState {
+  const std::string* bytes = nullptr;
+  size_t position = 0;
+  std::string error;  // libpng's message when it gave up
+  cv::Mat image;
+  std::vector<png_bytep> rows;
+};
+
+// libpng reports through these instead of printing to stderr (issue 15: its warning lines came
+// before our own message); an error ends the decode by longjmp back into DecodePng.
+void OnPngError(png_structp png, png_const_charp message) {
+  auto* state = static_cast<PngReadState*>(png_get_error_ptr(png));
+  state->error = message != nullptr ? message : "unknown error";
+  png_longjmp(png, 1);
+}
+void OnPngWarning(png_structp, png_const_charp) {}
+
+void ReadPngBytes(png_structp png, png_bytep out, size_t length) {
+  auto* state = static_cast<PngReadState*>(png_get_io_ptr(png));
+  if (length > state->bytes->size() - state->position) png_error(png, "file truncated");
+  std::memcpy(out, state->bytes->data() + state->position, length);
+  state->position += length;
+}
+
+// Decodes a PNG with libpng into what cv::imdecode(IMREAD_UNCHANGED) would give: grey 8 or 16
+// bits (1, 2 and 4 bits widened to 8), colour as BGR or BGRA, grey with alpha as BGRA, palette
+// as BGR (BGRA with transparency). Sizes are checked against the file and kMaxImageBytes before
+// anything is allocated.
+Status DecodePng(const std::string& path, const std::string& bytes, cv::Mat* mat) {
+  auto owned_state = std::make_unique<PngReadState>();
+  PngReadState& state = *owned_state;
+  state.bytes = &bytes;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, OnPngError, OnPngWarning);
+  if (png == nullptr) return Status::Error(path + ": cannot decode PNG (out of memory)");
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return Status::Error(path + ": cannot decode PNG (out of memory)");
+  }
+  if (setjmp(png_jmpbuf(png)) != 0) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return Status::Error(path + ": cannot decode PNG (" + Excerpt(state.error, 80) + ")");
+  }
+  png_set_read_fn(png, &state, ReadPngBytes);
+  png_set_user_limits(png, 1 << 16, 1 << 16);
+  png_read_info(png, info);
+  const png_uint_32 width = png_get_image_width(png, info);
+  const png_uint_32 height = png_get_image_height(png, info);
+  const int color_type = png_get_color_type(png, info);
+  const int bit_depth = png_get_bit_depth(png, info);
+  if (color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+  if (color_type == PNG_COLOR_TYPE_GRAY && bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+  // Transparency of a palette or RGB image becomes alpha; a grey image (depth) stays one channel.
+  if ((color_type & PNG_COLOR_MASK_COLOR) != 0 && png_get_valid(png, info, PNG_INFO_tRNS) != 0)
+    png_set_tRNS_to_alpha(png);
+  if (color_type == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(png);
+  if ((color_type & PNG_COLOR_MASK_COLOR) != 0 || color_type == PNG_COLOR_TYPE_GRAY_ALPHA)
+    png_set_bgr(png);
+  if (bit_depth == 16) png_set_swap(png);  // PNG is big-endian, cv::Mat native (little) endian
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  const int channels = png_get_channels(png, info);
+  const int depth_bits = png_get_bit_depth(png, info);
+  const size_t row_bytes = png_get_rowbytes(png, info);
+  const size_t total = static_cast<size_t>(height) * row_bytes;
+  if (total > kMaxImageBytes || total / kMaxDeflateRatio > bytes.size() + 1024 ||
+      (depth_bits != 8 && depth_bits != 16) || channels < 1 || channels > 4) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    if (depth_bits != 8 && depth_bits != 16) {
+      return Status::Error(path + ": cannot decode PNG (" + std::to_string(depth_bits) +
+                           "-bit samples)");
+    }
+    return Status::Error(path + ": PNG of " + std::to_string(width) + "x" + std::to_string(height) +
+                         " pixels is larger than " +
+                         (total > kMaxImageBytes
+                              ? "the limit of 512 MiB"
+                              : "its " + std::to_string(bytes.size()) + "-byte file can hold"));
+  }
+  state.image.create(static_cast<int>(height), static_cast<int>(width),
+                     CV_MAKETYPE(depth_bits == 16 ? CV_16U : CV_8U, channels));
+  state.rows.resize(height);
+  for (png_uint_32 y = 0; y < height; ++y)
+    state.rows[y] = state.image.ptr<png_byte>(static_cast<int>(y));
+  png_read_image(png, state.rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  *mat = std::move(state.image);
+  return Status::Ok();
+}
+
+// Reads and decodes an image with its own bit depth and channels; errors name the file. PNGs are
+// decoded by libpng directly (DecodePng), anything else by OpenCV.
 Status DecodeFile(const std::string& path, bool require_png, cv::Mat* mat) {
   std::string bytes;
   MOCAP_RETURN_IF_ERROR(ReadFile(path, &bytes));
-  if (require_png && !HasPngSignature(bytes)) {
-    return Status::Error(path + ": not a PNG file");
-  }
-  const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data());
-  // OpenCV keeps the old contents of `mat` when decoding fails, so start from an empty one.
   mat->release();
+  if (HasPngSignature(bytes)) return DecodePng(path, bytes, mat);
+  if (require_png) return Status::Error(path + ": not a PNG file");
+  if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
+    return Status::Error(path + ": image file larger than 2 GiB");
+  const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data());
   try {
     cv::imdecode(buffer, cv::IMREAD_UNCHANGED, mat);
   } catch (const cv::Exception& e) {
-    return Status::Error(path + ": cannot decode image (" + e.msg + ")");
+    return Status::Error(path + ": cannot decode image (" + Excerpt(e.msg, 80) + ")");
   }
   if (mat->empty()) return Status::Error(path + ": cannot decode image (corrupt or unsupported)");
   return Status::Ok();

@@ -4,6 +4,7 @@
 #include <tuple>
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include "mocap/io/file_util.h"
 #include "mocap/testing/testing.h"
@@ -100,6 +101,74 @@ TEST(ImageIo, WrongTypeMissingAndCorruptFilesAreNamedErrors) {
 
   EXPECT_FALSE(WriteDepthPng(JoinPath(dir, "no/such/dir.png"), RampDepth(4, 4)).ok());
   EXPECT_FALSE(WriteDepthPng(JoinPath(dir, "empty.png"), DepthImage()).ok());
+}
+
+// A chunk of a PNG file: length, type, data, CRC over type and data.
+std::string PngChunk(const std::string& type, const std::string& data, bool good_crc = true) {
+  std::string chunk;
+  const uint32_t length = static_cast<uint32_t>(data.size());
+  for (int shift = 24; shift >= 0; shift -= 8) chunk.push_back(static_cast<char>(length >> shift));
+  chunk += type + data;
+  uint32_t crc = static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(chunk.data() + 4),
+                                             static_cast<uInt>(chunk.size() - 4)));
+  if (!good_crc) crc ^= 1;
+  for (int shift = 24; shift >= 0; shift -= 8) chunk.push_back(static_cast<char>(crc >> shift));
+  return chunk;
+}
+
+// Issue 15: libpng printed "libpng warning: ..." lines of its own before our message.
+TEST(ImageIo, LibpngPrintsNothingOfItsOwn) {
+  const std::string dir = testing::MakeTempDir("image_io");
+  const std::string good = JoinPath(dir, "d.png");
+  ASSERT_TRUE(WriteDepthPng(good, RampDepth(8, 6)).ok());
+  std::string bytes;
+  ASSERT_TRUE(ReadFile(good, &bytes).ok());
+  // An ancillary chunk with a bad CRC after IHDR (8 + 25 bytes): libpng warns and skips it.
+  const std::string warned = JoinPath(dir, "warned.png");
+  ASSERT_TRUE(WriteFileAtomically(
+                  warned, bytes.substr(0, 33) + PngChunk("tEXt", "a\0b", false) + bytes.substr(33))
+                  .ok());
+  // A broken image stream: libpng's error.
+  const std::string broken = JoinPath(dir, "broken.png");
+  ASSERT_TRUE(WriteFileAtomically(broken, bytes.substr(0, 33) + PngChunk("IDAT", "xyz")).ok());
+  ::testing::internal::CaptureStderr();
+  DepthImage depth;
+  const Status read_warned = ReadDepthPng(warned, &depth);
+  const Status read_broken = ReadDepthPng(broken, &depth);
+  const std::string printed = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(printed, "");
+  EXPECT_TRUE(read_warned.ok()) << read_warned.message();
+  EXPECT_EQ(depth.width(), 8);
+  ASSERT_FALSE(read_broken.ok());
+  EXPECT_EQ(read_broken.message().rfind(broken + ": cannot decode PNG (", 0), 0u)
+      << read_broken.message();
+}
+
+// Issue 15: the pixels a PNG claims are bounded by what its file can hold before allocating.
+TEST(ImageIo, ClaimedSizeIsBoundedByTheFile) {
+  const std::string dir = testing::MakeTempDir("image_io");
+  const std::string good = JoinPath(dir, "d.png");
+  ASSERT_TRUE(WriteDepthPng(good, RampDepth(8, 6)).ok());
+  std::string bytes;
+  ASSERT_TRUE(ReadFile(good, &bytes).ok());
+  // IHDR: width 60000, height 60000, 16-bit grey (7.2 GB of pixels from a file of ~150 bytes).
+  const std::string ihdr("\x00\x00\xea\x60\x00\x00\xea\x60\x10\x00\x00\x00\x00", 13);
+  const std::string huge = JoinPath(dir, "huge.png");
+  ASSERT_TRUE(
+      WriteFileAtomically(huge, bytes.substr(0, 8) + PngChunk("IHDR", ihdr) + bytes.substr(33))
+          .ok());
+  DepthImage depth;
+  const Status status = ReadDepthPng(huge, &depth);
+  EXPECT_EQ(status.message(),
+            huge + ": PNG of 60000x60000 pixels is larger than the limit of 512 MiB");
+  // 5000x5000 fits the limit but not a file of this size.
+  const std::string ihdr2("\x00\x00\x13\x88\x00\x00\x13\x88\x10\x00\x00\x00\x00", 13);
+  ASSERT_TRUE(
+      WriteFileAtomically(huge, bytes.substr(0, 8) + PngChunk("IHDR", ihdr2) + bytes.substr(33))
+          .ok());
+  EXPECT_EQ(ReadDepthPng(huge, &depth).message(),
+            huge + ": PNG of 5000x5000 pixels is larger than its " + std::to_string(bytes.size()) +
+                "-byte file can hold");
 }
 
 TEST(ImageIo, ColorizeDepthMapsNearToFarAndHolesToBlack) {
