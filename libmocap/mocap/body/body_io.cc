@@ -24,6 +24,7 @@
 
 #include "mocap/body/body_shape.h"
 #include "mocap/body/template_body.h"
+#include "mocap/core/text.h"
 #include "mocap/io/csv.h"
 #include "mocap/io/file_util.h"
 
@@ -145,14 +146,15 @@ class SkeletonYamlReader {
     try {
       root = YAML::Load(text);
     } catch (const YAML::Exception& e) {
-      return Status::Error(path_ + ":" + std::to_string(e.mark.line + 1) + ": bad YAML (" + e.msg +
-                           ")");
+      return Status::Error(path_ + ":" + std::to_string(e.mark.line + 1) + ": bad YAML (" +
+                           Excerpt(e.msg, 120) + ")");
     }
     try {
       return ReadRoot(root, skeleton);
     } catch (const YAML::Exception& e) {
       // Defensive: the checks below should leave nothing for yaml-cpp to throw about.
-      return Status::Error(path_ + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+      return Status::Error(path_ + ":" + std::to_string(e.mark.line + 1) + ": " +
+                           Excerpt(e.msg, 120));
     }
   }
 
@@ -168,9 +170,9 @@ class SkeletonYamlReader {
                    const std::string& what) const {
     for (const auto& item : map) {
       if (!item.first.IsScalar() || allowed.count(item.first.Scalar()) == 0) {
-        return Error(
-            item.first,
-            "unknown key '" + (item.first.IsScalar() ? item.first.Scalar() : "?") + "' in " + what);
+        return Error(item.first, "unknown key " +
+                                     Excerpt(item.first.IsScalar() ? item.first.Scalar() : "?") +
+                                     " in " + what);
       }
     }
     return Status::Ok();
@@ -198,7 +200,7 @@ class SkeletonYamlReader {
     std::string name;
     MOCAP_RETURN_IF_ERROR(GetString(parent, key, what, &name));
     if (!PartFromName(name, part)) {
-      return Error(parent[key], "unknown part '" + name + "' in " + what);
+      return Error(parent[key], "unknown part " + Excerpt(name) + " in " + what);
     }
     return Status::Ok();
   }
@@ -222,7 +224,7 @@ class SkeletonYamlReader {
         return Status::Ok();
       }
     }
-    return Error(node, what + " is not a finite number: '" + text + "'");
+    return Error(node, what + " is not a finite number: " + Excerpt(text));
   }
 
   Status GetNumber(const YAML::Node& parent, const std::string& key, const std::string& what,
@@ -263,7 +265,8 @@ class SkeletonYamlReader {
     std::string format;
     MOCAP_RETURN_IF_ERROR(GetString(root, "format", "the skeleton", &format));
     if (format != kFormatName) {
-      return Error(root["format"], "format is '" + format + "', expected '" + kFormatName + "'");
+      return Error(root["format"],
+                   "format is " + Excerpt(format) + ", expected '" + kFormatName + "'");
     }
     double version = 0;
     MOCAP_RETURN_IF_ERROR(GetNumber(root, "version", "the skeleton", false, &version));
@@ -301,8 +304,9 @@ class SkeletonYamlReader {
       }
       if (const YAML::Node joint = entry["joint"]) {
         if (!joint.IsScalar() || joint.Scalar() != JointName(part)) {
-          return Error(joint, what + " has joint '" + (joint.IsScalar() ? joint.Scalar() : "?") +
-                                  "', expected '" + JointName(part) + "'");
+          return Error(joint, what + " has joint " +
+                                  Excerpt(joint.IsScalar() ? joint.Scalar() : "?") +
+                                  ", expected '" + JointName(part) + "'");
         }
       }
       Eigen::Vector3d centre;
@@ -327,14 +331,14 @@ class SkeletonYamlReader {
       std::string name, type_name;
       MOCAP_RETURN_IF_ERROR(GetString(entry, "name", what, &name));
       if (name != dof.name) {
-        return Error(entry["name"],
-                     what + " is named '" + name + "': the DoFs must follow the fixed layout");
+        return Error(entry["name"], what + " is named " + Excerpt(name) +
+                                        ": the DoFs must follow the fixed layout");
       }
       MOCAP_RETURN_IF_ERROR(GetString(entry, "type", what, &type_name));
       DofType type;
       if (!DofTypeFromName(type_name, &type)) {
-        return Error(entry["type"], what + " has unknown type '" + type_name +
-                                        "' (translation, root_rotation or hinge)");
+        return Error(entry["type"], what + " has unknown type " + Excerpt(type_name) +
+                                        " (translation, root_rotation or hinge)");
       }
       if (type != dof.type) {
         return Error(entry["type"], what + " must have type " + DofTypeName(dof.type));
@@ -356,10 +360,10 @@ class SkeletonYamlReader {
       Site site;
       MOCAP_RETURN_IF_ERROR(GetString(entry, "name", "a site", &site.name));
       if (!IsPlainName(site.name)) {
-        return Error(entry["name"], "site name '" + site.name +
-                                        "' must be letters, digits, '_', '-' and '.' (not first)");
+        return Error(entry["name"], "site name " + Excerpt(site.name) +
+                                        " must be letters, digits, '_', '-' and '.' (not first)");
       }
-      const std::string what = "site '" + site.name + "'";
+      const std::string what = "site " + Excerpt(site.name);
       for (const Site& other : site_list) {
         if (other.name == site.name) return Error(entry, what + " appears twice");
       }
@@ -422,7 +426,7 @@ Status ReadSkinningCsv(const std::string& path, std::vector<SkinWeights>* weight
     MOCAP_RETURN_IF_ERROR(reader.GetString(column[c], &name));
     Part part;
     if (!PartFromName(name, &part))
-      return reader.ColumnError(column[c], "unknown part '" + name + "'");
+      return reader.ColumnError(column[c], "unknown part " + Excerpt(name));
     *index = static_cast<uint8_t>(PartIndex(part));
     return Status::Ok();
   };
@@ -725,7 +729,7 @@ Status ParsePly(const std::string& path, const std::string& data, Eigen::Matrix3
       } else if (w[1] == "binary_big_endian") {
         format = PlyFormat::kBinaryBig;
       } else {
-        return error(where + "unknown encoding '" + w[1] + "'");
+        return error(where + "unknown encoding " + Excerpt(w[1]));
       }
       has_format = true;
     } else if (w[0] == "element") {
@@ -748,10 +752,10 @@ Status ParsePly(const std::string& path, const std::string& data, Eigen::Matrix3
         property.name = w.size() == 3 ? w[2] : "";
         ok = w.size() == 3 && PlyTypeFromName(w[1], &property.type);
       }
-      if (!ok) return error(where + "bad property '" + lines[i] + "'");
+      if (!ok) return error(where + "bad property " + Excerpt(lines[i]));
       elements.back().properties.push_back(property);
     } else {
-      return error(where + "unknown keyword '" + w[0] + "'");
+      return error(where + "unknown keyword " + Excerpt(w[0]));
     }
   }
   if (!has_format) return error("the PLY header has no format line");
@@ -890,8 +894,8 @@ Status CheckReplaceable(const fs::path& dir, const std::string& name_for_message
     empty = false;
     const std::string name = it->path().filename().string();
     if (!IsBodyFileName(name)) {
-      return Status::Error(name_for_messages + ": exists and is not a body folder (it holds '" +
-                           name + "'); refusing to overwrite it");
+      return Status::Error(name_for_messages + ": exists and is not a body folder (it holds " +
+                           Excerpt(name) + "); refusing to overwrite it");
     }
     if (name == kSkeletonFileName) has_skeleton = true;
   }

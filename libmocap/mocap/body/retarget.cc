@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <set>
+#include <sstream>
 
 #include <glog/logging.h>
 #include <yaml-cpp/yaml.h>
@@ -13,6 +14,7 @@
 
 #include "mocap/body/builtin_motions.h"
 #include "mocap/core/rotation.h"
+#include "mocap/core/text.h"
 #include "mocap/io/file_util.h"
 
 namespace mocap {
@@ -203,7 +205,7 @@ class YamlParser {
     if (!node.IsDefined() || node.IsNull()) return "nothing";
     if (node.IsSequence()) return "a list";
     if (node.IsMap()) return "a map";
-    return "'" + node.Scalar() + "'";
+    return Excerpt(node.Scalar());
   }
 
   Status Number(const YAML::Node& node, const std::string& key, double* value) const {
@@ -278,14 +280,14 @@ class YamlParser {
           const std::string name = entry.first.Scalar();
           RetargetVector which;
           if (!RetargetVectorFromName(name, &which)) {
-            return Error(entry.first, key + "." + name,
+            return Error(entry.first, key + "." + NameOrExcerpt(name),
                          "unknown vector (expected one of pelvis_left, "
                          "pelvis_up, trunk, ..., right_foot)");
           }
           MOCAP_RETURN_IF_ERROR(ParseVector(entry.second, key + "." + name, &result.vector(which)));
         }
       } else {
-        return Error(item.first, key, "unknown key");
+        return Error(item.first, NameOrExcerpt(key), "unknown key");
       }
     }
     MOCAP_RETURN_IF_ERROR(result.Validate().WithContext(file_));
@@ -731,11 +733,11 @@ bool RetargetVectorFromName(const std::string& name, RetargetVector* vector) {
 }
 
 Status RetargetMap::Validate() const {
-  const std::string what = "retarget map '" + name + "'";
+  const std::string what = "retarget map " + Excerpt(name);
   static const std::set<std::string> kAxes = {"y", "-y", "z", "-z", "x", "-x", "auto"};
   if (kAxes.count(up_axis) == 0) {
-    return Status::Error(what + ": up_axis must be one of y, -y, z, -z, x, -x, auto (not '" +
-                         up_axis + "')");
+    return Status::Error(what + ": up_axis must be one of y, -y, z, -z, x, -x, auto (not " +
+                         Excerpt(up_axis) + ")");
   }
   if (!std::isfinite(scale) || scale < 0) return Status::Error(what + ": scale must be >= 0");
   if (root.empty()) return Status::Error(what + ": root (the pelvis joints) is missing");
@@ -759,8 +761,8 @@ Status RetargetMap::Validate() const {
 Status RetargetMap::CheckSkeleton(const BvhSkeleton& skeleton) const {
   auto check = [&](const std::string& joint, const std::string& where) {
     if (skeleton.FindJoint(joint) < 0) {
-      return Status::Error("retarget map '" + name + "': " + where + ": no joint '" + joint +
-                           "' in the BVH skeleton");
+      return Status::Error("retarget map " + Excerpt(name) + ": " + where + ": no joint " +
+                           Excerpt(joint) + " in the BVH skeleton");
     }
     return Status::Ok();
   };
@@ -787,12 +789,12 @@ Status ParseRetargetMapYaml(const std::string& text, const std::string& source_n
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     return Status::Error(source_name + ":" + std::to_string(e.mark.line + 1) +
-                         ": bad YAML: " + e.msg);
+                         ": bad YAML: " + Excerpt(e.msg, 120));
   }
   try {
     return YamlParser(source_name).Parse(root, map);
   } catch (const YAML::Exception& e) {
-    return Status::Error(source_name + ": bad retarget map: " + e.msg);
+    return Status::Error(source_name + ": bad retarget map: " + Excerpt(e.msg, 120));
   }
 }
 
@@ -831,13 +833,19 @@ Status DetectRetargetMap(const BvhSkeleton& skeleton, RetargetMap* map) {
       return Status::Ok();
     }
   }
-  return Status::Error("no built-in retarget map fits this BVH skeleton (root '" +
-                       (skeleton.joints.empty() ? std::string() : skeleton.joints[0].name) +
-                       "'): give a map (builtin name or YAML file)");
+  std::string names;
+  for (const BuiltinMap& builtin : kBuiltinMaps) {
+    if (!names.empty()) names += ", ";
+    names += builtin.name;
+  }
+  return Status::Error("no built-in retarget map (" + names + ") fits this BVH skeleton (root " +
+                       Excerpt(skeleton.joints.empty() ? std::string() : skeleton.joints[0].name) +
+                       "): give a retarget map, a YAML file as docs/motion.md describes");
 }
 
 Status RetargetOptions::Validate() const {
   if (!std::isfinite(fps)) return Status::Error("retarget options: fps must be finite");
+  if (max_frames < 0) return Status::Error("retarget options: max_frames must be >= 0");
   if (max_iterations < 1) return Status::Error("retarget options: max_iterations must be >= 1");
   if (!std::isfinite(smoothness) || smoothness < 0 || !std::isfinite(twist_prior) ||
       twist_prior < 0) {
@@ -960,8 +968,8 @@ Status RetargetBvh(const BvhSkeleton& source, const BvhMotion& motion, const Ret
   double scale = map.scale;
   if (scale <= 0) {
     if (!(source_leg > 1e-9)) {
-      return Status::Error("retarget map '" + map.name +
-                           "': cannot measure the source's legs; give a scale in the map");
+      return Status::Error("retarget map " + Excerpt(map.name) +
+                           ": cannot measure the source's legs; give a scale in the map");
     }
     scale = target_leg / source_leg;
   }
@@ -970,9 +978,19 @@ Status RetargetBvh(const BvhSkeleton& source, const BvhMotion& motion, const Ret
   const int source_frames = motion.num_frames();
   const double source_duration = (source_frames - 1) * motion.frame_time;
   const double fps = options.fps > 0 ? options.fps : 1.0 / motion.frame_time;
-  const int frames = options.fps > 0
-                         ? static_cast<int>(std::floor(source_duration * fps + 1e-6)) + 1
-                         : source_frames;
+  // In double first: a tiny source frame time or a long clip must not overflow the count.
+  const double all_frames =
+      options.fps > 0 ? std::floor(source_duration * fps + 1e-6) + 1 : source_frames;
+  if (!(all_frames <= kMaxRetargetFrames) && options.max_frames == 0) {
+    std::ostringstream message;
+    message << "BVH motion: " << source_duration << " s at " << fps << " fps would be more than "
+            << kMaxRetargetFrames << " frames";
+    return Status::Error(message.str());
+  }
+  const int frames = static_cast<int>(
+      options.max_frames > 0 ? std::min(all_frames, static_cast<double>(std::min(
+                                                        options.max_frames, kMaxRetargetFrames)))
+                             : all_frames);
 
   FrameSolver solver(target, options, compiled);
   const auto& targets = solver.targets();

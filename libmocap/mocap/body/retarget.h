@@ -108,9 +108,17 @@ Status ParseRetargetMapYaml(const std::string& text, const std::string& source_n
 // The first built-in map whose signature joints all exist in the skeleton.
 Status DetectRetargetMap(const BvhSkeleton& skeleton, RetargetMap* map);
 
+// The most output frames one retargeting produces (over 9 hours at 30 fps).
+constexpr int kMaxRetargetFrames = 1000000;
+
 struct RetargetOptions {
   // Output frame rate; <= 0 keeps the source's frames one to one.
   double fps = 30;
+  // Retarget only the first max_frames output frames (0 = all): a caller that uses the start of
+  // a long clip does not solve the rest. The placement (center_start, floor_feet) then comes
+  // from those frames. Independently of it, a clip of more than kMaxRetargetFrames output frames
+  // is an error rather than an allocation sized by what a file claims.
+  int max_frames = 0;
   // Turn about the vertical so that the subject faces +Z in the first frame.
   bool align_heading = true;
   // Move horizontally so that the first frame's pelvis is above the origin.
@@ -126,7 +134,7 @@ struct RetargetOptions {
   // Weight (per radian) of the pull of the twist DoFs toward zero.
   double twist_prior = 0.02;
 
-  // fps finite, iterations >= 1, weights finite and >= 0.
+  // fps finite, max_frames >= 0, iterations >= 1, weights finite and >= 0.
   Status Validate() const;
 };
 

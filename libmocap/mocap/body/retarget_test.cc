@@ -272,6 +272,62 @@ TEST(RetargetTest, Errors) {
   EXPECT_EQ(read.num_frames(), motion.num_frames());
 }
 
+// Issue 15 item 5: only the frames asked for are retargeted, and the number of output frames is
+// bounded whatever the source's frame time claims.
+TEST(RetargetTest, MaxFramesAndTheFrameLimit) {
+  const Skeleton skeleton;
+  BvhSkeleton bvh;
+  BvhMotion bvh_motion;
+  const Motion wave = TestMotion("wave");
+  ASSERT_GT(wave.num_frames(), 20);
+  MakeMotionBvh(skeleton, wave, MotionBvhOptions(), &bvh, &bvh_motion);
+  RetargetMap map;
+  ASSERT_TRUE(LoadRetargetMap("mocap", &map).ok());
+  RetargetOptions options;
+  Motion all, first;
+  ASSERT_TRUE(RetargetBvh(bvh, bvh_motion, map, skeleton, options, &all).ok());
+  options.max_frames = 5;
+  RetargetSummary summary;
+  ASSERT_TRUE(RetargetBvh(bvh, bvh_motion, map, skeleton, options, &first, &summary).ok());
+  ASSERT_EQ(first.num_frames(), 5);
+  EXPECT_EQ(summary.frames, 5);
+  // The same solve, frame for frame (the floor comes from these frames alone, so compare the
+  // joint angles).
+  for (int f = 0; f < 5; ++f) {
+    EXPECT_LT((first.poses[f].tail<kNumBodyDofs - 6>() - all.poses[f].tail<kNumBodyDofs - 6>())
+                  .cwiseAbs()
+                  .maxCoeff(),
+              1e-9)
+        << f;
+  }
+  options.max_frames = -1;
+  EXPECT_FALSE(RetargetBvh(bvh, bvh_motion, map, skeleton, options, &first).ok());
+
+  // Two frames 10^5 s apart at 30 fps would be 3 million frames.
+  BvhMotion slow = bvh_motion;
+  slow.frames.conservativeResize(2, Eigen::NoChange);
+  slow.frame_time = 1e5;
+  options.max_frames = 0;
+  const Status status = RetargetBvh(bvh, slow, map, skeleton, options, &first);
+  EXPECT_EQ(status.message(),
+            "BVH motion: 100000 s at 30 fps would be more than 1000000 frames");
+  options.max_frames = 3;
+  ASSERT_TRUE(RetargetBvh(bvh, slow, map, skeleton, options, &first).ok());
+  EXPECT_EQ(first.num_frames(), 3);
+}
+
+// Issue 15 item 10: the advice names what to give and where it is described.
+TEST(RetargetTest, NoFittingMapSaysWhichExistAndWhatToGive) {
+  BvhSkeleton bvh;
+  BvhJoint root;
+  root.name = "Bip01";
+  bvh.joints.push_back(root);
+  RetargetMap map;
+  EXPECT_EQ(DetectRetargetMap(bvh, &map).message(),
+            "no built-in retarget map (mocap, cc, max, mb, makehuman) fits this BVH skeleton "
+            "(root 'Bip01'): give a retarget map, a YAML file as docs/motion.md describes");
+}
+
 // The source bones of each convention, named independently of the maps: (from, to) per bone.
 struct Bone {
   const char* name;

@@ -7,6 +7,8 @@
 #include <glog/logging.h>
 
 #include "mocap/core/rotation.h"
+#include "mocap/core/text.h"
+#include "mocap/io/csv.h"
 
 namespace mocap {
 namespace {
@@ -346,7 +348,7 @@ Status Skeleton::Validate() const {
     const Dof& ref = reference[i];
     const std::string where = "DoF " + std::to_string(i) + " (" + ref.name + ")";
     if (dof.name != ref.name) {
-      return Status::Error(where + " is named \"" + dof.name + "\"");
+      return Status::Error(where + " is named " + Excerpt(dof.name));
     }
     if (dof.type != ref.type) return Status::Error(where + " has the wrong type");
     if (dof.part != ref.part) return Status::Error(where + " is attached to the wrong part");
@@ -360,22 +362,22 @@ Status Skeleton::Validate() const {
       return Status::Error(where + " has a NaN limit");
     }
     if (dof.lower > dof.upper) {
-      return Status::Error(where + " has lower limit " + std::to_string(dof.lower) +
-                           " above upper limit " + std::to_string(dof.upper));
+      return Status::Error(where + " has lower limit " + FormatDouble(dof.lower) +
+                           " above upper limit " + FormatDouble(dof.upper));
     }
   }
   for (size_t i = 0; i < sites_.size(); ++i) {
     const Site& site = sites_[i];
     for (size_t k = 0; k < i; ++k) {
       if (sites_[k].name == site.name)
-        return Status::Error("site \"" + site.name + "\" appears twice");
+        return Status::Error("site " + Excerpt(site.name) + " appears twice");
     }
     if (PartIndex(site.part) >= kNumParts) {
-      return Status::Error("site \"" + site.name + "\" is on unknown part " +
+      return Status::Error("site " + Excerpt(site.name) + " is on unknown part " +
                            std::to_string(PartIndex(site.part)));
     }
     if (!site.rest_position.allFinite()) {
-      return Status::Error("site \"" + site.name + "\" has a non-finite position");
+      return Status::Error("site " + Excerpt(site.name) + " has a non-finite position");
     }
   }
   return Status::Ok();

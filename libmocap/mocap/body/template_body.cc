@@ -17,6 +17,7 @@
 #include <Eigen/StdVector>
 
 #include "mocap/body/mesh_check.h"
+#include "mocap/core/limits.h"
 
 namespace mocap {
 namespace {
@@ -1187,7 +1188,10 @@ Status TemplateBodyOptions::Validate() const {
   if (weight_smoothing_iterations < 0 || weight_smoothing_iterations > 1000) {
     return Status::Error("template body: weight_smoothing_iterations must be in [0, 1000]");
   }
-  if (num_threads < 0) return Status::Error("template body: num_threads must be >= 0");
+  if (num_threads < 0 || num_threads > kMaxThreads) {
+    return Status::Error("template body: num_threads must be in [0, " +
+                         std::to_string(kMaxThreads) + "]");
+  }
   return Status::Ok();
 }
 
