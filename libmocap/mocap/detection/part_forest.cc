@@ -10,6 +10,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "mocap/core/limits.h"
 #include "mocap/io/file_util.h"
 #include "mocap/render/renderer.h"
 
@@ -144,7 +145,8 @@ Status PartForestOptions::Validate() const {
   if (!(background_depth > 0 && background_depth <= 1000))
     return bad("background_depth must be in (0, 1000]");
   if (pixels_per_image < 1) return bad("pixels_per_image must be >= 1");
-  if (threads < 0) return bad("threads must be >= 0");
+  if (threads < 0 || threads > kMaxThreads)
+    return bad("threads must be in [0, " + std::to_string(kMaxThreads) + "]");
   return Status::Ok();
 }
 

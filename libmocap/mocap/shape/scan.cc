@@ -6,6 +6,7 @@
 
 #include "mocap/body/skinning.h"
 #include "mocap/body/template_body.h"
+#include "mocap/core/limits.h"
 #include "mocap/io/sequence.h"
 #include "mocap/shape/rest_pose.h"
 
@@ -40,7 +41,9 @@ bool ScanOptions::IsValid(std::string* error) const {
         unseen_confidence >= 0 && unseen_confidence <= 1)) {
     return *error = "confidence settings out of range", false;
   }
-  if (num_threads < 0) return *error = "num_threads must be >= 0", false;
+  if (num_threads < 0 || num_threads > kMaxThreads) {
+    return *error = "num_threads must be in [0, " + std::to_string(kMaxThreads) + "]", false;
+  }
   return true;
 }
 

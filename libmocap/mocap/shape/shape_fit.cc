@@ -10,6 +10,7 @@
 
 #include "mocap/body/skinning.h"
 #include "mocap/body/template_body.h"
+#include "mocap/core/limits.h"
 #include "mocap/shape/kd_index.h"
 
 namespace mocap {
@@ -294,7 +295,9 @@ bool ShapeFitOptions::IsValid(std::string* error) const {
     return *error = "initial_step must be in (0, 0.3)", false;
   }
   if (initial_yaws_deg.empty()) return *error = "no initial yaw", false;
-  if (num_threads < 0) return *error = "num_threads must be >= 0", false;
+  if (num_threads < 0 || num_threads > kMaxThreads) {
+    return *error = "num_threads must be in [0, " + std::to_string(kMaxThreads) + "]", false;
+  }
   return pose.IsValid(error);
 }
 

@@ -15,6 +15,7 @@
 
 #include "mocap/body/body_io.h"
 #include "mocap/body/skinning.h"
+#include "mocap/core/limits.h"
 #include "mocap/core/rotation.h"
 #include "mocap/io/file_util.h"
 #include "mocap/io/motion_csv.h"
@@ -47,7 +48,10 @@ Status SimulatorOptions::Validate() const {
   MOCAP_RETURN_IF_ERROR(scene.Validate());
   if (start < 0) return Status::Error("start frame " + std::to_string(start) + " is negative");
   if (frames < 0) return Status::Error("frame count " + std::to_string(frames) + " is negative");
-  if (threads < 0) return Status::Error("thread count " + std::to_string(threads) + " is negative");
+  if (threads < 0 || threads > kMaxThreads) {
+    return Status::Error("thread count " + std::to_string(threads) + " is not in [0, " +
+                         std::to_string(kMaxThreads) + "]");
+  }
   for (const FrameRange& range : absent) {
     if (range.begin < 0 || range.end <= range.begin) {
       return Status::Error("absent frames " + std::to_string(range.begin) + ":" +
@@ -58,7 +62,8 @@ Status SimulatorOptions::Validate() const {
     if (camera.camera < 0 || camera.frames.begin < 0 || camera.frames.end <= camera.frames.begin) {
       return Status::Error("dark camera " + std::to_string(camera.camera) + " frames " +
                            std::to_string(camera.frames.begin) + ":" +
-                           std::to_string(camera.frames.end) + ": need a camera index >= 0 and "
+                           std::to_string(camera.frames.end) +
+                           ": need a camera index >= 0 and "
                            "0 <= begin < end");
     }
   }

@@ -615,6 +615,13 @@ Status LearnBackgrounds(const SequenceReader& reader, const std::vector<int>& ca
     }
     BackgroundModel model(options);
     const int count = reader.num_frames(camera);
+    // A camera may have no frames in a sequence (issue 15: a header-only frames.csv gave
+    // "background of camera cam0 is 0x0"), but nothing can be learnt from it.
+    if (count == 0) {
+      return Status::Error(reader.CameraPath(camera, "frames.csv") + ": camera '" +
+                           reader.rig().cameras[camera].camera.name +
+                           "' has no frames (the file holds only its header)");
+    }
     const int samples = std::min(count, options.max_frames);
     DepthImage depth;
     for (int k = 0; k < samples; ++k) {

@@ -6,7 +6,10 @@
 
 #include "mocap/body/skinning.h"
 #include "mocap/energy/testing/energy_test_scene.h"
+#include "mocap/io/file_util.h"
 #include "mocap/io/motion_csv.h"
+#include "mocap/io/sequence.h"
+#include "mocap/testing/testing.h"
 
 namespace mocap {
 namespace {
@@ -204,6 +207,36 @@ TEST(TrackerTest, FeedsColourToTheRgbTerm) {
   Tracker depth_only(body, cameras, TrackerOptions());
   ASSERT_TRUE(depth_only.Init().ok());
   EXPECT_FALSE(depth_only.uses_color());
+}
+
+// Issue 15: a camera whose frames.csv holds only its header gave "background of camera cam0 is
+// 0x0" from the tracker; learning its background says what is wrong and where.
+TEST(LearnBackgroundsTest, ACameraWithoutFramesIsAnErrorNamingItsFramesCsv) {
+  CameraRig rig;
+  for (const char* name : {"cam0", "cam1"}) {
+    RigCamera camera;
+    camera.camera.name = name;
+    camera.camera.intrinsics.width = 8;
+    camera.camera.intrinsics.height = 6;
+    camera.camera.intrinsics.fx = camera.camera.intrinsics.fy = 8;
+    camera.camera.intrinsics.cx = 3.5;
+    camera.camera.intrinsics.cy = 2.5;
+    rig.cameras.push_back(camera);
+  }
+  const std::string dir = JoinPath(testing::MakeTempDir("learn_backgrounds"), "seq");
+  SequenceWriter writer;
+  ASSERT_TRUE(writer.Open(dir, rig).ok());
+  ASSERT_TRUE(writer.AddFrame(1, 0, 0, DepthImage(8, 6, 1500)).ok());
+  ASSERT_TRUE(writer.Close().ok());
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(dir).ok());
+  std::vector<FloatImage> backgrounds;
+  EXPECT_EQ(LearnBackgrounds(reader, {0, 1}, BackgroundModelOptions(), &backgrounds).message(),
+            JoinPath(dir, "cam0/frames.csv") +
+                ": camera 'cam0' has no frames (the file holds only its header)");
+  ASSERT_TRUE(LearnBackgrounds(reader, {1}, BackgroundModelOptions(), &backgrounds).ok());
+  ASSERT_EQ(backgrounds.size(), 1u);
+  EXPECT_EQ(backgrounds[0].width(), 8);
 }
 
 }  // namespace
