@@ -1,9 +1,11 @@
 #pragma once
 
+#include <limits>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "mocap/core/limits.h"
 #include "mocap/core/status.h"
 
 namespace mocap {
@@ -12,6 +14,13 @@ namespace mocap {
 constexpr int kExitOk = 0;
 constexpr int kExitBadInput = 1;
 constexpr int kExitBadUsage = 2;
+
+// Validators for int options. CLI::NonNegativeNumber's message writes out the largest double
+// ("not in range 0.000000 to 1797...", 300 digits; issue 15); these name the int range.
+inline CLI::Range NonNegativeInt() { return CLI::Range(0, std::numeric_limits<int>::max()); }
+inline CLI::Range PositiveInt() { return CLI::Range(1, std::numeric_limits<int>::max()); }
+// 0 (all cores) to kMaxThreads.
+inline CLI::Range ThreadCount() { return CLI::Range(0, kMaxThreads); }
 
 // Sets up logging for a command-line tool (warnings and errors to stderr, no log files).
 void InitTool(const char* argv0);

@@ -117,11 +117,11 @@ int Run(int argc, char** argv) {
   int icp_frames = RigCalibrationOptions().icp_frames;
   app.add_option("--icp-frames", icp_frames,
                  "frames for the ICP stage (0 skips it: cameras that share little static scene)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegativeInt());
   int refine_passes = RigRefinementOptions().passes;
   app.add_option("--refine-passes", refine_passes,
                  "passes of the refinement by tracking both cameras (0 skips it)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegativeInt());
   app.add_option("--check", check_path, "write a plan view of both clouds (PNG) to this file");
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;

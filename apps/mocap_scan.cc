@@ -76,13 +76,13 @@ int Run(int argc, char** argv) {
   app.add_option("--cloud", cloud_path, "also write the fused cloud (PLY points)");
   app.add_option("--shape-sweeps", options.shape.sweeps,
                  "sweeps of the shape-vector search (0: height only)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegativeInt());
   app.add_option("--threads", options.num_threads, "template generator threads (0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(ThreadCount());
   app.add_option("--turn-step", options.turn.frame_step,
                  "every N-th frame after the still ones (the subject turning) fills in the sides "
                  "and the back (0: the still frames alone)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegativeInt());
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
   // --shape-sweeps 0 (height only) holds for the search after the turning frames too.

@@ -1,5 +1,6 @@
 // mocap-synth: a synthetic sequence of a body moving in front of simulated Kinect v1 sensors
 // (DESIGN.md §7, §8; docs/simulator.md).
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -27,17 +28,21 @@ int main(int argc, char** argv) {
   std::string motion_spec, out_dir, subject = "builtin:default", shape,
                                     rig_spec = "builtin:two-kinect";
   std::string noise = "kinect-v1";
+  LoadMotionOptions motion_options;
   SimulatorOptions options;
   bool interference = false, center = false, camera_joints = false;
   std::vector<std::string> absent_texts, dark_texts;
   app.add_option("--motion", motion_spec, "FILE.bvh, a poses .csv, or builtin:NAME")->required();
+  app.add_option("--map", motion_options.map,
+                 "retarget map for a .bvh motion: a built-in name (cc, max, mb, makehuman, mocap) "
+                 "or a YAML file (docs/motion.md); default: detected from the joint names");
   app.add_option("--out", out_dir, "output sequence folder")->required();
   app.add_option("--subject", subject, "builtin:default or a body folder")->capture_default_str();
   app.add_option("--shape", shape, "body shape of builtin:default, e.g. height=1.8,hip_width=1.1");
   app.add_option("--rig", rig_spec, "builtin:two-kinect or a rig.yaml")->capture_default_str();
   app.add_option("--frames", options.frames, "output frames (0 = to the end of the motion)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--start", options.start, "first motion frame")->check(CLI::NonNegativeNumber);
+      ->check(NonNegativeInt());
+  app.add_option("--start", options.start, "first motion frame")->check(NonNegativeInt());
   app.add_option("--noise", noise, "sensor model")
       ->check(CLI::IsMember({"kinect-v1", "none"}))
       ->capture_default_str();
@@ -55,7 +60,7 @@ int main(int argc, char** argv) {
                "also write truth/joints_<camera>.csv: the truth joints in each camera's frame "
                "(what a per-camera skeleton tracker reports; input of mocap-calibrate --joints)");
   app.add_option("--threads", options.threads, "worker threads (0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(ThreadCount());
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
   ParseSensorNoise(noise, &options.noise);
@@ -99,8 +104,17 @@ int main(int argc, char** argv) {
   BodyModel body;
   status = LoadBody(subject, shape, &body);
   if (!status.ok()) return ReportStatus(tool, status);
+  if (options.frames > 0) {
+    // Only the motion frames the output uses are retargeted (issue 15: a long clip was solved
+    // whole for --frames 15), counted at the retargeted motion's rate.
+    const double used = options.start +
+                        std::ceil((options.frames - 1.0) * motion_options.retarget.fps / rig.fps) +
+                        2;
+    motion_options.retarget.max_frames =
+        static_cast<int>(std::min<double>(used, kMaxRetargetFrames));
+  }
   Motion motion;
-  status = LoadMotion(motion_spec, body.skeleton, &motion);
+  status = LoadMotion(motion_spec, body.skeleton, motion_options, &motion);
   if (!status.ok()) return ReportStatus(tool, status);
   if (center) {
     // The motion frames the output covers (at the motion's own rate).

@@ -40,10 +40,10 @@ int main(int argc, char** argv) {
   PartTrainingDataOptions data_options;
   app.add_option("--out", out, "output forest file")->required();
   app.add_option("--images", images, "training images")
-      ->check(CLI::PositiveNumber)
+      ->check(PositiveInt())
       ->capture_default_str();
   app.add_option("--test-images", test_images, "held-out images (0 = images / 10, at least 10)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegativeInt());
   app.add_option("--trees", forest_options.num_trees, "trees")->capture_default_str();
   app.add_option("--depth", forest_options.max_depth, "maximum tree depth")->capture_default_str();
   app.add_option("--features", forest_options.candidate_features, "candidate features per node")
@@ -66,8 +66,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-noise", no_noise, "train on the ideal depth (no Kinect noise)");
   app.add_option("--seed", forest_options.seed, "random seed (images and forest)")
       ->capture_default_str();
-  app.add_option("--threads", threads, "worker threads (0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(ThreadCount());
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
 
