@@ -27,6 +27,13 @@ bool HasPngSignature(const std::string& bytes) {
   return bytes.size() >= 8 && std::memcmp(bytes.data(), kPngSignature, 8) == 0;
 }
 
+// JPEG files start with a start-of-image marker followed by another marker.
+bool HasJpegSignature(const std::string& bytes) {
+  return bytes.size() >= 3 && static_cast<unsigned char>(bytes[0]) == 0xff &&
+         static_cast<unsigned char>(bytes[1]) == 0xd8 &&
+         static_cast<unsigned char>(bytes[2]) == 0xff;
+}
+
 std::string DescribeMat(const cv::Mat& mat) {
   const int depth = mat.depth();
   const char* bits = depth == CV_8U    ? "8-bit"
@@ -135,13 +142,15 @@ Status DecodePng(const std::string& path, const std::string& bytes, cv::Mat* mat
 }
 
 // Reads and decodes an image with its own bit depth and channels; errors name the file. PNGs are
-// decoded by libpng directly (DecodePng), anything else by OpenCV.
+// decoded by libpng directly (DecodePng); JPEGs (colour only) by OpenCV. Nothing else is handed to
+// OpenCV: its other decoders (JPEG 2000, TIFF, ...) print lines of their own on bad input.
 Status DecodeFile(const std::string& path, bool require_png, cv::Mat* mat) {
   std::string bytes;
   MOCAP_RETURN_IF_ERROR(ReadFile(path, &bytes));
   mat->release();
   if (HasPngSignature(bytes)) return DecodePng(path, bytes, mat);
   if (require_png) return Status::Error(path + ": not a PNG file");
+  if (!HasJpegSignature(bytes)) return Status::Error(path + ": not a PNG or JPEG file");
   if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
     return Status::Error(path + ": image file larger than 2 GiB");
   const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data());

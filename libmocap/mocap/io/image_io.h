@@ -20,7 +20,7 @@ namespace mocap {
 Status ReadDepthPng(const std::string& path, DepthImage* depth);
 Status WriteDepthPng(const std::string& path, const DepthImage& depth);
 
-// Colour: an 8-bit image with 1 (grey), 3 or 4 (alpha dropped) channels, returned as RGB.
+// Colour: an 8-bit PNG or a JPEG with 1 (grey), 3 or 4 (alpha dropped) channels, returned as RGB.
 Status ReadColorImage(const std::string& path, ColorImage* color);
 Status WriteColorPng(const std::string& path, const ColorImage& color);
 

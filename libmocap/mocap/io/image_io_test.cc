@@ -137,6 +137,16 @@ TEST(ImageIo, LibpngPrintsNothingOfItsOwn) {
   const Status read_broken = ReadDepthPng(broken, &depth);
   const std::string printed = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ(printed, "");
+  // Colour is PNG or JPEG; other formats never reach OpenCV, whose JPEG 2000 decoder printed
+  // "OpenJPEG2000: Stream too short" lines for a truncated file.
+  const std::string jp2 = JoinPath(dir, "c.jp2");
+  ASSERT_TRUE(
+      WriteFileAtomically(jp2, std::string("\x00\x00\x00\x0cjP  \r\n\x87\n\x00\x00", 14)).ok());
+  ColorImage color;
+  ::testing::internal::CaptureStderr();
+  const Status read_jp2 = ReadColorImage(jp2, &color);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(read_jp2.message(), jp2 + ": not a PNG or JPEG file");
   EXPECT_TRUE(read_warned.ok()) << read_warned.message();
   EXPECT_EQ(depth.width(), 8);
   ASSERT_FALSE(read_broken.ok());
