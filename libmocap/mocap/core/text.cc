@@ -36,25 +36,27 @@ size_t Utf8Length(std::string_view text, size_t i) {
 std::string Excerpt(std::string_view text, size_t max_chars) {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string out = "'";
-  size_t chars = 0;
+  size_t shown = 0;  // characters written so far (an escape counts as its length)
   size_t i = 0;
-  for (; i < text.size() && chars < max_chars; ++chars) {
+  while (i < text.size()) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
+    std::string piece;
+    size_t length = 1;
     if (c >= 0x20 && c < 0x7f) {
-      out.push_back(static_cast<char>(c));
-      ++i;
+      piece.assign(1, static_cast<char>(c));
     } else if (c == '\t') {
-      out += "\\t";
-      ++i;
-    } else if (const size_t length = c >= 0x80 ? Utf8Length(text, i) : 0; length > 0) {
-      out.append(text.substr(i, length));
-      i += length;
+      piece = "\\t";
+    } else if (const size_t utf8 = c >= 0x80 ? Utf8Length(text, i) : 0; utf8 > 0) {
+      piece.assign(text.substr(i, utf8));
+      length = utf8;
     } else {
-      out += "\\x";
-      out.push_back(kHex[c >> 4]);
-      out.push_back(kHex[c & 15]);
-      ++i;
+      piece = {'\\', 'x', kHex[c >> 4], kHex[c & 15]};
     }
+    const size_t width = piece[0] == '\\' ? piece.size() : 1;
+    if (shown + width > max_chars) break;
+    out += piece;
+    shown += width;
+    i += length;
   }
   if (i < text.size()) out += "...";
   out.push_back('\'');

@@ -10,9 +10,10 @@
 
 namespace mocap {
 
-// The first `max_chars` characters of `text` in single quotes, ending in "..." when cut. Valid
-// UTF-8 letters are kept; control characters, DEL and bytes that are not valid UTF-8 are written
-// as \xNN (tab as \t), so the result is one printable line whatever the input.
+// The start of `text` in single quotes, at most `max_chars` characters shown, ending in "..."
+// when cut. Valid UTF-8 letters are kept; control characters, DEL and bytes that are not valid
+// UTF-8 are written as \xNN (tab as \t; an escape counts as its length, so binary shows fewer
+// bytes), so the result is one short printable line whatever the input.
 // Excerpt("580px") == "'580px'", Excerpt(std::string(1000, 'a')) == "'aaaa...a...'" (40 + "...").
 std::string Excerpt(std::string_view text, size_t max_chars = 40);
 

@@ -27,6 +27,10 @@ TEST(ExcerptTest, ControlAndBinaryBytesAreEscaped) {
   EXPECT_EQ(Excerpt("\xed\xa0\x80"), "'\\xed\\xa0\\x80'");  // a UTF-16 surrogate
   EXPECT_EQ(Excerpt("\xc2\x85"), "'\\xc2\\x85'");          // C1 control (NEL)
   EXPECT_EQ(Excerpt("\x7f"), "'\\x7f'");
+  // Escapes count as their length: ten binary bytes fill 40 characters.
+  EXPECT_EQ(Excerpt(std::string(100, '\xb5')), "'" + std::string() +
+                                                   "\\xb5\\xb5\\xb5\\xb5\\xb5\\xb5\\xb5\\xb5\\xb5\\xb5...'");
+  EXPECT_EQ(Excerpt("ab\x01", 5), "'ab...'");
 }
 
 TEST(ExcerptTest, EveryExcerptIsAPrintableLine) {
