@@ -39,11 +39,19 @@ std::string MakeBody() {
   return dir;
 }
 
+std::string* body_dir = nullptr;
+
 }  // namespace
+
+// Building the template takes seconds under the sanitizers: here, not in the first input's time.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  body_dir = new std::string(MakeBody());
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace mocap;
-  static const std::string dir = MakeBody();
+  const std::string& dir = *body_dir;
   if (size == 0) return 0;
   const std::string name = kFiles[data[0] % 4];
   const std::string path = JoinPath(dir, name);

@@ -7,8 +7,8 @@
 
 #include <Eigen/Core>
 
-#include "mocap/body/builtin_motions.h"
 #include "mocap/body/body_io.h"
+#include "mocap/body/builtin_motions.h"
 #include "mocap/body/motion.h"
 #include "mocap/io/file_util.h"
 #include "mocap/sensor/oni_writer.h"
@@ -43,8 +43,8 @@ Status WriteSeeds(const std::string& out) {
   OniWriter writer;
   MOCAP_RETURN_IF_ERROR(writer.Open(JoinPath(out, "oni/4x3_two_frames.oni"), k, options, &k));
   for (int f = 0; f < 2; ++f) {
-    MOCAP_RETURN_IF_ERROR(writer.AddDepth(DepthImage(4, 3, static_cast<uint16_t>(1000 + f)),
-                                          1000 + 33333 * f));
+    MOCAP_RETURN_IF_ERROR(
+        writer.AddDepth(DepthImage(4, 3, static_cast<uint16_t>(1000 + f)), 1000 + 33333 * f));
     MOCAP_RETURN_IF_ERROR(
         writer.AddColor(ColorImage(4, 3, Rgb8{10, 20, static_cast<uint8_t>(f)}), 1300 + 33333 * f));
   }
