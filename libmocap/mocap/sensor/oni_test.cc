@@ -70,6 +70,46 @@ class OniTest : public ::testing::Test {
   std::string dir_;
 };
 
+std::string Le32(uint32_t v) {
+  std::string out;
+  for (int b = 0; b < 4; ++b) out.push_back(static_cast<char>(v >> (8 * b)));
+  return out;
+}
+
+// A record of the 1.0.1 layout: magic, type, node, fields size (with this header), payload size,
+// undo position; then the fields.
+std::string Record(uint32_t type, uint32_t node, const std::string& fields) {
+  return Le32(0x0052494E) + Le32(type) + Le32(node) + Le32(28 + fields.size()) + Le32(0) +
+         std::string(8, '\0') + fields;
+}
+
+// Issue 15: a corrupt file with thousands of streams made the walk quadratic; more than 64 is an
+// error (a recording holds depth, colour and IR at most).
+TEST(OniInspectTest, TooManyStreamsIsAnError) {
+  const std::string dir = testing::MakeTempDir("oni_streams");
+  const std::string header = std::string("NI10") +
+                             std::string("\x01\x00\x01\x00\x00\x00\x00\x00", 8) +
+                             std::string(12, '\0');
+  const std::string node = Le32(6) + std::string("Depth\0", 6) + Le32(2) + "NONE";
+  std::string three = header, many = header;
+  for (uint32_t n = 1; n <= 65; ++n) {
+    if (n <= 3) three += Record(0x0D, n, node);
+    many += Record(0x0D, n, node);
+  }
+  three += Record(0x0B, 0, "");
+  many += Record(0x0B, 0, "");
+  ASSERT_TRUE(WriteFileAtomically(JoinPath(dir, "three.oni"), three).ok());
+  ASSERT_TRUE(WriteFileAtomically(JoinPath(dir, "many.oni"), many).ok());
+  OniFileInfo info;
+  const Status status = InspectOniFile(JoinPath(dir, "three.oni"), &info);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(info.streams.size(), 3u);
+  const size_t record = 28 + node.size();
+  EXPECT_EQ(InspectOniFile(JoinPath(dir, "many.oni"), &info).message(),
+            JoinPath(dir, "many.oni") + ": more than 64 streams at byte " +
+                std::to_string(24 + 64 * record));
+}
+
 TEST_F(OniTest, InspectReadsWhatTheWriterWrote) {
   const std::string path = WriteRecording(dir_, 4, true);
   OniFileInfo info;

@@ -354,6 +354,9 @@ Status OniWriter::Close() {
 
 namespace {
 
+// Recordings hold a depth, a colour and an IR stream at most; far more is a corrupt file.
+constexpr size_t kMaxOniStreams = 64;
+
 uint32_t Read32(const uint8_t* p) {
   return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
 }
@@ -453,6 +456,10 @@ Status InspectOniFile(const std::string& path, OniFileInfo* info) {
         if (stream.node_type == 2 || stream.node_type == 3 || stream.node_type == 5) {
           if (OniStreamInfo* existing = stream_of(node)) {
             *existing = stream;  // a rewritten record (after a node was removed and re-added)
+          } else if (result.streams.size() >= kMaxOniStreams) {
+            // Every record looks its stream up: many streams would make the walk quadratic.
+            return error("more than " + std::to_string(kMaxOniStreams) + " streams at byte " +
+                         std::to_string(position));
           } else {
             result.streams.push_back(stream);
           }
