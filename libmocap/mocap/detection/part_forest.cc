@@ -436,6 +436,13 @@ Status PartForest::Parse(const std::string& bytes, const std::string& name) {
         if (!Finite(n.ux) || !Finite(n.uy) || !Finite(n.vx) || !Finite(n.vy) ||
             !Finite(n.threshold))
           return error(at + "non-finite offset or threshold");
+        // Training draws offsets from [-max_offset, max_offset]; inference relies on that bound
+        // (FastRound is exact only for |offset / depth| < 16384: a 10^21 offset was UB).
+        const double bound = options.max_offset * (1 + 1e-6);
+        if (std::abs(n.ux) > bound || std::abs(n.uy) > bound || std::abs(n.vx) > bound ||
+            std::abs(n.vy) > bound)
+          return error(at + "offset beyond the header's max_offset " +
+                       std::to_string(static_cast<int>(options.max_offset)));
       }
     }
     tree.leaf_probabilities.resize(static_cast<size_t>(num_leaves) * kNumParts);

@@ -291,6 +291,40 @@ TEST_F(PartForestTest, StructuralChecksCatchAConsistentButBogusFile) {
       << status.message();
 }
 
+// fuzz_forest: a root offset of 1.3e21 (finite, checksum right) overflowed the int rounding at
+// inference (undefined behaviour); offsets beyond the header's max_offset are refused.
+TEST_F(PartForestTest, OffsetsBeyondMaxOffsetAreRefused) {
+  PartForestOptions o = TinyOptions();
+  o.num_trees = 1;
+  o.max_depth = 2;
+  PartForest forest = Train(o);
+  std::string bytes = forest.Serialize();
+  const size_t header = 8 + 3 * 4 + 5 * 4 + 8 + 3 * 8;
+  const size_t root_ux = header + 8;
+  const float huge = 1.3e21f;
+  std::memcpy(&bytes[root_ux], &huge, 4);
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (size_t i = 0; i + 8 < bytes.size(); ++i) {
+    h ^= static_cast<uint8_t>(bytes[i]);
+    h *= 0x100000001b3ULL;
+  }
+  std::memcpy(&bytes[bytes.size() - 8], &h, 8);
+  PartForest loaded;
+  EXPECT_EQ(loaded.Parse(bytes, "forged.bin").message(),
+            "forged.bin: tree 0: node 0: offset beyond the header's max_offset " +
+                std::to_string(static_cast<int>(o.max_offset)));
+  // Within the bound it reads (the first tree node is a split in a depth-2 tree).
+  const float fine = static_cast<float>(o.max_offset);
+  std::memcpy(&bytes[root_ux], &fine, 4);
+  h = 0xcbf29ce484222325ULL;
+  for (size_t i = 0; i + 8 < bytes.size(); ++i) {
+    h ^= static_cast<uint8_t>(bytes[i]);
+    h *= 0x100000001b3ULL;
+  }
+  std::memcpy(&bytes[bytes.size() - 8], &h, 8);
+  EXPECT_TRUE(loaded.Parse(bytes, "edge.bin").ok());
+}
+
 // How differently two feature values split: their difference, except that values beyond 2 m on the
 // same side (a probe on the background against one on the body: background_depth minus the body's
 // depth, which does change with the distance) agree for every threshold a body split uses.
