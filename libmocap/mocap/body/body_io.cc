@@ -807,14 +807,14 @@ Status ParsePly(const std::string& path, const std::string& data, Eigen::Matrix3
     // beyond that is a lie and must not be allocated for.
     if (static_cast<size_t>(element.count) > reader.remaining()) {
       return error("truncated: the header promises " + std::to_string(element.count) + " " +
-                   element.name + " entries");
+                   NameOrExcerpt(element.name) + " entries");
     }
     if (is_vertex) v.resize(3, num_vertices);
     if (is_face) f.resize(3, num_faces);
     for (int64_t i = 0; i < element.count; ++i) {
       for (int p = 0; p < static_cast<int>(element.properties.size()); ++p) {
         const PlyProperty& property = element.properties[p];
-        const std::string where = element.name + " " + std::to_string(i);
+        const std::string where = NameOrExcerpt(element.name) + " " + std::to_string(i);
         double value = 0;
         if (!property.is_list) {
           if (!reader.Read(property.type, &value)) {
