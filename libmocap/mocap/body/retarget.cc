@@ -302,7 +302,7 @@ class YamlParser {
     bool have_axis = false;
     for (const auto& item : node) {
       const std::string field = item.first.Scalar();
-      const std::string path = key + "." + field;
+      const std::string path = key + "." + NameOrExcerpt(field);
       if (field == "from") {
         MOCAP_RETURN_IF_ERROR(Names(item.second, path, &result.from));
       } else if (field == "to") {

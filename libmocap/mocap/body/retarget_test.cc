@@ -97,6 +97,9 @@ vectors:
   expect_error(replace("root: [LHip, RHip]\n", ""), "root (the pelvis joints) is missing");
   expect_error("name: [unclosed", "bad YAML");
   expect_error("- just\n- a list\n", "expected a YAML map");
+  // fuzz_retarget_map: a key of control bytes was printed as it was.
+  expect_error(replace("{from: LKnee, to: LAnkle}", "{from: LKnee, to: LAnkle, \"\\x01\": 1}"),
+               "vectors.left_shank.'\\x01': unknown key");
 }
 
 Motion TestMotion(const std::string& name) {

@@ -51,13 +51,21 @@ Status ClearSequence(const std::string& dir) {
   return Status::Ok();
 }
 
+// Image paths in frames.csv: relative, inside the camera folder, and printable names of a usable
+// length (they appear in every message about their image; issue 15).
+constexpr size_t kMaxImagePathChars = 255;
+
 bool IsSafeRelativePath(const std::string& path) {
   if (path.empty() || path.front() == '/') return false;
+  if (path.size() > kMaxImagePathChars || !IsPrintableLine(path)) return false;
   for (const fs::path& part : fs::path(path)) {
     if (part == "..") return false;
   }
   return true;
 }
+
+constexpr const char* kPathRule =
+    "relative to the camera folder (printable, at most 255 characters, no '..')";
 
 std::string SizeText(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
@@ -364,8 +372,7 @@ Status SequenceReader::Open(const std::string& dir, const SequenceReaderOptions&
                                            std::to_string(frames.back().timestamp_us) + ")");
       }
       if (!IsSafeRelativePath(frame.depth)) {
-        return csv.ColumnError(
-            c_depth, Excerpt(frame.depth) + " is not a path relative to the camera folder");
+        return csv.ColumnError(c_depth, Excerpt(frame.depth) + " is not a path " + kPathRule);
       }
       if (!frame.color.empty()) {
         if (!camera.has_color) {
@@ -373,8 +380,7 @@ Status SequenceReader::Open(const std::string& dir, const SequenceReaderOptions&
                                               camera.camera.name + "' no colour");
         }
         if (!IsSafeRelativePath(frame.color)) {
-          return csv.ColumnError(
-              c_color, Excerpt(frame.color) + " is not a path relative to the camera folder");
+          return csv.ColumnError(c_color, Excerpt(frame.color) + " is not a path " + kPathRule);
         }
       }
       if (options.check_files) {

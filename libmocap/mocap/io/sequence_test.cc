@@ -187,7 +187,13 @@ TEST(Sequence, MalformedFramesCsvIsAnErrorNamingTheLine) {
   EXPECT_EQ(error_with("depth/000001.png", "../cam0/depth/000001.png"),
             csv +
                 ":3: column 'depth': '../cam0/depth/000001.png' is not a path relative to the "
-                "camera folder");
+                "camera folder (printable, at most 255 characters, no '..')");
+  // fuzz_frames_csv: a path of binary bytes was printed as it was in every message about it.
+  EXPECT_EQ(error_with("depth/000001.png", "depth/\xff\xff.png"),
+            csv + ":3: column 'depth': 'depth/\\xff\\xff.png' is not a path relative to the "
+                  "camera folder (printable, at most 255 characters, no '..')");
+  EXPECT_NE(error_with("depth/000001.png", std::string(300, 'd')).find("is not a path relative"),
+            std::string::npos);
   EXPECT_EQ(error_with("depth/000001.png,", "depth/000001.png,color/000001.png"),
             csv + ":3: column 'color': a colour image, but rig.yaml gives camera 'cam1' no colour");
   EXPECT_EQ(error_with("1,34333,depth/000001.png,", "1,34333"),
