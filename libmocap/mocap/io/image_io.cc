@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -68,6 +69,17 @@ void OnPngError(png_structp png, png_const_charp message) {
 }
 void OnPngWarning(png_structp, png_const_charp) {}
 
+// libpng's own allocations (row buffers, zlib state, palette, text) are small for any image; a
+// chunk that claims more is a lie. libpng's length check only warns for an ancillary chunk and
+// then allocates and clears the claimed size anyway (fuzz_png: a 103-byte file whose tEXt chunk
+// claimed 1.7 GB), so the allocator refuses: libpng then skips the chunk or fails.
+constexpr size_t kMaxPngAllocation = size_t{16} << 20;
+
+png_voidp PngMalloc(png_structp, png_alloc_size_t size) {
+  return size <= kMaxPngAllocation ? std::malloc(size) : nullptr;
+}
+void PngFree(png_structp, png_voidp pointer) { std::free(pointer); }
+
 void ReadPngBytes(png_structp png, png_bytep out, size_t length) {
   auto* state = static_cast<PngReadState*>(png_get_io_ptr(png));
   if (length > state->bytes->size() - state->position) png_error(png, "file truncated");
@@ -83,7 +95,8 @@ Status DecodePng(const std::string& path, const std::string& bytes, cv::Mat* mat
   auto owned_state = std::make_unique<PngReadState>();
   PngReadState& state = *owned_state;
   state.bytes = &bytes;
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, OnPngError, OnPngWarning);
+  png_structp png = png_create_read_struct_2(PNG_LIBPNG_VER_STRING, &state, OnPngError,
+                                             OnPngWarning, nullptr, PngMalloc, PngFree);
   if (png == nullptr) return Status::Error(path + ": cannot decode PNG (out of memory)");
   png_infop info = png_create_info_struct(png);
   if (info == nullptr) {
@@ -96,6 +109,9 @@ Status DecodePng(const std::string& path, const std::string& bytes, cv::Mat* mat
   }
   png_set_read_fn(png, &state, ReadPngBytes);
   png_set_user_limits(png, 1 << 16, 1 << 16);
+  // No chunk is longer than its file (see kMaxPngAllocation for why this alone is not enough).
+  png_set_chunk_malloc_max(png, std::max<size_t>(1, std::min(bytes.size(), kMaxPngAllocation)));
+  png_set_chunk_cache_max(png, 128);
   png_read_info(png, info);
   const png_uint_32 width = png_get_image_width(png, info);
   const png_uint_32 height = png_get_image_height(png, info);

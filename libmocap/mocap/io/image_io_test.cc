@@ -1,5 +1,7 @@
 #include "mocap/io/image_io.h"
 
+#include <sys/resource.h>
+
 #include <set>
 #include <tuple>
 
@@ -179,6 +181,27 @@ TEST(ImageIo, ClaimedSizeIsBoundedByTheFile) {
   EXPECT_EQ(ReadDepthPng(huge, &depth).message(),
             huge + ": PNG of 5000x5000 pixels is larger than its " + std::to_string(bytes.size()) +
                 "-byte file can hold");
+}
+
+// fuzz_png: a 103-byte PNG whose tEXt chunk claims 1.7 GB: libpng only warns about the length,
+// then allocated and cleared 1.7 GB (25 s, 1.7 GB resident) before finding the file truncated.
+TEST(ImageIo, ChunkLengthsBeyondTheFileAllocateNothing) {
+  const std::string dir = testing::MakeTempDir("image_io");
+  const std::string good = JoinPath(dir, "d.png");
+  ASSERT_TRUE(WriteDepthPng(good, RampDepth(2, 2)).ok());
+  std::string bytes;
+  ASSERT_TRUE(ReadFile(good, &bytes).ok());
+  std::string text = PngChunk("tEXt", "Comment\0fuzz");
+  text.replace(0, 4, std::string("\x67\x00\x00\x11", 4));  // claims 0x67000011 bytes
+  const std::string lying = JoinPath(dir, "lying.png");
+  ASSERT_TRUE(WriteFileAtomically(lying, bytes.substr(0, 33) + text + bytes.substr(33)).ok());
+  rusage before{}, after{};
+  getrusage(RUSAGE_SELF, &before);
+  DepthImage depth;
+  const Status status = ReadDepthPng(lying, &depth);
+  getrusage(RUSAGE_SELF, &after);
+  EXPECT_EQ(status.message().rfind(lying + ": cannot decode PNG (", 0), 0u) << status.message();
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 256 * 1024) << "KiB more at peak";
 }
 
 TEST(ImageIo, ColorizeDepthMapsNearToFarAndHolesToBlack) {
