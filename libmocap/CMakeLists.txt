@@ -18,4 +18,9 @@ endforeach()
 get_property(module_targets GLOBAL PROPERTY MOCAP_MODULE_TARGETS)
 add_library(mocap INTERFACE)
 target_link_libraries(mocap INTERFACE ${module_targets})
+# A sanitized library needs the sanitizer runtimes in every program that links it (e2e/install_test
+# builds an outside project against the installed package).
+if(MOCAP_SANITIZE OR MOCAP_FUZZ)
+  target_link_options(mocap INTERFACE -fsanitize=address,undefined)
+endif()
 add_library(mocap::mocap ALIAS mocap)
