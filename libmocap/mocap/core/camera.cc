@@ -11,6 +11,9 @@ bool CameraIntrinsics::IsValid(std::string* error) const {
   std::ostringstream message;
   if (width <= 0 || height <= 0) {
     message << "image size " << width << "x" << height << " is not positive";
+  } else if (width > kMaxImageSide || height > kMaxImageSide) {
+    message << "image size " << width << "x" << height << " is larger than " << kMaxImageSide
+            << " pixels a side";
   } else if (!(std::isfinite(fx) && std::isfinite(fy) && fx > 0 && fy > 0)) {
     message << "focal lengths fx=" << fx << ", fy=" << fy << " must be finite and positive";
   } else if (!(std::isfinite(cx) && std::isfinite(cy))) {

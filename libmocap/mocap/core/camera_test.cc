@@ -34,6 +34,13 @@ TEST(CameraIntrinsics, ValidationNamesTheProblem) {
   intrinsics.fx = std::nan("");
   EXPECT_FALSE(intrinsics.IsValid(&error));
   EXPECT_NE(error.find("focal"), std::string::npos);
+  // Issue 15: every image of a camera is allocated from its size, which comes from a file.
+  intrinsics = CameraIntrinsics();
+  intrinsics.width = 100000;
+  EXPECT_FALSE(intrinsics.IsValid(&error));
+  EXPECT_EQ(error, "image size 100000x480 is larger than 16384 pixels a side");
+  intrinsics.width = CameraIntrinsics::kMaxImageSide;
+  EXPECT_TRUE(intrinsics.IsValid(&error));
 }
 
 TEST(CameraIntrinsics, ScaledKeepsRays) {
