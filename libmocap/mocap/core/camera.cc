@@ -7,6 +7,11 @@ namespace mocap {
 
 CameraIntrinsics CameraIntrinsics::KinectV1() { return CameraIntrinsics(); }
 
+namespace {
+// Every image of a camera is allocated from its size, which comes from files (rig.yaml, .oni).
+constexpr int kMaxImageSide = 16384;
+}  // namespace
+
 bool CameraIntrinsics::IsValid(std::string* error) const {
   std::ostringstream message;
   if (width <= 0 || height <= 0) {

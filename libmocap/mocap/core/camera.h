@@ -22,10 +22,6 @@ struct CameraIntrinsics {
   // The Kinect v1 depth camera of DESIGN.md §8: 640x480, f = 580 px, no distortion.
   static CameraIntrinsics KinectV1();
 
-  // Positive sizes of at most kMaxImageSide (every image of the camera is allocated from them, and
-  // they come from files: rig.yaml, .oni headers), finite positive focal lengths, finite centre
-  // and distortion.
-  static constexpr int kMaxImageSide = 16384;
   bool IsValid(std::string* error) const;
   bool HasDistortion() const;
 

@@ -39,7 +39,7 @@ TEST(CameraIntrinsics, ValidationNamesTheProblem) {
   intrinsics.width = 100000;
   EXPECT_FALSE(intrinsics.IsValid(&error));
   EXPECT_EQ(error, "image size 100000x480 is larger than 16384 pixels a side");
-  intrinsics.width = CameraIntrinsics::kMaxImageSide;
+  intrinsics.width = 16384;
   EXPECT_TRUE(intrinsics.IsValid(&error));
 }
 
