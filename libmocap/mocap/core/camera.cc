@@ -7,10 +7,18 @@ namespace mocap {
 
 CameraIntrinsics CameraIntrinsics::KinectV1() { return CameraIntrinsics(); }
 
+namespace {
+// Every image of a camera is allocated from its size, which comes from files (rig.yaml, .oni).
+constexpr int kMaxImageSide = 16384;
+}  // namespace
+
 bool CameraIntrinsics::IsValid(std::string* error) const {
   std::ostringstream message;
   if (width <= 0 || height <= 0) {
     message << "image size " << width << "x" << height << " is not positive";
+  } else if (width > kMaxImageSide || height > kMaxImageSide) {
+    message << "image size " << width << "x" << height << " is larger than " << kMaxImageSide
+            << " pixels a side";
   } else if (!(std::isfinite(fx) && std::isfinite(fy) && fx > 0 && fy > 0)) {
     message << "focal lengths fx=" << fx << ", fy=" << fy << " must be finite and positive";
   } else if (!(std::isfinite(cx) && std::isfinite(cy))) {

@@ -10,6 +10,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "mocap/core/limits.h"
 #include "mocap/io/file_util.h"
 #include "mocap/render/renderer.h"
 
@@ -144,7 +145,8 @@ Status PartForestOptions::Validate() const {
   if (!(background_depth > 0 && background_depth <= 1000))
     return bad("background_depth must be in (0, 1000]");
   if (pixels_per_image < 1) return bad("pixels_per_image must be >= 1");
-  if (threads < 0) return bad("threads must be >= 0");
+  if (threads < 0 || threads > kMaxThreads)
+    return bad("threads must be in [0, " + std::to_string(kMaxThreads) + "]");
   return Status::Ok();
 }
 
@@ -438,6 +440,13 @@ Status PartForest::Parse(const std::string& bytes, const std::string& name) {
         if (!Finite(n.ux) || !Finite(n.uy) || !Finite(n.vx) || !Finite(n.vy) ||
             !Finite(n.threshold))
           return error(at + "non-finite offset or threshold");
+        // Training draws offsets from [-max_offset, max_offset]; inference relies on that bound
+        // (FastRound is exact only for |offset / depth| < 16384: a 10^21 offset was UB).
+        const double bound = options.max_offset * (1 + 1e-6);
+        if (std::abs(n.ux) > bound || std::abs(n.uy) > bound || std::abs(n.vx) > bound ||
+            std::abs(n.vy) > bound)
+          return error(at + "offset beyond the header's max_offset " +
+                       std::to_string(static_cast<int>(options.max_offset)));
       }
     }
     tree.leaf_probabilities.resize(static_cast<size_t>(num_leaves) * kNumParts);

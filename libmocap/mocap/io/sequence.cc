@@ -14,6 +14,7 @@
 #include <glog/logging.h>
 #include <yaml-cpp/yaml.h>
 
+#include "mocap/core/text.h"
 #include "mocap/io/csv.h"
 #include "mocap/io/file_util.h"
 #include "mocap/io/image_io.h"
@@ -57,13 +58,21 @@ bool ReadMarker(const std::string& dir, const std::string& writer,
   return true;
 }
 
+// Image paths in frames.csv: relative, inside the camera folder, and printable names of a usable
+// length (they appear in every message about their image; issue 15).
+constexpr size_t kMaxImagePathChars = 255;
+
 bool IsSafeRelativePath(const std::string& path) {
   if (path.empty() || path.front() == '/') return false;
+  if (path.size() > kMaxImagePathChars || !IsPrintableLine(path)) return false;
   for (const fs::path& part : fs::path(path)) {
     if (part == "..") return false;
   }
   return true;
 }
+
+constexpr const char* kPathRule =
+    "relative to the camera folder (printable, at most 255 characters, no '..')";
 
 std::string SizeText(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
@@ -413,8 +422,7 @@ Status SequenceReader::Open(const std::string& dir, const SequenceReaderOptions&
                                            std::to_string(frames.back().timestamp_us) + ")");
       }
       if (!IsSafeRelativePath(frame.depth)) {
-        return csv.ColumnError(c_depth,
-                               "'" + frame.depth + "' is not a path relative to the camera folder");
+        return csv.ColumnError(c_depth, Excerpt(frame.depth) + " is not a path " + kPathRule);
       }
       if (!frame.color.empty()) {
         if (!camera.has_color) {
@@ -422,8 +430,7 @@ Status SequenceReader::Open(const std::string& dir, const SequenceReaderOptions&
                                               camera.camera.name + "' no colour");
         }
         if (!IsSafeRelativePath(frame.color)) {
-          return csv.ColumnError(
-              c_color, "'" + frame.color + "' is not a path relative to the camera folder");
+          return csv.ColumnError(c_color, Excerpt(frame.color) + " is not a path " + kPathRule);
         }
       }
       if (options.check_files) {
@@ -431,7 +438,7 @@ Status SequenceReader::Open(const std::string& dir, const SequenceReaderOptions&
           if (file->empty()) continue;
           const std::string full = JoinPath(camera_dir, *file);
           if (!fs::is_regular_file(full, error)) {
-            return csv.Error("missing image " + full);
+            return csv.Error("missing image " + Excerpt(full, camera_dir.size() + 100));
           }
         }
       }

@@ -135,8 +135,8 @@ TEST(Sequence, DepthInOtherUnitsIsReadAsMillimetres) {
 TEST(Sequence, MissingImagesAreFoundUpFrontOrOnRead) {
   const std::string dir = WriteSmallSequence();
   fs::remove(JoinPath(dir, "cam1/depth/000002.png"));
-  EXPECT_EQ(OpenError(dir), JoinPath(dir, "cam1/frames.csv") + ":4: missing image " +
-                                JoinPath(dir, "cam1/depth/000002.png"));
+  EXPECT_EQ(OpenError(dir), JoinPath(dir, "cam1/frames.csv") + ":4: missing image '" +
+                                JoinPath(dir, "cam1/depth/000002.png") + "'");
   SequenceReaderOptions lazy;
   lazy.check_files = false;
   SequenceReader reader;
@@ -188,12 +188,31 @@ TEST(Sequence, MalformedFramesCsvIsAnErrorNamingTheLine) {
   EXPECT_EQ(error_with("depth/000001.png", "../cam0/depth/000001.png"),
             csv +
                 ":3: column 'depth': '../cam0/depth/000001.png' is not a path relative to the "
-                "camera folder");
+                "camera folder (printable, at most 255 characters, no '..')");
+  // fuzz_frames_csv: a path of binary bytes was printed as it was in every message about it.
+  EXPECT_EQ(error_with("depth/000001.png", "depth/\xff\xff.png"),
+            csv + ":3: column 'depth': 'depth/\\xff\\xff.png' is not a path relative to the "
+                  "camera folder (printable, at most 255 characters, no '..')");
+  EXPECT_NE(error_with("depth/000001.png", std::string(300, 'd')).find("is not a path relative"),
+            std::string::npos);
   EXPECT_EQ(error_with("depth/000001.png,", "depth/000001.png,color/000001.png"),
             csv + ":3: column 'color': a colour image, but rig.yaml gives camera 'cam1' no colour");
   EXPECT_EQ(error_with("1,34333,depth/000001.png,", "1,34333"),
             csv + ":3: expected 4 fields, found 2");
-  EXPECT_EQ(error_with("index,", "frame,"), csv + ": missing column 'index'");
+  EXPECT_EQ(error_with("index,", "frame,"),
+            csv + ": missing column 'index' (the header is 'frame,timestamp_us,depth,color')");
+}
+
+// Issue 15: a frames.csv saved by a spreadsheet program (with a byte order mark) reads.
+TEST(Sequence, FramesCsvWithAByteOrderMarkReads) {
+  const std::string dir = WriteSmallSequence();
+  const std::string csv = JoinPath(dir, "cam1/frames.csv");
+  std::string original;
+  ASSERT_TRUE(ReadFile(csv, &original).ok());
+  ASSERT_TRUE(WriteFileAtomically(csv, "\xEF\xBB\xBF" + original).ok());
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(dir).ok()) << OpenError(dir);
+  EXPECT_EQ(reader.num_frames(1), 3);
 }
 
 TEST(Sequence, FolderLevelErrors) {

@@ -130,6 +130,12 @@ Status SequenceFrameSource::SampleDepthFrames(
     int camera, int max_frames, const std::function<Status(const DepthImage&)>& visit) {
   CHECK(camera >= 0 && camera < reader_.num_cameras());
   const int count = reader_.num_frames(camera);
+  // A camera may have no frames in a sequence, but nothing can be learnt from it.
+  if (count == 0) {
+    return Status::Error(reader_.CameraPath(camera, "frames.csv") + ": camera '" +
+                            reader_.rig().cameras[camera].camera.name +
+                            "' has no frames (the file holds only its header)");
+  }
   const int samples = std::min(count, max_frames);
   DepthImage depth;
   for (int k = 0; k < samples; ++k) {
