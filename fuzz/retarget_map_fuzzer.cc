@@ -13,11 +13,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       ParseRetargetMapYaml(std::string(fuzz::Bytes(data, size)), "map.yaml", &map);
   fuzz::CheckMessage(status, "map.yaml");
   if (!status.ok()) return 0;
-  map.Validate();
+  static_cast<void>(map.Validate());  // must not crash; its messages name no file
   BvhSkeleton skeleton;
   BvhJoint root;
   root.name = "Hips";
   skeleton.joints.push_back(root);
-  map.CheckSkeleton(skeleton);
+  static_cast<void>(map.CheckSkeleton(skeleton));
   return 0;
 }

@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <utility>
 
 #include <glog/logging.h>
@@ -579,7 +577,6 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
       // as well; or somewhat better with the views clearly better explained. Its distal parts
       // must not be lost.
       const double gain = (exclusive - tracked_exclusive) - (free - tracked_free);
-      if (std::getenv("MOCAP_DEBUG_LIMBS")) fprintf(stderr, "    candidate ratio %.3f free %.2f excl %.2f gain %.2f (tracked %.3f %.2f %.2f)\n", ratio, free, exclusive, gain, tracked_ratio, tracked_free, tracked_exclusive);
       const bool better =
           distal_free < options_.limb_check.max_free_fraction &&
           ((gain >= search.min_gain && ratio >= tracked_ratio - search.max_ratio_loss) ||
@@ -592,7 +589,6 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
       }
     }
     context_.history = history;
-    if (std::getenv("MOCAP_DEBUG_LIMBS")) fprintf(stderr, "t=%.3f searched %s lost=%d weak=%d unexplained=%.3f found=%d gain %.2f\n", context_.time, LimbName(limb), lost, weak, unexplained.area_m2[l], found, best_gain);
     context_.SetState(found ? best_state : tracked);
     if (found) {
       result->recovered_limbs.push_back(limb);
