@@ -1,7 +1,7 @@
 // mocap-track SEQ|REC.oni... --out RESULT [--rig RIG.yaml] [--body builtin:default|BODY_DIR]
 //             [--cameras 0,1] [--temporal none|linear|quadratic] [--init auto|truth]
 //             [--frames A:B] [--threads N] [--overlay DIR] [--overlay-video FILE.mp4]
-//             [--weights NAME=W,...]
+//             [--weights NAME=W,...] [--limb-search on|off]
 // Tracks the body through a sequence folder or OpenNI2 recordings (DESIGN.md §5, §7;
 // docs/tracking.md) with the library's sequence driver, and writes the result folder atomically.
 #include <iostream>
@@ -27,7 +27,7 @@ int Run(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string out, rig_path, body_spec = "builtin:default", cameras_text, frames_text;
   std::string temporal_name = "quadratic", init_name = "auto", weights_text, overlay_dir;
-  std::string overlay_video;
+  std::string overlay_video, limb_search = "on";
   SequenceTrackerOptions options;
   ShowDefaultsInHelp(app);
   app.add_option("SEQ", inputs, "sequence folder, or one .oni recording / device per camera")
@@ -61,6 +61,9 @@ int Run(int argc, char** argv) {
   app.add_option("--cost-tolerance", options.tracker.solver.cost_tolerance,
                  "stop when a step lowers the energy by less than this fraction")
       ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--limb-search", limb_search,
+                 "search for a lost limb alone (docs/tracking.md, \"Lost limbs\")")
+      ->check(CLI::IsMember({"on", "off"}));
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
 
@@ -68,6 +71,7 @@ int Run(int argc, char** argv) {
   SequenceFrameSourceOptions range;
   TemporalModelFromName(temporal_name, &options.tracker.temporal);  // checked by CLI11
   InitModeFromName(init_name, &options.init);
+  options.tracker.limb_search.enabled = limb_search == "on";
   if (options.init == InitMode::kTruth) {  // tests only: the truth of a simulated sequence
     options.truth_poses_path = JoinPath(JoinPath(inputs[0], "truth"), "poses.csv");
   }

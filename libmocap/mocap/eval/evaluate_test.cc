@@ -308,14 +308,14 @@ TEST(EvaluateRunTest, ReadsFilesAndTheSummary) {
   EXPECT_EQ(report.effective_ratio->size(), 2u);
   EXPECT_DOUBLE_EQ(report.ms_per_frame->median, 110.0);
 
-  // Exactly the keys of DESIGN.md §6 (+ alignment with rigid).
+  // Exactly the keys of DESIGN.md §6 (+ alignment with rigid, + our format marker).
   json = nlohmann::json::parse(EvalReportToJson(report));
   std::set<std::string> keys;
   for (auto it = json.begin(); it != json.end(); ++it) keys.insert(it.key());
   const std::set<std::string> expected = {
       "mpjpe_mm", "mpjpe13_mm",      "per_joint_mm",    "mpjpe_offset_corrected_mm",
       "pck10",    "effective_ratio", "reinit_fraction", "ms_per_frame",
-      "frames",   "alignment"};
+      "frames",   "alignment",       "format"};
   EXPECT_EQ(keys, expected);
   EXPECT_EQ(json["per_joint_mm"].size(), 15u);
   EXPECT_EQ(json["frames"].get<int>(), 50);
@@ -339,7 +339,11 @@ TEST(EvaluateRunTest, ReadsFilesAndTheSummary) {
   ASSERT_TRUE(ReadFile(png, &bytes).ok());
   ASSERT_GT(bytes.size(), 1000u);
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
-  EXPECT_FALSE(WriteErrorChart(report, JoinPath(dir, "no/such/folder/chart.png")).ok());
+  // A missing folder is made; a path under a file is an error that names it.
+  ASSERT_TRUE(WriteErrorChart(report, JoinPath(dir, "new/folder/chart.png")).ok());
+  const Status under_file = WriteErrorChart(report, JoinPath(png, "chart.png"));
+  EXPECT_FALSE(under_file.ok());
+  EXPECT_NE(under_file.message().find("chart.png"), std::string::npos) << under_file.message();
 }
 
 TEST(EvaluateRunTest, BadFilesNameTheFile) {

@@ -60,6 +60,41 @@ void RestExplained(const PreprocessedFrame& observation, const RenderMaps& rest_
   }
 }
 
+void NearUnexplainedDepth(const PreprocessedFrame& observation, const LabelImage& rest,
+                          int stride, int radius, FloatImage* near_depth, FloatImage* scratch) {
+  const int width = observation.depth.width(), height = observation.depth.height();
+  near_depth->Resize(width, height, 0.0f);
+  scratch->Resize(width, height, 0.0f);
+  const int steps = std::max(0, radius / stride);
+  // Separable square max filter over the sampled pixels: rows into scratch, columns out.
+  for (int y = 0; y < height; y += stride) {
+    const float* observed = observation.depth.row(y);
+    const uint8_t* person = observation.foreground.row(y);
+    const uint8_t* explained = rest.empty() ? nullptr : rest.row(y);
+    float* out = scratch->row(y);
+    for (int x = 0; x < width; x += stride) out[x] = 0.0f;
+    for (int x = 0; x < width; x += stride) {
+      if (!person[x] || !(observed[x] > 0.0f) || (explained != nullptr && explained[x])) continue;
+      const int from = std::max(0, x - steps * stride), to = std::min(width - 1, x + steps * stride);
+      for (int u = from - from % stride + (from % stride ? stride : 0); u <= to; u += stride) {
+        out[u] = std::max(out[u], observed[x]);
+      }
+    }
+  }
+  for (int y = 0; y < height; y += stride) {
+    float* out = near_depth->row(y);
+    for (int x = 0; x < width; x += stride) out[x] = 0.0f;
+  }
+  for (int y = 0; y < height; y += stride) {
+    const float* in = scratch->row(y);
+    const int from = std::max(0, y - steps * stride), to = std::min(height - 1, y + steps * stride);
+    for (int v = from - from % stride + (from % stride ? stride : 0); v <= to; v += stride) {
+      float* out = near_depth->row(v);
+      for (int x = 0; x < width; x += stride) out[x] = std::max(out[x], in[x]);
+    }
+  }
+}
+
 void CountUnexplainedNearLimbs(const CameraData& camera, const RenderMaps& maps,
                                double depth_tolerance_m, int stride,
                                const std::array<Eigen::Vector3d, kNumLimbs>& roots,
@@ -149,11 +184,16 @@ bool LimbSearchOptions::IsValid(std::string* error) const {
         return false;
       }
     }
+    if (grid->refine_passes < 0 || grid->refine_passes > 8 || grid->refine_seeds < 1) {
+      *error = "limb search: refine passes must be in 0..8, refine seeds >= 1";
+      return false;
+    }
   }
   if (points_per_part < 1 || local_candidates < 0 || global_candidates < 0 ||
       local_candidates + global_candidates < 1 || iterations < 1 || retry_frames < 0 ||
       !(trigger_unexplained_m2 >= 0.0) || !(min_gain >= 0.0) || !(max_ratio_loss >= 0.0) ||
-      !(min_gain_with_ratio >= 0.0) || !(min_ratio_gain >= 0.0)) {
+      !(min_gain_with_ratio >= 0.0) || !(min_ratio_gain >= 0.0) || !(coarse_radius_m >= 0.0) ||
+      !(coarse_tolerance_m > 0.0)) {
     *error = "limb search: need points_per_part, candidates, iterations >= 1, retry_frames >= 0";
     return false;
   }
@@ -208,11 +248,12 @@ double LimbSearch::MaxScore(Limb limb, int num_cameras) const {
 }
 
 double LimbSearch::Score(const EnergyContext& context, const SupportMaps& support, Limb limb,
-                         const Eigen::VectorXd& state) {
+                         const Eigen::VectorXd& state, bool coarse) {
   BodyPose pose = state.head<kNumBodyDofs>();
   posed_.Compute(body_.skeleton, pose);
   const std::array<Part, 3> parts = LimbParts(limb);
   const float tolerance = 0.05f;
+  const float coarse_tolerance = static_cast<float>(options_.coarse_tolerance_m);
   const int stride = support.stride;
   double score = 0.0;
   for (Part part : parts) {
@@ -231,6 +272,15 @@ double LimbSearch::Score(const EnergyContext& context, const SupportMaps& suppor
         const float observed = observation.depth(x, y);
         if (!(observed > 0.0f)) continue;
         const float z = static_cast<float>(in_camera.z());
+        if (coarse && c < support.near_depth.size()) {
+          const float near = support.near_depth[c](x, y);
+          if (near > 0.0f) {
+            if (std::abs(near - z) < coarse_tolerance) score += 1.0;
+          } else if (observed > z + tolerance) {
+            score -= 1.0;
+          }
+          continue;
+        }
         if (std::abs(observed - z) < tolerance) {
           // Credit for the person only where the rest of the body does not explain it.
           const bool explained = c < support.rest.size() && support.rest[c](x, y) != 0;
@@ -252,37 +302,86 @@ void LimbSearch::Candidates(const EnergyContext& context, const SupportMaps& sup
   // The grid DoFs: the root joint's three and the middle joint's flexion.
   const int grid_dofs[4] = {first, first + 1, first + 2, first + 3};
   std::array<std::vector<double>, 4> values;
+  std::array<double, 4> lower{}, upper{}, spacing{};
   for (int k = 0; k < 4; ++k) {
     const Dof& dof = body_.skeleton.dof(grid_dofs[k]);
-    const double lower = std::isfinite(dof.lower) ? dof.lower : -M_PI;
-    const double upper = std::isfinite(dof.upper) ? dof.upper : M_PI;
+    lower[k] = std::isfinite(dof.lower) ? dof.lower : -M_PI;
+    upper[k] = std::isfinite(dof.upper) ? dof.upper : M_PI;
     const int n = grid.samples[k];
     const double half_width = grid.half_width[k];
+    spacing[k] = half_width > 0.0 ? (n > 1 ? 2.0 * half_width / (n - 1) : 0.0)
+                                  : (upper[k] - lower[k]) / n;
     for (int i = 0; i < n; ++i) {
       if (half_width > 0.0) {
         const double offset = n > 1 ? -half_width + 2.0 * half_width * i / (n - 1) : 0.0;
-        values[k].push_back(std::clamp(state[grid_dofs[k]] + offset, lower, upper));
+        values[k].push_back(std::clamp(state[grid_dofs[k]] + offset, lower[k], upper[k]));
       } else {
-        values[k].push_back(lower + (i + 0.5) / n * (upper - lower));
+        values[k].push_back(lower[k] + (i + 0.5) / n * (upper[k] - lower[k]));
       }
     }
   }
   grid_.clear();
   ranked_.clear();
   Eigen::VectorXd candidate = state;
-  for (double a : values[0]) {
-    for (double b : values[1]) {
-      for (double c : values[2]) {
-        for (double d : values[3]) {
-          candidate[grid_dofs[0]] = a;
-          candidate[grid_dofs[1]] = b;
-          candidate[grid_dofs[2]] = c;
-          candidate[grid_dofs[3]] = d;
-          ranked_.emplace_back(-Score(context, support, limb, candidate),
-                               static_cast<int>(grid_.size()));
-          grid_.push_back(candidate);
+  bool coarse = grid.refine_passes > 0;
+  auto score_grid = [&](const std::array<std::vector<double>, 4>& grid_values) {
+    for (double a : grid_values[0]) {
+      for (double b : grid_values[1]) {
+        for (double c : grid_values[2]) {
+          for (double d : grid_values[3]) {
+            candidate[grid_dofs[0]] = a;
+            candidate[grid_dofs[1]] = b;
+            candidate[grid_dofs[2]] = c;
+            candidate[grid_dofs[3]] = d;
+            ranked_.emplace_back(-Score(context, support, limb, candidate, coarse),
+                                 static_cast<int>(grid_.size()));
+            grid_.push_back(candidate);
+          }
         }
       }
+    }
+  };
+  score_grid(values);
+  // Coarse to fine: the score is sharp (a point earns only within the depth tolerance of the
+  // observed limb), so a coarse grid's cells all miss a limb that lies between them. Around the
+  // best distinct poses so far, grids of three samples per DoF at half the spacing, each pass.
+  for (int pass = 0; pass < grid.refine_passes; ++pass) {
+    std::sort(ranked_.begin(), ranked_.end());
+    std::vector<int> seeds;
+    for (const auto& [negative_score, index] : ranked_) {
+      if (static_cast<int>(seeds.size()) >= grid.refine_seeds) break;
+      bool distinct = true;
+      for (int seed : seeds) {
+        bool same = true;
+        for (int k = 0; k < 4; ++k) {
+          same = same && std::abs(grid_[seed][grid_dofs[k]] - grid_[index][grid_dofs[k]]) <=
+                             spacing[k] + 1e-9;
+        }
+        distinct = distinct && !same;
+      }
+      if (distinct) seeds.push_back(index);
+    }
+    for (int k = 0; k < 4; ++k) spacing[k] *= 0.5;
+    std::vector<Eigen::VectorXd> centres;
+    for (int seed : seeds) centres.push_back(grid_[seed]);
+    if (pass + 1 == grid.refine_passes) {  // the fine score from here: only these are ranked
+      coarse = false;
+      grid_.clear();
+      ranked_.clear();
+    }
+    for (const Eigen::VectorXd& centre : centres) {
+      std::array<std::vector<double>, 4> fine;
+      for (int k = 0; k < 4; ++k) {
+        const double value = centre[grid_dofs[k]];
+        if (spacing[k] <= 0.0) {
+          fine[k] = {value};
+          continue;
+        }
+        for (double offset : {-spacing[k], 0.0, spacing[k]}) {
+          fine[k].push_back(std::clamp(value + offset, lower[k], upper[k]));
+        }
+      }
+      score_grid(fine);
     }
   }
   std::sort(ranked_.begin(), ranked_.end());

@@ -91,6 +91,11 @@ void CountUnexplainedNearLimbs(const CameraData& camera, const RenderMaps& maps,
 struct LimbGrid {
   std::array<int, 4> samples = {1, 1, 1, 1};
   std::array<double, 4> half_width = {0.0, 0.0, 0.0, 0.0};
+  // Then, refine_passes times, around each of the refine_seeds best distinct poses so far, three
+  // samples per DoF at half the previous spacing. With refinement the grid and every pass but
+  // the last are scored coarsely (LimbSearch::Score), the last finely.
+  int refine_passes = 0;
+  int refine_seeds = 4;
 };
 
 struct LimbSearchOptions {
@@ -99,7 +104,10 @@ struct LimbSearchOptions {
   // little off) and over the limits (a limb lost entirely); each is scored in about a
   // millisecond.
   LimbGrid local = {{5, 3, 3, 5}, {0.8, 0.4, 0.6, 0.0}};
-  LimbGrid global = {{6, 4, 3, 4}, {0.0, 0.0, 0.0, 0.0}};
+  // Coarse-to-fine refinement of the global grid (refine_passes 2) finds an arm the grid's
+  // cells miss (tracker_test FindsALostArmAlone) but was not better on the hard clips we measured
+  // (docs/tracking.md, "Lost limbs"), so it is off by default.
+  LimbGrid global = {{6, 4, 3, 4}, {0.0, 0.0, 0.0, 0.0}, 0, 4};
   // A limb is searched for when it is lost (LostLimbs), weakly held (below), or when this much
   // of the observed person within its reach is unexplained (CountUnexplainedNearLimbs; about a
   // hand's area).
@@ -124,6 +132,10 @@ struct LimbSearchOptions {
   double min_ratio_gain = 0.02;
   // Solver iterations per candidate.
   int iterations = 6;
+  // The coarse score's window (metres at the observed depth, about a limb's miss at the global
+  // grid's spacing) and depth tolerance.
+  double coarse_radius_m = 0.15;
+  double coarse_tolerance_m = 0.2;
   // After a search found nothing better, the limb is searched again only this many frames later.
   int retry_frames = 5;
 
@@ -131,11 +143,19 @@ struct LimbSearchOptions {
 };
 
 // Per camera where the rest of the body explains the observed person (RestExplained), at the
-// check's stride.
+// check's stride; and, for the coarse search, the depth of the observed person the rest does not
+// explain spread over a window around it (NearUnexplainedDepth).
 struct SupportMaps {
   std::vector<LabelImage> rest;
+  std::vector<FloatImage> near_depth;
   int stride = 1;
 };
+
+// For every pixel (at `stride`), the largest observed depth of the person not explained by the
+// rest of the body (`rest`) within `radius` pixels (a square window), 0 where there is none. A
+// limb pose that misses the observed limb by a few centimetres still lands near it here.
+void NearUnexplainedDepth(const PreprocessedFrame& observation, const LabelImage& rest,
+                          int stride, int radius, FloatImage* near_depth, FloatImage* scratch);
 
 // Scores poses of one limb against the observations without rendering: points of the limb's
 // parts (rigidly posed) projected into every camera count +1 where the observed person is at
@@ -148,9 +168,12 @@ class LimbSearch {
 
   const LimbSearchOptions& options() const { return options_; }
 
-  // The score of `state` for `limb` with the context's cameras and observations.
+  // The score of `state` for `limb` with the context's cameras and observations. Coarse: a
+  // point earns where the person the rest does not explain is near its pixel (the near_depth
+  // of SupportMaps) within coarse_tolerance_m in depth, and loses only where it is seen through
+  // far from it; so the score rises smoothly as a pose nears the limb.
   double Score(const EnergyContext& context, const SupportMaps& support, Limb limb,
-               const Eigen::VectorXd& state);
+               const Eigen::VectorXd& state, bool coarse = false);
   // Appends the best-scored poses of `grid` from `state` (the rest of the state kept) to
   // *candidates, best first, at most `count` of them, each at least 0.3 rad from every pose
   // already there in some grid DoF; *best_score (optional) gets the best grid score.

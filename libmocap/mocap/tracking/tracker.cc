@@ -512,11 +512,21 @@ void Tracker::RenderRestOfBody(Limb limb, int stride) {
   body_renderer_->UpdateBody(rest_vertices_);
   rest_maps_.resize(cameras_.size());
   rest_support_.rest.resize(cameras_.size());
+  rest_support_.near_depth.resize(cameras_.size());
   rest_support_.stride = stride;
+  const bool coarse = options_.limb_search.global.refine_passes > 0 ||
+                      options_.limb_search.local.refine_passes > 0;
   for (int c = 0; c < num_cameras(); ++c) {
     body_renderer_->Render(context_.cameras[c].render_camera, stride, &rest_maps_[c]);
     RestExplained(observations_[c], rest_maps_[c], options_.failure.depth_tolerance_m, stride,
                   &rest_support_.rest[c]);
+    if (!coarse) continue;
+    // The coarse score's window: coarse_radius_m at the limb root's depth in this camera.
+    const double z = std::max(0.5, context_.cameras[c].transform.Apply(root).z());
+    const int radius = static_cast<int>(std::lround(options_.limb_search.coarse_radius_m *
+                                                    cameras_[c].intrinsics.fx / z));
+    NearUnexplainedDepth(observations_[c], rest_support_.rest[c], stride, radius,
+                         &rest_support_.near_depth[c], &near_scratch_);
   }
 }
 

@@ -256,6 +256,7 @@ class Tracker {
   std::vector<bool> have_previous_color_;
   bool uses_color_ = false;
   std::unique_ptr<LimbSearch> limb_search_;
+  FloatImage near_scratch_;  // NearUnexplainedDepth's row pass
   std::vector<PartCounts> part_counts_;
   UnexplainedNearLimbs unexplained_;
   std::array<double, kNumLimbs> limb_reach_{};

@@ -1,6 +1,7 @@
 #include "mocap/tracking/tracker.h"
 #include "mocap/tracking/sequence_tracker.h"
 
+#include <algorithm>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -212,6 +213,76 @@ TEST(TrackerTest, FeedsColourToTheRgbTerm) {
   ASSERT_TRUE(Tracker::Create(body, cameras, TrackerOptions(), &depth_only_ptr).ok());
   Tracker& depth_only = *depth_only_ptr;
   EXPECT_FALSE(depth_only.uses_color());
+}
+
+// Issue 12: the observed left arm hangs by the side while the tracked one starts swung up and
+// forward, off the person: the arm's distal parts are seen through (the wall behind them is in
+// view), so the limb is lost although the whole-body ratio stays high. Without the limb search
+// the solver does not bring it back; with it the arm is searched for alone and found.
+TEST(TrackerTest, FindsALostArmAlone) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  const Skeleton& skeleton = body.skeleton;
+  BodyPose truth = skeleton.RestPose();
+  truth[skeleton.DofIndex("left_elbow_flexion")] = 0.3;
+  skeleton.ClampToLimits(&truth);
+
+  // The person in front of a wall 1.5 m behind them; the wall is the learned background.
+  std::vector<DepthImage> depths = RenderDepths(body, truth, cameras);
+  std::vector<FloatImage> walls;
+  const double wall_depth_m = 4.0;  // the cameras are 2.5 m from the body
+  for (DepthImage& depth : depths) {
+    walls.emplace_back(depth.width(), depth.height(), static_cast<float>(wall_depth_m));
+    for (int y = 0; y < depth.height(); ++y) {
+      for (int x = 0; x < depth.width(); ++x) {
+        if (depth(x, y) == 0) depth(x, y) = static_cast<uint16_t>(1000 * wall_depth_m);
+      }
+    }
+  }
+  const std::vector<Eigen::Vector3d> true_sites = Sites(body, truth);
+  const std::vector<std::string>& names = EvaluationJointNames();
+  const int left_wrist = static_cast<int>(
+      std::find(names.begin(), names.end(), "left_wrist") - names.begin());
+  ASSERT_LT(left_wrist, static_cast<int>(names.size()));
+  auto has = [](const std::vector<Limb>& limbs, Limb limb) {
+    return std::find(limbs.begin(), limbs.end(), limb) != limbs.end();
+  };
+
+  // Shoulder flexion and abduction added to the truth: up and forward, out sideways, up and in.
+  const double starts[][2] = {{1.5, 0.0}, {0.0, 1.5}, {2.0, -0.5}};
+  for (const auto& offset : starts) {
+    BodyPose start = truth;
+    start[skeleton.DofIndex("left_shoulder_flexion")] += offset[0];
+    start[skeleton.DofIndex("left_shoulder_abduction")] += offset[1];
+    skeleton.ClampToLimits(&start);
+    for (bool search : {false, true}) {
+      SCOPED_TRACE(::testing::Message() << "start +" << offset[0] << " flexion +" << offset[1]
+                                      << " abduction, limb search " << search);
+      TrackerOptions options;
+      options.limb_search.enabled = search;
+      options.limb_search.global.refine_passes = 2;  // coarse to fine
+      std::unique_ptr<Tracker> tracker;
+      ASSERT_TRUE(Tracker::Create(body, cameras, options, &tracker).ok());
+      for (int c = 0; c < 2; ++c) ASSERT_TRUE(tracker->SetBackground(c, walls[c]).ok());
+      tracker->Initialise(start);
+      TrackerFrameResult result;
+      ASSERT_TRUE(tracker->Track(0.0, {&depths[0], &depths[1]}, &result).ok());
+      const double wrist_error = (result.joints[left_wrist] - true_sites[left_wrist]).norm();
+      if (!search) {
+        // The solver alone leaves the arm off the person, and the check says so.
+        EXPECT_GT(wrist_error, 0.3);
+        EXPECT_TRUE(has(result.lost_limbs, Limb::kLeftArm));
+        EXPECT_TRUE(result.searched_limbs.empty());
+      } else {
+        EXPECT_LT(wrist_error, 0.03);
+        EXPECT_TRUE(has(result.searched_limbs, Limb::kLeftArm));
+        EXPECT_TRUE(has(result.recovered_limbs, Limb::kLeftArm));
+        EXPECT_TRUE(result.lost_limbs.empty());
+        EXPECT_LT(MeanError(result.joints, true_sites), 0.01);
+        EXPECT_FALSE(result.failure.failed) << result.failure.reason;
+      }
+    }
+  }
 }
 
 // Issue 15: a camera whose frames.csv holds only its header gave "background of camera cam0 is
