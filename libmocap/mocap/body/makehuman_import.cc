@@ -183,11 +183,12 @@ Status GroupVertices(const Json& groups, const std::string& path, const std::str
   return Status::Ok();
 }
 
-// A rig joint (a bone's head or tail) in obj coordinates: the centroid of a joint cube, or the
-// mean of listed vertices.
-Status RigJoint(const Json& rig, const std::string& rig_path, const std::string& bone,
-                const char* end, const Json& groups, const std::string& groups_path,
-                const ObjMesh& obj, Eigen::Vector3d* position) {
+// The obj vertices whose mean is a rig joint (a bone's head or tail): a joint cube, or listed
+// vertices.
+Status RigJointVertices(const Json& rig, const std::string& rig_path, const std::string& bone,
+                        const char* end, const Json& groups, const std::string& groups_path,
+                        int num_obj, std::vector<int>* vertices) {
+  vertices->clear();
   const auto b = rig.find(bone);
   if (b == rig.end() || !b->is_object()) {
     return Status::Error(rig_path + ": no bone '" + bone + "'");
@@ -197,38 +198,39 @@ Status RigJoint(const Json& rig, const std::string& rig_path, const std::string&
     return Status::Error(rig_path + ": bone '" + bone + "' has no " + end);
   }
   const std::string strategy = j->value("strategy", "");
-  std::vector<int> vertices;
   if (strategy == "CUBE") {
     const std::string cube = j->value("cube_name", "");
-    MOCAP_RETURN_IF_ERROR(
-        GroupVertices(groups, groups_path, cube, static_cast<int>(obj.vertices.size()), &vertices));
+    MOCAP_RETURN_IF_ERROR(GroupVertices(groups, groups_path, cube, num_obj, vertices));
   } else if (strategy == "MEAN" || strategy == "VERTEX") {
     const auto list = j->find(strategy == "MEAN" ? "vertex_indices" : "vertex_index");
     if (list != j->end() && list->is_number_integer()) {
-      vertices.push_back(list->get<int>());
+      vertices->push_back(list->get<int>());
     } else if (list != j->end() && list->is_array()) {
       for (const Json& v : *list) {
         if (!v.is_number_integer()) break;
-        vertices.push_back(v.get<int>());
+        vertices->push_back(v.get<int>());
       }
     }
-    if (vertices.empty()) {
+    if (vertices->empty()) {
       return Status::Error(rig_path + ": bone '" + bone + "' " + end + " lists no vertices");
     }
   } else {
     return Status::Error(rig_path + ": bone '" + bone + "' " + end + " has unsupported strategy '" +
                          strategy + "'");
   }
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (int v : vertices) {
-    if (v < 0 || v >= static_cast<int>(obj.vertices.size())) {
+  for (int v : *vertices) {
+    if (v < 0 || v >= num_obj) {
       return Status::Error(rig_path + ": bone '" + bone + "' " + end + " uses vertex " +
                            std::to_string(v) + " outside base.obj");
     }
-    sum += obj.vertices[v];
   }
-  *position = sum / static_cast<double>(vertices.size());
   return Status::Ok();
+}
+
+Eigen::Vector3d MeanOf(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& which) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int v : which) sum += points[v];
+  return sum / static_cast<double>(which.size());
 }
 
 }  // namespace
@@ -239,9 +241,151 @@ std::string MakeHumanImportSummary::ToString() const {
       << body_quads << " quads + " << body_triangles_in << " triangles -> " << triangles
       << " triangles";
   if (dropped_faces > 0) out << ", " << dropped_faces << " faces on helper vertices dropped";
-  out << ", " << holes_filled << " holes filled (" << fill_triangles << " triangles), height "
-      << height << " m";
+  out << ", " << holes_filled << " holes filled (" << fill_triangles << " triangles)";
+  if (!targets.empty()) {
+    out << ", " << targets.size() << (targets.size() == 1 ? " target" : " targets") << " moved "
+        << vertices_moved << " body vertices (" << joints_carried << " joints carried by the body)";
+  }
+  if (scale != 1.0) {
+    out << ", height " << FormatDouble(morphed_height) << " m scaled by " << FormatDouble(scale)
+        << " to " << FormatDouble(height) << " m";
+  } else {
+    out << ", height " << FormatDouble(height) << " m";
+  }
   return out.str();
+}
+
+std::string MakeHumanImportSummary::TargetsReport() const {
+  std::ostringstream out;
+  for (const MakeHumanTargetReport& t : targets) {
+    out << "target " << t.path << " x " << FormatDouble(t.weight) << ": " << t.vertices
+        << " vertices (" << t.body_vertices << " body), "
+        << (t.moves_rig ? "moves the rig's joint cubes" : "joints follow the body") << "\n";
+  }
+  return out.str();
+}
+
+bool MakeHumanImportOptions::IsValid(std::string* error) const {
+  for (const MakeHumanTarget& t : targets) {
+    if (!std::isfinite(t.weight) || t.weight < MakeHumanTarget::kMinWeight ||
+        t.weight > MakeHumanTarget::kMaxWeight) {
+      *error = "target " + t.path + ": weight " + FormatDouble(t.weight) + " is not in [" +
+               FormatDouble(MakeHumanTarget::kMinWeight) + ", " +
+               FormatDouble(MakeHumanTarget::kMaxWeight) + "]";
+      return false;
+    }
+  }
+  if (height != 0.0 && !(height >= kMinHeight && height <= kMaxHeight)) {
+    *error = "height " + FormatDouble(height) + " m is not in [" + FormatDouble(kMinHeight) + ", " +
+             FormatDouble(kMaxHeight) + "] m";
+    return false;
+  }
+  return true;
+}
+
+Status ReadMakeHumanTarget(const std::string& path, int num_obj_vertices,
+                           std::vector<std::pair<int, Eigen::Vector3d>>* offsets) {
+  offsets->clear();
+  std::string text;
+  MOCAP_RETURN_IF_ERROR(ReadFile(path, &text));
+  std::unordered_map<int, int> first_line;  // vertex -> line that listed it
+  size_t position = 0;
+  int line_number = 0;
+  while (position < text.size()) {
+    size_t end = text.find('\n', position);
+    if (end == std::string::npos) end = text.size();
+    std::string_view line(text.data() + position, end - position);
+    position = end + 1;
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    auto error = [&](const std::string& message) {
+      return Status::Error(path + ":" + std::to_string(line_number) + ": " + message);
+    };
+    size_t at = 0;
+    const std::string_view first = NextToken(line, &at);
+    if (first.empty() || first[0] == '#') continue;
+    std::string_view rest[3];
+    for (auto& token : rest) token = NextToken(line, &at);
+    if (rest[2].empty() || !NextToken(line, &at).empty()) {
+      return error("expected 'index dx dy dz'");
+    }
+    int64_t index = 0;
+    if (!ParseInt64(first, &index) || index < 0) {
+      return error("bad vertex index '" + std::string(first) + "'");
+    }
+    if (index >= num_obj_vertices) {
+      return error("vertex index " + std::to_string(index) + " beyond the " +
+                   std::to_string(num_obj_vertices) + " vertices of base.obj");
+    }
+    Eigen::Vector3d offset;
+    for (int k = 0; k < 3; ++k) {
+      if (!ParseDouble(rest[k], &offset[k])) {
+        return error("bad offset '" + std::string(rest[k]) + "' (not a finite number)");
+      }
+    }
+    const auto [it, inserted] = first_line.emplace(static_cast<int>(index), line_number);
+    if (!inserted) {
+      return error("vertex " + std::to_string(index) + " listed twice (also on line " +
+                   std::to_string(it->second) + ")");
+    }
+    offsets->emplace_back(static_cast<int>(index), offset);
+  }
+  if (offsets->empty()) return Status::Error(path + ": no vertex offsets");
+  return Status::Ok();
+}
+
+Eigen::VectorXd MeanValueCoordinates(const Eigen::Matrix3Xd& vertices,
+                                     const Eigen::Matrix3Xi& triangles,
+                                     const Eigen::Vector3d& point) {
+  // Ju, Schaefer, Warren, "Mean value coordinates for closed triangular meshes" (SIGGRAPH 2005),
+  // the robust form of their figure 4.
+  constexpr double kEpsilon = 1e-12;
+  constexpr double kPi = 3.14159265358979323846;
+  const int n = static_cast<int>(vertices.cols());
+  Eigen::VectorXd weights = Eigen::VectorXd::Zero(n);
+  Eigen::Matrix3Xd unit(3, n);
+  Eigen::VectorXd distance(n);
+  for (int v = 0; v < n; ++v) {
+    const Eigen::Vector3d d = vertices.col(v) - point;
+    distance[v] = d.norm();
+    if (distance[v] < kEpsilon) {  // on a vertex
+      weights[v] = 1.0;
+      return weights;
+    }
+    unit.col(v) = d / distance[v];
+  }
+  for (int f = 0; f < triangles.cols(); ++f) {
+    const int p[3] = {triangles(0, f), triangles(1, f), triangles(2, f)};
+    double theta[3], c[3], s[3];
+    for (int i = 0; i < 3; ++i) {
+      const double l = (unit.col(p[(i + 1) % 3]) - unit.col(p[(i + 2) % 3])).norm();
+      theta[i] = 2.0 * std::asin(std::min(1.0, 0.5 * l));
+    }
+    const double h = 0.5 * (theta[0] + theta[1] + theta[2]);
+    if (kPi - h < kEpsilon) {  // on the triangle: its barycentric coordinates
+      weights.setZero();
+      for (int i = 0; i < 3; ++i) {
+        weights[p[i]] = std::sin(theta[i]) * distance[p[(i + 1) % 3]] * distance[p[(i + 2) % 3]];
+      }
+      return weights / weights.sum();
+    }
+    const double sign = unit.col(p[0]).dot(unit.col(p[1]).cross(unit.col(p[2]))) > 0 ? 1.0 : -1.0;
+    bool coplanar = false;
+    for (int i = 0; i < 3; ++i) {
+      c[i] = 2.0 * std::sin(h) * std::sin(h - theta[i]) /
+                 (std::sin(theta[(i + 1) % 3]) * std::sin(theta[(i + 2) % 3])) -
+             1.0;
+      s[i] = sign * std::sqrt(std::max(0.0, 1.0 - c[i] * c[i]));
+      coplanar = coplanar || std::abs(s[i]) <= kEpsilon;
+    }
+    if (coplanar) continue;  // in the triangle's plane, outside it: no contribution
+    for (int i = 0; i < 3; ++i) {
+      const int a = (i + 1) % 3, b = (i + 2) % 3;
+      weights[p[i]] += (theta[i] - c[a] * theta[b] - c[b] * theta[a]) /
+                       (distance[p[i]] * std::sin(theta[a]) * s[b]);
+    }
+  }
+  return weights / weights.sum();
 }
 
 bool CmuMbBonePart(const std::string& bone, Part* part) {
@@ -321,6 +465,13 @@ int FillBoundaryLoops(Eigen::Matrix3Xi* triangles, int* added) {
 
 Status ImportMakeHuman(const std::string& makehuman_dir, BodyModel* body,
                        MakeHumanImportSummary* summary) {
+  return ImportMakeHuman(makehuman_dir, MakeHumanImportOptions(), body, summary);
+}
+
+Status ImportMakeHuman(const std::string& makehuman_dir, const MakeHumanImportOptions& options,
+                       BodyModel* body, MakeHumanImportSummary* summary) {
+  std::string invalid;
+  if (!options.IsValid(&invalid)) return Status::Error("MakeHuman import: " + invalid);
   MakeHumanImportSummary report;
   BodyModel result;  // *body changes only on success
   const std::string obj_path = JoinPath(makehuman_dir, "base.obj");
@@ -332,6 +483,15 @@ Status ImportMakeHuman(const std::string& makehuman_dir, BodyModel* body,
   MOCAP_RETURN_IF_ERROR(ReadObj(obj_path, &obj));
   const int num_obj = static_cast<int>(obj.vertices.size());
   report.obj_vertices = num_obj;
+
+  // Morph targets on all obj vertices: base + sum of weight * offset.
+  const std::vector<Eigen::Vector3d> base_vertices = obj.vertices;
+  std::vector<std::vector<std::pair<int, Eigen::Vector3d>>> target_offsets(options.targets.size());
+  for (size_t t = 0; t < options.targets.size(); ++t) {
+    const MakeHumanTarget& target = options.targets[t];
+    MOCAP_RETURN_IF_ERROR(ReadMakeHumanTarget(target.path, num_obj, &target_offsets[t]));
+    for (const auto& [v, offset] : target_offsets[t]) obj.vertices[v] += target.weight * offset;
+  }
   Json groups, rig, weights_file;
   MOCAP_RETURN_IF_ERROR(ReadJson(groups_path, &groups));
   MOCAP_RETURN_IF_ERROR(ReadJson(rig_path, &rig));
@@ -348,7 +508,8 @@ Status ImportMakeHuman(const std::string& makehuman_dir, BodyModel* body,
   const int num_body = static_cast<int>(body_group.size());
   report.body_vertices = num_body;
 
-  // Faces on body vertices only; quads split along the shorter diagonal (better triangles).
+  // Faces on body vertices only; quads split along the shorter diagonal of the base mesh (better
+  // triangles; the same ones whatever the targets, which keeps the joints linear in them).
   std::vector<Eigen::Vector3i> tris;
   tris.reserve(2 * obj.faces.size());
   for (const std::vector<int>& face : obj.faces) {
@@ -364,7 +525,7 @@ Status ImportMakeHuman(const std::string& makehuman_dir, BodyModel* body,
       tris.emplace_back(face[0], face[1], face[2]);
     } else if (face.size() == 4) {
       ++report.body_quads;
-      const auto& p = obj.vertices;
+      const auto& p = base_vertices;  // the same triangles for every morph
       if ((p[face[0]] - p[face[2]]).squaredNorm() <= (p[face[1]] - p[face[3]]).squaredNorm()) {
         tris.emplace_back(face[0], face[1], face[2]);
         tris.emplace_back(face[0], face[2], face[3]);
@@ -449,15 +610,63 @@ Status ImportMakeHuman(const std::string& makehuman_dir, BodyModel* body,
     result.labels[v] = static_cast<uint8_t>(order[0]);
   }
 
-  // Joint centres (obj coordinates, scaled below) from the rig's joint cubes.
+  // Joint centres (obj coordinates, scaled below) from the rig's joint cubes, which the targets
+  // move with the mesh. A target that lists none of a joint's cube vertices (MakeHuman's weight
+  // and muscle targets leave the rig alone) carries the joint with the body instead: the joint
+  // keeps its mean value coordinates in the base body mesh, i.e. it moves by their weighted mean
+  // of the target's body-vertex offsets (exact for translations and scalings; a limb growing
+  // evenly all round leaves its joints in place). docs/body_model.md has the measurements.
+  std::vector<std::vector<char>> target_lists(options.targets.size());
+  for (size_t t = 0; t < options.targets.size(); ++t) {
+    target_lists[t].assign(num_obj, 0);
+    for (const auto& entry : target_offsets[t]) target_lists[t][entry.first] = 1;
+  }
+  Eigen::Matrix3Xd base_body(3, num_body);
+  for (int v = 0; v < num_body; ++v) base_body.col(v) = base_vertices[v];
+  std::vector<char> target_moves_rig(options.targets.size(), 0);
   std::array<Eigen::Vector3d, kNumParts> joints;
   for (const auto& [part, bone] : kJointBones) {
+    std::vector<int> sources;
     MOCAP_RETURN_IF_ERROR(
-        RigJoint(rig, rig_path, bone, "head", groups, groups_path, obj, &joints[PartIndex(part)]));
+        RigJointVertices(rig, rig_path, bone, "head", groups, groups_path, num_obj, &sources));
+    Eigen::Vector3d& joint = joints[PartIndex(part)];
+    joint = MeanOf(obj.vertices, sources);
+    Eigen::VectorXd coordinates;  // computed when first needed
+    for (size_t t = 0; t < options.targets.size(); ++t) {
+      const bool listed = std::any_of(sources.begin(), sources.end(),
+                                      [&](int v) { return target_lists[t][v] != 0; });
+      if (listed) {
+        target_moves_rig[t] = 1;
+        continue;
+      }
+      if (coordinates.size() == 0) {
+        coordinates = MeanValueCoordinates(base_body, triangles, MeanOf(base_vertices, sources));
+        ++report.joints_carried;
+      }
+      Eigen::Vector3d carried = Eigen::Vector3d::Zero();
+      for (const auto& [v, offset] : target_offsets[t]) {
+        if (v < num_body) carried += coordinates[v] * offset;
+      }
+      joint += options.targets[t].weight * carried;
+    }
   }
   joints[PartIndex(Part::kPelvis)] =
       0.5 * (joints[PartIndex(Part::kLeftThigh)] + joints[PartIndex(Part::kRightThigh)]);
   for (auto& j : joints) j *= kMetresPerObjUnit;
+  for (size_t t = 0; t < options.targets.size(); ++t) {
+    MakeHumanTargetReport entry;
+    entry.path = options.targets[t].path;
+    entry.weight = options.targets[t].weight;
+    entry.vertices = static_cast<int>(target_offsets[t].size());
+    entry.body_vertices =
+        static_cast<int>(std::count_if(target_offsets[t].begin(), target_offsets[t].end(),
+                                       [&](const auto& e) { return e.first < num_body; }));
+    entry.moves_rig = target_moves_rig[t] != 0;
+    report.targets.push_back(entry);
+  }
+  for (int v = 0; v < num_body; ++v) {
+    if (obj.vertices[v] != base_vertices[v]) ++report.vertices_moved;
+  }
   // The head centre: middle of the box around the vertices the Head bone mostly moves (the
   // vertex centroid would sit too far forward, the face being much denser than the skull).
   Eigen::Vector3d head_min = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
@@ -479,6 +688,14 @@ Status ImportMakeHuman(const std::string& makehuman_dir, BodyModel* body,
   vertices.colwise() += offset;
   for (auto& j : joints) j += offset;
   head_centre += offset;
+  report.morphed_height = vertices.row(1).maxCoeff();
+  // A uniform scale about the point on the floor under the root: the feet stay on y = 0.
+  if (options.height > 0) {
+    report.scale = options.height / report.morphed_height;
+    vertices *= report.scale;
+    for (auto& j : joints) j *= report.scale;
+    head_centre *= report.scale;
+  }
   report.height = vertices.row(1).maxCoeff();
 
   result.rest_vertices = std::move(vertices);
