@@ -77,6 +77,28 @@ struct Scene {
   }
 };
 
+// "name=weight,..." sets listed terms, appends new ones, and rejects what is malformed.
+TEST(ParseTermWeightsTest, SetsAppendsAndRejects) {
+  std::vector<TermConfig> terms = {{"depth", 1.0}, {"extra", 0.08}};
+  ASSERT_TRUE(ParseTermWeights("extra=0.3,rgb=0.05", &terms).ok());
+  ASSERT_EQ(terms.size(), 3u);
+  EXPECT_EQ(terms[1].name, "extra");
+  EXPECT_DOUBLE_EQ(terms[1].weight, 0.3);
+  EXPECT_EQ(terms[2].name, "rgb");
+  EXPECT_DOUBLE_EQ(terms[2].weight, 0.05);
+  ASSERT_TRUE(ParseTermWeights("", &terms).ok());  // nothing to change
+  EXPECT_EQ(terms.size(), 3u);
+  ASSERT_TRUE(ParseTermWeights("depth=0", &terms).ok());  // 0 turns a term off
+  EXPECT_DOUBLE_EQ(terms[0].weight, 0.0);
+  for (const char* bad : {"depth", "depth=", "=1", "depth=-1", "depth=nan", "depth=inf", "depth=1x",
+                          "depth=1,,extra=2"}) {
+    std::vector<TermConfig> copy = terms;
+    const Status status = ParseTermWeights(bad, &copy);
+    EXPECT_FALSE(status.ok()) << bad;
+    EXPECT_FALSE(status.message().empty()) << bad;
+  }
+}
+
 TEST(NormalEquationsTest, SparseRowsGiveTheDenseSystem) {
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> uniform(-1, 1);

@@ -1,6 +1,7 @@
 #include "mocap/sensor/frame_source.h"
 
 #include <filesystem>
+#include <memory>
 
 #include <glog/logging.h>
 #include <gtest/gtest.h>
@@ -36,6 +37,7 @@ std::string WriteSequence(const std::vector<std::vector<std::pair<int, int64_t>>
     rig.cameras.push_back(rig.cameras.back());
     rig.cameras.back().camera.name = "cam" + std::to_string(rig.cameras.size() - 1);
   }
+  rig.cameras.resize(cameras.size());
   SequenceWriter writer;
   CHECK(writer.Open(dir, rig).ok());
   const ColorImage color(40, 30, Rgb8{1, 2, 3});
@@ -210,6 +212,53 @@ TEST(SequenceFrameSource, AnUnreadableFrameIsAnErrorNotACrash) {
   ASSERT_TRUE(OpenFrameSource(dir, &any).ok());
   EXPECT_EQ(any->num_frames(), 3);
   EXPECT_FALSE(OpenFrameSource(JoinPath(dir, "nothing"), &any).ok());
+}
+
+// Single-camera sources (as .oni recordings are) combined into one rig: source 0 drives, the
+// other joins with its frame nearest in time within half a period, or is absent; the rig's
+// calibration replaces the sources' own; a source count that differs from the rig is an error.
+TEST(CombinedFrameSource, PairsSingleCameraSourcesByTime) {
+  std::vector<std::pair<int, int64_t>> late = Regular(6, /*offset=*/9000);  // 9 ms late
+  late.erase(late.begin() + 3);                                             // dropped frame 3
+  std::vector<std::unique_ptr<FrameSource>> sources;
+  for (const auto& frames : {Regular(6), late}) {
+    auto source = std::make_unique<SequenceFrameSource>();
+    ASSERT_TRUE(source->Open(WriteSequence({frames})).ok());
+    ASSERT_EQ(source->rig().cameras.size(), 1u);
+    sources.push_back(std::move(source));
+  }
+  CameraRig rig = SmallRig();
+  rig.cameras[1].camera.world_from_camera.translation() << 1.0, 2.0, 3.0;
+  CombinedFrameSource combined;
+  ASSERT_TRUE(combined.Open(std::move(sources), rig).ok());
+  EXPECT_EQ(combined.rig().cameras.size(), 2u);
+  EXPECT_EQ(combined.rig().cameras[1].camera.world_from_camera.translation(),
+            Eigen::Vector3d(1.0, 2.0, 3.0));
+  MultiFrame frame;
+  bool end = false;
+  for (int i = 0; i < 6; ++i) {
+    ASSERT_TRUE(combined.Next(&frame, &end).ok());
+    ASSERT_FALSE(end) << i;
+    EXPECT_EQ(frame.index, i);
+    EXPECT_EQ(frame.timestamp_us, i * kPeriod);
+    ASSERT_EQ(frame.cameras.size(), 2u);
+    EXPECT_TRUE(frame.cameras[0].present);
+    EXPECT_EQ(frame.cameras[0].depth(0, 0), i + 1);
+    EXPECT_EQ(frame.cameras[1].present, i != 3) << i;
+    if (i != 3) {
+      EXPECT_EQ(frame.cameras[1].depth(0, 0), i + 1) << "shifted at " << i;
+      EXPECT_EQ(frame.cameras[1].timestamp_us, i * kPeriod + 9000);
+    }
+  }
+  ASSERT_TRUE(combined.Next(&frame, &end).ok());
+  EXPECT_TRUE(end);
+
+  std::vector<std::unique_ptr<FrameSource>> one;
+  one.push_back(std::make_unique<SequenceFrameSource>());
+  ASSERT_TRUE(
+      static_cast<SequenceFrameSource*>(one[0].get())->Open(WriteSequence({Regular(2)})).ok());
+  CombinedFrameSource mismatched;
+  EXPECT_FALSE(mismatched.Open(std::move(one), rig).ok());  // one source, two rig cameras
 }
 
 }  // namespace

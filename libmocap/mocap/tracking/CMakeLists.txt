@@ -8,6 +8,8 @@ mocap_add_test(MODULE tracking NAME failure_detector_test SRCS failure_detector_
   LINK mocap_tracking)
 mocap_add_test(MODULE tracking NAME tracker_test
   SRCS tracker_test.cc ../energy/testing/energy_test_scene.cc LINK mocap_tracking)
+mocap_add_test(MODULE tracking NAME sequence_tracker_test
+  SRCS sequence_tracker_test.cc ../energy/testing/energy_test_scene.cc LINK mocap_tracking)
 # Reads --overlay-video files back for tests/mocap_track_video_test.cmake.
 if(MOCAP_BUILD_TESTS)
   add_executable(overlay_video_check overlay_video_check.cc)

@@ -60,8 +60,8 @@ void RestExplained(const PreprocessedFrame& observation, const RenderMaps& rest_
   }
 }
 
-void NearUnexplainedDepth(const PreprocessedFrame& observation, const LabelImage& rest,
-                          int stride, int radius, FloatImage* near_depth, FloatImage* scratch) {
+void NearUnexplainedDepth(const PreprocessedFrame& observation, const LabelImage& rest, int stride,
+                          int radius, FloatImage* near_depth, FloatImage* scratch) {
   const int width = observation.depth.width(), height = observation.depth.height();
   near_depth->Resize(width, height, 0.0f);
   scratch->Resize(width, height, 0.0f);
@@ -75,7 +75,8 @@ void NearUnexplainedDepth(const PreprocessedFrame& observation, const LabelImage
     for (int x = 0; x < width; x += stride) out[x] = 0.0f;
     for (int x = 0; x < width; x += stride) {
       if (!person[x] || !(observed[x] > 0.0f) || (explained != nullptr && explained[x])) continue;
-      const int from = std::max(0, x - steps * stride), to = std::min(width - 1, x + steps * stride);
+      const int from = std::max(0, x - steps * stride),
+                to = std::min(width - 1, x + steps * stride);
       for (int u = from - from % stride + (from % stride ? stride : 0); u <= to; u += stride) {
         out[u] = std::max(out[u], observed[x]);
       }
@@ -122,8 +123,7 @@ void CountUnexplainedNearLimbs(const CameraData& camera, const RenderMaps& maps,
       if (!person[x] || !(z > 0.0f)) continue;
       const bool in_front = rendered[x] > 0.0f && rendered[x] - z > tolerance;
       if (!in_front && (rendered[x] > 0.0f || rendered_near(x, y))) continue;
-      const Eigen::Vector3d world =
-          camera.transform.Unapply(k.Unproject(Eigen::Vector2d(x, y), z));
+      const Eigen::Vector3d world = camera.transform.Unapply(k.Unproject(Eigen::Vector2d(x, y), z));
       const double area = (z / k.fx) * (z / k.fy) * stride * stride;
       for (int l = 0; l < kNumLimbs; ++l) {
         if ((world - roots[l]).squaredNorm() <= reach_m[l] * reach_m[l]) out->area_m2[l] += area;
@@ -309,8 +309,8 @@ void LimbSearch::Candidates(const EnergyContext& context, const SupportMaps& sup
     upper[k] = std::isfinite(dof.upper) ? dof.upper : M_PI;
     const int n = grid.samples[k];
     const double half_width = grid.half_width[k];
-    spacing[k] = half_width > 0.0 ? (n > 1 ? 2.0 * half_width / (n - 1) : 0.0)
-                                  : (upper[k] - lower[k]) / n;
+    spacing[k] =
+        half_width > 0.0 ? (n > 1 ? 2.0 * half_width / (n - 1) : 0.0) : (upper[k] - lower[k]) / n;
     for (int i = 0; i < n; ++i) {
       if (half_width > 0.0) {
         const double offset = n > 1 ? -half_width + 2.0 * half_width * i / (n - 1) : 0.0;

@@ -154,8 +154,8 @@ struct SupportMaps {
 // For every pixel (at `stride`), the largest observed depth of the person not explained by the
 // rest of the body (`rest`) within `radius` pixels (a square window), 0 where there is none. A
 // limb pose that misses the observed limb by a few centimetres still lands near it here.
-void NearUnexplainedDepth(const PreprocessedFrame& observation, const LabelImage& rest,
-                          int stride, int radius, FloatImage* near_depth, FloatImage* scratch);
+void NearUnexplainedDepth(const PreprocessedFrame& observation, const LabelImage& rest, int stride,
+                          int radius, FloatImage* near_depth, FloatImage* scratch);
 
 // Scores poses of one limb against the observations without rendering: points of the limb's
 // parts (rigidly posed) projected into every camera count +1 where the observed person is at

@@ -205,8 +205,9 @@ Status Tracker::Init() {
   for (int l = 0; l < kNumLimbs; ++l) {
     const std::array<Part, 3> parts = LimbParts(static_cast<Limb>(l));
     const Skeleton& skeleton = body_.skeleton;
-    const double segments = (skeleton.rest_joint_centre(parts[1]) - skeleton.rest_joint_centre(parts[0])).norm() +
-                            (skeleton.rest_joint_centre(parts[2]) - skeleton.rest_joint_centre(parts[1])).norm();
+    const double segments =
+        (skeleton.rest_joint_centre(parts[1]) - skeleton.rest_joint_centre(parts[0])).norm() +
+        (skeleton.rest_joint_centre(parts[2]) - skeleton.rest_joint_centre(parts[1])).norm();
     limb_reach_[l] = 1.35 * segments;
   }
 
@@ -475,8 +476,7 @@ Status Tracker::CheckFit(int stride, bool render, TrackerFrameResult* result,
   result->failure =
       detector_.Decide(seeing.empty() ? counts : seeing, body_.skeleton, context_.pose);
   result->lost_limbs.clear();
-  for (Limb limb :
-       LostLimbs(part_counts_, options_.limb_check, cameras_[0].intrinsics.width)) {
+  for (Limb limb : LostLimbs(part_counts_, options_.limb_check, cameras_[0].intrinsics.width)) {
     result->lost_limbs.push_back(limb);
   }
   return Status::Ok();
@@ -514,8 +514,8 @@ void Tracker::RenderRestOfBody(Limb limb, int stride) {
   rest_support_.rest.resize(cameras_.size());
   rest_support_.near_depth.resize(cameras_.size());
   rest_support_.stride = stride;
-  const bool coarse = options_.limb_search.global.refine_passes > 0 ||
-                      options_.limb_search.local.refine_passes > 0;
+  const bool coarse =
+      options_.limb_search.global.refine_passes > 0 || options_.limb_search.local.refine_passes > 0;
   for (int c = 0; c < num_cameras(); ++c) {
     body_renderer_->Render(context_.cameras[c].render_camera, stride, &rest_maps_[c]);
     RestExplained(observations_[c], rest_maps_[c], options_.failure.depth_tolerance_m, stride,
@@ -523,8 +523,8 @@ void Tracker::RenderRestOfBody(Limb limb, int stride) {
     if (!coarse) continue;
     // The coarse score's window: coarse_radius_m at the limb root's depth in this camera.
     const double z = std::max(0.5, context_.cameras[c].transform.Apply(root).z());
-    const int radius = static_cast<int>(std::lround(options_.limb_search.coarse_radius_m *
-                                                    cameras_[c].intrinsics.fx / z));
+    const int radius = static_cast<int>(
+        std::lround(options_.limb_search.coarse_radius_m * cameras_[c].intrinsics.fx / z));
     NearUnexplainedDepth(observations_[c], rest_support_.rest[c], stride, radius,
                          &rest_support_.near_depth[c], &near_scratch_);
   }
@@ -590,8 +590,7 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
       const bool better =
           distal_free < options_.limb_check.max_free_fraction &&
           ((gain >= search.min_gain && ratio >= tracked_ratio - search.max_ratio_loss) ||
-           (gain >= search.min_gain_with_ratio &&
-            ratio >= tracked_ratio + search.min_ratio_gain));
+           (gain >= search.min_gain_with_ratio && ratio >= tracked_ratio + search.min_ratio_gain));
       if (better && gain > best_gain) {
         best_gain = gain;
         best_state = context_.state;

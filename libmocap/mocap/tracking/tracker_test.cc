@@ -49,8 +49,7 @@ std::vector<ColorImage> RenderColors(const BodyModel& body, const BodyPose& pose
   std::vector<ColorImage> colors;
   for (size_t c = 0; c < cameras.size(); ++c) {
     const RenderMaps& maps = all[c];
-    ColorImage image(cameras[c].intrinsics.width, cameras[c].intrinsics.height,
-                     Rgb8{90, 90, 90});
+    ColorImage image(cameras[c].intrinsics.width, cameras[c].intrinsics.height, Rgb8{90, 90, 90});
     for (int y = 0; y < image.height(); ++y) {
       for (int x = 0; x < image.width(); ++x) {
         const int triangle = maps.triangle(x, y);
@@ -188,8 +187,8 @@ TEST(TrackerTest, FeedsColourToTheRgbTerm) {
   const std::vector<ColorImage> colors1 = RenderColors(body, second, cameras);
   tracker.Initialise(first);
   TrackerFrameResult result;
-  ASSERT_TRUE(tracker.Track(0.0, {&depths0[0], &depths0[1]}, {&colors0[0], &colors0[1]}, &result)
-                  .ok());
+  ASSERT_TRUE(
+      tracker.Track(0.0, {&depths0[0], &depths0[1]}, {&colors0[0], &colors0[1]}, &result).ok());
   const TermSummary* rgb = FindTerm(result.solver, "rgb");
   ASSERT_NE(rgb, nullptr);
   EXPECT_EQ(rgb->residuals, 0);  // no previous colour yet
@@ -206,8 +205,7 @@ TEST(TrackerTest, FeedsColourToTheRgbTerm) {
   const Status status =
       tracker.Track(2.0 / 30, {&depths1[0], &depths1[1]}, {&small, nullptr}, &result);
   ASSERT_FALSE(status.ok());
-  EXPECT_NE(status.message().find("colour image is 10x10"), std::string::npos)
-      << status.message();
+  EXPECT_NE(status.message().find("colour image is 10x10"), std::string::npos) << status.message();
   // Without an rgb term colour is not needed.
   std::unique_ptr<Tracker> depth_only_ptr;
   ASSERT_TRUE(Tracker::Create(body, cameras, TrackerOptions(), &depth_only_ptr).ok());
@@ -241,8 +239,8 @@ TEST(TrackerTest, FindsALostArmAlone) {
   }
   const std::vector<Eigen::Vector3d> true_sites = Sites(body, truth);
   const std::vector<std::string>& names = EvaluationJointNames();
-  const int left_wrist = static_cast<int>(
-      std::find(names.begin(), names.end(), "left_wrist") - names.begin());
+  const int left_wrist =
+      static_cast<int>(std::find(names.begin(), names.end(), "left_wrist") - names.begin());
   ASSERT_LT(left_wrist, static_cast<int>(names.size()));
   auto has = [](const std::vector<Limb>& limbs, Limb limb) {
     return std::find(limbs.begin(), limbs.end(), limb) != limbs.end();
@@ -257,7 +255,7 @@ TEST(TrackerTest, FindsALostArmAlone) {
     skeleton.ClampToLimits(&start);
     for (bool search : {false, true}) {
       SCOPED_TRACE(::testing::Message() << "start +" << offset[0] << " flexion +" << offset[1]
-                                      << " abduction, limb search " << search);
+                                        << " abduction, limb search " << search);
       TrackerOptions options;
       options.limb_search.enabled = search;
       options.limb_search.global.refine_passes = 2;  // coarse to fine

@@ -1,0 +1,186 @@
+#include "mocap/tracking/sequence_tracker.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "mocap/body/skinning.h"
+#include "mocap/energy/testing/energy_test_scene.h"
+
+namespace mocap {
+namespace {
+
+// Frames held in memory: the body rendered (noise-free) at a pose per frame in every camera of
+// the rig; a camera listed in `dark` for a frame delivers no image then.
+class RenderedFrameSource : public FrameSource {
+ public:
+  RenderedFrameSource(const BodyModel& body, const std::vector<Camera>& cameras,
+                      const std::vector<BodyPose>& poses, int dark_frame, int dark_camera)
+      : dark_frame_(dark_frame), dark_camera_(dark_camera) {
+    for (const Camera& camera : cameras) {
+      RigCamera rig_camera;
+      rig_camera.camera = camera;
+      rig_camera.color = camera.intrinsics;
+      rig_.cameras.push_back(rig_camera);
+    }
+    auto renderer = energy_test::MakeBodyRenderer(body);
+    PosedSkeleton posed;
+    Eigen::Matrix3Xd vertices;
+    for (const BodyPose& pose : poses) {
+      posed.Compute(body.skeleton, pose);
+      SkinVertices(body, posed, &vertices);
+      renderer->UpdateVertices(0, vertices);
+      renderer->Commit();
+      std::vector<DepthImage> depths;
+      for (const Camera& camera : cameras) {
+        RenderMaps maps;
+        renderer->Render(camera, RenderOptions(), &maps);
+        depths.push_back(maps.depth_mm);
+      }
+      frames_.push_back(std::move(depths));
+    }
+  }
+
+  Status Next(MultiFrame* frame, bool* end) override {
+    *end = next_ >= frames_.size();
+    if (*end) return Status::Ok();
+    const int index = static_cast<int>(next_);
+    frame->index = index;
+    frame->timestamp_us = static_cast<int64_t>(index) * 33333;
+    frame->cameras.resize(rig_.cameras.size());
+    for (size_t c = 0; c < rig_.cameras.size(); ++c) {
+      CameraFrame& camera = frame->cameras[c];
+      camera.present = !(index == dark_frame_ && static_cast<int>(c) == dark_camera_);
+      camera.depth = frames_[next_][c];
+      camera.timestamp_us = frame->timestamp_us;
+      camera.source_index = index;
+    }
+    ++next_;
+    return Status::Ok();
+  }
+  const CameraRig& rig() const override { return rig_; }
+  int num_frames() const override { return static_cast<int>(frames_.size()); }
+
+ private:
+  CameraRig rig_;
+  std::vector<std::vector<DepthImage>> frames_;
+  size_t next_ = 0;
+  int dark_frame_, dark_camera_;
+};
+
+std::vector<Eigen::Vector3d> Sites(const BodyModel& body, const BodyPose& pose) {
+  PosedSkeleton posed;
+  posed.Compute(body.skeleton, pose);
+  std::vector<Eigen::Vector3d> sites;
+  for (const std::string& name : EvaluationJointNames()) {
+    sites.push_back(posed.SitePosition(body.skeleton.sites()[body.skeleton.SiteIndex(name)]));
+  }
+  return sites;
+}
+
+// A slow arm wave and knee bend from the rest pose.
+std::vector<BodyPose> Poses(const Skeleton& skeleton, int frames) {
+  std::vector<BodyPose> poses;
+  for (int i = 0; i < frames; ++i) {
+    BodyPose pose = skeleton.RestPose();
+    pose[skeleton.DofIndex("left_shoulder_abduction")] += 0.04 * i;
+    pose[skeleton.DofIndex("right_elbow_flexion")] += 0.05 * i;
+    pose[skeleton.DofIndex("left_knee_flexion")] += 0.03 * i;
+    pose[0] += 0.005 * i;  // the root drifts sideways
+    skeleton.ClampToLimits(&pose);
+    poses.push_back(pose);
+  }
+  return poses;
+}
+
+// The driver tracks every frame from a given start, skips the frame in which a camera has no
+// image (with the reason in the summary), reports each frame to the callback in order, and fills
+// the joints, poses, motion and summary.
+TEST(TrackSequenceTest, TracksEveryFrameAndSkipsOneWithoutAnImage) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  const int num_frames = 8, dark_frame = 4;
+  const std::vector<BodyPose> truth = Poses(body.skeleton, num_frames);
+  RenderedFrameSource source(body, cameras, truth, dark_frame, /*dark_camera=*/1);
+
+  SequenceTrackerOptions options;
+  options.init = InitMode::kPose;
+  options.initial_pose = body.skeleton.RestPose();  // not the truth: frame 0 is the rest pose
+  options.learn_backgrounds = false;                // nothing to learn from in memory
+  std::vector<int> reported;
+  int tracked_reports = 0;
+  auto callback = [&](const SequenceFrameReport& report) {
+    reported.push_back(report.frame->index);
+    EXPECT_EQ(report.frames_done, static_cast<int>(reported.size()));
+    EXPECT_EQ(report.frames_total, num_frames);
+    if (report.result != nullptr) {
+      ++tracked_reports;
+    } else {
+      EXPECT_FALSE(report.skip_reason.empty());
+    }
+    return Status::Ok();
+  };
+  SequenceTrackingResult result;
+  const Status status = TrackSequence(&source, body, options, callback, &result);
+  ASSERT_TRUE(status.ok()) << status.message();
+
+  ASSERT_EQ(reported.size(), static_cast<size_t>(num_frames));
+  for (int i = 0; i < num_frames; ++i) EXPECT_EQ(reported[i], i);
+  EXPECT_EQ(tracked_reports, num_frames - 1);
+  ASSERT_EQ(result.joints.frames.size(), static_cast<size_t>(num_frames - 1));
+  EXPECT_EQ(result.poses.frames.size(), result.joints.frames.size());
+  ASSERT_EQ(result.summary.skipped_frames.size(), 1u);
+  EXPECT_EQ(result.summary.skipped_frames[0].frame, dark_frame);
+  ASSERT_TRUE(result.summary.frames.has_value());
+  EXPECT_EQ(*result.summary.frames, num_frames - 1);
+  for (size_t k = 0; k < result.joints.frames.size(); ++k) {
+    const int frame = result.joints.frames[k];
+    EXPECT_NE(frame, dark_frame);
+    EXPECT_NEAR(result.joints.times[k], frame / 30.0, 1e-4);
+    const std::vector<Eigen::Vector3d> sites = Sites(body, truth[frame]);
+    double error = 0.0;
+    for (size_t j = 0; j < sites.size(); ++j) {
+      error += (result.joints.positions[k][j] - sites[j]).norm() / sites.size();
+    }
+    EXPECT_LT(error, 0.015) << "frame " << frame;
+  }
+}
+
+// A callback's error stops the run with that error after the frame it saw.
+TEST(TrackSequenceTest, ACallbackErrorStopsTheRun) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  RenderedFrameSource source(body, cameras, Poses(body.skeleton, 5), -1, -1);
+  SequenceTrackerOptions options;
+  options.init = InitMode::kPose;
+  options.initial_pose = body.skeleton.RestPose();
+  options.learn_backgrounds = false;
+  int calls = 0;
+  auto callback = [&](const SequenceFrameReport&) {
+    return ++calls == 2 ? Status::Cancelled("stopped by the user") : Status::Ok();
+  };
+  SequenceTrackingResult result;
+  const Status status = TrackSequence(&source, body, options, callback, &result);
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("stopped by the user"), std::string::npos) << status.message();
+  EXPECT_EQ(calls, 2);
+}
+
+// Bad options are found before any frame is read.
+TEST(TrackSequenceTest, RejectsBadOptions) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  RenderedFrameSource source(body, cameras, Poses(body.skeleton, 2), -1, -1);
+  SequenceTrackerOptions options;
+  options.init = InitMode::kPose;
+  options.learn_backgrounds = false;
+  options.cameras = {0, 5};  // the rig has two
+  SequenceTrackingResult result;
+  EXPECT_FALSE(TrackSequence(&source, body, options, nullptr, &result).ok());
+  options.cameras = {};
+  options.init = InitMode::kTruth;  // without a poses file
+  EXPECT_FALSE(TrackSequence(&source, body, options, nullptr, &result).ok());
+}
+
+}  // namespace
+}  // namespace mocap
