@@ -135,8 +135,7 @@ if(NOT n EQUAL 14 OR NOT angle_header MATCHES "^frame,time,pelvis_tilt,pelvis_ob
   message(FATAL_ERROR "walk.angles.csv: ${n} lines, header ${angle_header}")
 endif()
 
-# A result with untracked frames (0, 4, 5, 6) and a confidence per joint, as later trackers
-# write: C3D marks the missing frames invalid and carries the confidence in the residuals, BVH
+# A result with untracked frames (0, 4, 5, 6) and known confidences per joint: C3D marks the missing frames invalid and carries the confidence in the residuals, BVH
 # fills them in, the rest skips them.
 set(G ${TMP}/r_gaps)
 file(MAKE_DIRECTORY ${G})
@@ -144,8 +143,13 @@ file(COPY ${R}/summary.json DESTINATION ${G})
 foreach(name joints poses)
   file(STRINGS ${R}/${name}.csv lines)
   list(POP_FRONT lines header)
+  set(had_confidence FALSE)
   if(name STREQUAL "joints")
-    set(header "${header},confidence")
+    if(header MATCHES ",confidence$")  # the tracker's own confidences are replaced by known ones
+      set(had_confidence TRUE)
+    else()
+      set(header "${header},confidence")
+    endif()
   endif()
   set(text "${header}\n")
   set(k 0)
@@ -155,6 +159,9 @@ foreach(name joints poses)
       continue()
     endif()
     if(name STREQUAL "joints")
+      if(had_confidence)
+        string(REGEX REPLACE ",[^,]*$" "" line "${line}")
+      endif()
       math(EXPR tenths "2 + ${k} % 8")
       set(line "${line},0.${tenths}5")
       math(EXPR k "${k} + 1")

@@ -60,6 +60,30 @@ void RestExplained(const PreprocessedFrame& observation, const RenderMaps& rest_
   }
 }
 
+void JointConfidence(const std::vector<PartCounts>& cameras, const std::vector<Part>& site_parts,
+                     int image_width, std::vector<double>* confidence, double prior_pixels) {
+  const double scale = image_width / 640.0;
+  const double prior = prior_pixels * scale * scale;
+  std::array<double, kNumParts> part_confidence{};
+  for (int p = 0; p < kNumParts; ++p) {
+    double rendered = 0.0, support = 0.0;
+    for (const PartCounts& counts : cameras) {
+      rendered += static_cast<double>(counts[p].rendered);
+      support += static_cast<double>(counts[p].supported) - static_cast<double>(counts[p].free);
+    }
+    part_confidence[p] = std::clamp((support + 0.5 * prior) / (rendered + prior), 0.0, 1.0);
+  }
+  confidence->resize(site_parts.size());
+  for (size_t j = 0; j < site_parts.size(); ++j) {
+    double value = part_confidence[PartIndex(site_parts[j])];
+    Part parent;
+    if (ParentPart(site_parts[j], &parent)) {
+      value = std::min(value, part_confidence[PartIndex(parent)]);
+    }
+    (*confidence)[j] = value;
+  }
+}
+
 void NearUnexplainedDepth(const PreprocessedFrame& observation, const LabelImage& rest, int stride,
                           int radius, FloatImage* near_depth, FloatImage* scratch) {
   const int width = observation.depth.width(), height = observation.depth.height();

@@ -71,6 +71,15 @@ struct LimbCheckOptions {
 std::vector<Limb> LostLimbs(const std::vector<PartCounts>& cameras, const LimbCheckOptions& options,
                             int image_width);
 
+// How sure the fit is of each evaluation joint, in [0, 1] (joints.csv's confidence column,
+// docs/tracking.md "Joint confidence"): per part, over the cameras, its supported pixels less
+// those seen through, over its rendered pixels, with a prior of 0.5 worth `prior_pixels` (at
+// 640 x 480) so that a part no camera sees is neither sure nor lost; a joint takes the lower of
+// its site's part and that part's parent (the two parts the joint connects).
+// `site_parts[j]` is joint j's site part.
+void JointConfidence(const std::vector<PartCounts>& cameras, const std::vector<Part>& site_parts,
+                     int image_width, std::vector<double>* confidence, double prior_pixels = 400.0);
+
 // Area (m^2, at the observed depth) of the observed person the model does not explain (no
 // rendered pixel, or the observed surface nearer than rendered by more than the tolerance)
 // within reach of each limb's root joint: where a lost arm or leg may be. Pixels next to the

@@ -313,6 +313,7 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
       } else {
         report.result = &frame_result;
         out.joints.AddFrame(frame.index, time, frame_result.joints);
+        out.joints.confidence.push_back(frame_result.joint_confidence);
         out.poses.AddFrame(frame.index, time, frame_result.state);
         out.motion.poses.push_back(BodyPoseOfState(frame_result.state));
         if (frame_result.failure.failed) summary.failed_frames.push_back(frame.index);

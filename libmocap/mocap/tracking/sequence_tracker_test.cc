@@ -133,8 +133,14 @@ TEST(TrackSequenceTest, TracksEveryFrameAndSkipsOneWithoutAnImage) {
   EXPECT_EQ(result.summary.skipped_frames[0].frame, dark_frame);
   ASSERT_TRUE(result.summary.frames.has_value());
   EXPECT_EQ(*result.summary.frames, num_frames - 1);
+  ASSERT_EQ(result.joints.confidence.size(), result.joints.frames.size());
   for (size_t k = 0; k < result.joints.frames.size(); ++k) {
     const int frame = result.joints.frames[k];
+    ASSERT_EQ(result.joints.confidence[k].size(), EvaluationJointNames().size());
+    for (double confidence : result.joints.confidence[k]) {
+      EXPECT_GE(confidence, 0.0);
+      EXPECT_LE(confidence, 1.0);
+    }
     EXPECT_NE(frame, dark_frame);
     EXPECT_NEAR(result.joints.times[k], frame / 30.0, 1e-4);
     const std::vector<Eigen::Vector3d> sites = Sites(body, truth[frame]);

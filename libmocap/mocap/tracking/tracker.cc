@@ -402,9 +402,13 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
         CameraCorrection(layout_, context_.state, c, context_.correction_pivot);
   }
   result->joints.clear();
+  std::vector<Part> site_parts;
   for (int site : site_of_joint_) {
     result->joints.push_back(context_.posed.SitePosition(body_.skeleton.sites()[site]));
+    site_parts.push_back(body_.skeleton.sites()[site].part);
   }
+  JointConfidence(part_counts_, site_parts, cameras_[0].intrinsics.width,
+                  &result->joint_confidence);
 
   // The next frame's rgb term tracks features from this colour image on final_maps_.
   for (int c = 0; c < num_cameras(); ++c) {

@@ -104,8 +104,10 @@ struct StageTimes {
 
 struct TrackerFrameResult {
   Eigen::VectorXd state;  // the tracked state (36 body DoFs + 6 per extra camera)
-  // World positions of the 15 evaluation joints (EvaluationJointNames order).
+  // World positions of the 15 evaluation joints (EvaluationJointNames order), and how sure the
+  // fit is of each (JointConfidence, in [0, 1]).
   std::vector<Eigen::Vector3d> joints;
+  std::vector<double> joint_confidence;
   FailureReport failure;  // per-camera region counts and the verdict
   // Limbs whose distal parts the cameras see through at the final state (LostLimbs), and those
   // the limb search moved this frame (before the final check).

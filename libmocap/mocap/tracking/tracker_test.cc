@@ -266,13 +266,20 @@ TEST(TrackerTest, FindsALostArmAlone) {
       TrackerFrameResult result;
       ASSERT_TRUE(tracker->Track(0.0, {&depths[0], &depths[1]}, &result).ok());
       const double wrist_error = (result.joints[left_wrist] - true_sites[left_wrist]).norm();
+      const int right_wrist =
+          static_cast<int>(std::find(names.begin(), names.end(), "right_wrist") - names.begin());
+      ASSERT_EQ(result.joint_confidence.size(), names.size());
       if (!search) {
-        // The solver alone leaves the arm off the person, and the check says so.
+        // The solver alone leaves the arm off the person, and the check says so; so does the
+        // wrist's confidence.
         EXPECT_GT(wrist_error, 0.3);
+        EXPECT_LT(result.joint_confidence[left_wrist], 0.3);
+        EXPECT_GT(result.joint_confidence[right_wrist], 0.7);
         EXPECT_TRUE(has(result.lost_limbs, Limb::kLeftArm));
         EXPECT_TRUE(result.searched_limbs.empty());
       } else {
         EXPECT_LT(wrist_error, 0.03);
+        EXPECT_GT(result.joint_confidence[left_wrist], 0.5);
         EXPECT_TRUE(has(result.searched_limbs, Limb::kLeftArm));
         EXPECT_TRUE(has(result.recovered_limbs, Limb::kLeftArm));
         EXPECT_TRUE(result.lost_limbs.empty());
