@@ -52,6 +52,10 @@ bool PolynomialPredictorOptions::IsValid(std::string* error) const {
     *error = "window must be >= 1, got " + std::to_string(window);
     return false;
   }
+  if (states_per_order < 1) {
+    *error = "states_per_order must be >= 1, got " + std::to_string(states_per_order);
+    return false;
+  }
   for (int offset : rotation_vector_offsets) {
     if (offset < 0) {
       *error = "rotation vector offset must be >= 0, got " + std::to_string(offset);
@@ -136,7 +140,7 @@ Status PolynomialPredictor::Add(double time, const Eigen::VectorXd& state) {
 
 int PolynomialPredictor::effective_order() const {
   if (times_.empty()) return -1;
-  return std::min(options_.order, history_size() - 1);
+  return std::min(options_.order, (history_size() - 1) / options_.states_per_order);
 }
 
 bool PolynomialPredictor::PredictionWeights(double time, Eigen::VectorXd* weights) const {

@@ -31,6 +31,11 @@ struct PolynomialPredictorOptions {
   // Number m of previous states fitted. Must be at least 1; a window smaller than order + 1 caps
   // the order (the fit is never under-determined).
   int window = 5;
+  // With fewer than window states (after a start or a reset) the order is also capped at
+  // (states - 1) / states_per_order: 1 fits a quadratic through the first three states exactly,
+  // which extrapolates their jitter 4.4-fold (the weights 1, -3, 3); 2 waits for five states
+  // (a least-squares quadratic, 2.1-fold) and fits a line over three (1.5-fold) before that.
+  int states_per_order = 1;
   // Start indices of 3-vectors that hold rotation vectors (axis * angle). Each new sample of
   // such a block is unwrapped to the representation nearest the previous sample (angles past pi
   // are allowed) so that the fit sees a continuous curve, and the prediction is given in the

@@ -139,6 +139,32 @@ TEST(PolynomialPredictorTest, ShortHistoryReducesTheOrder) {
   EXPECT_TRUE(predictor.Add(0.0, Eigen::VectorXd::Zero(7)).ok());
 }
 
+// states_per_order 2: the order grows only as the history has twice the states per order, so
+// the first states are not extrapolated exactly (which amplifies their noise).
+TEST(PolynomialPredictorTest, StatesPerOrderDelaysTheHigherOrders) {
+  PolynomialPredictorOptions options = PlainOptions(2, 5);
+  options.states_per_order = 2;
+  PolynomialPredictor predictor(options);
+  Eigen::VectorXd prediction;
+  const int expected_order[] = {0, 0, 1, 1, 2, 2};
+  for (int k = 0; k < 6; ++k) {
+    ASSERT_TRUE(predictor.Add(0.1 * k, Eigen::VectorXd::Constant(1, k * k)).ok());
+    EXPECT_EQ(predictor.effective_order(), expected_order[k]) << k + 1 << " states";
+  }
+  // Five and more states: the least-squares quadratic, exact on a parabola.
+  ASSERT_TRUE(predictor.Predict(0.6, &prediction));
+  EXPECT_NEAR(prediction(0), 36.0, 1e-9);
+  // Three states 0, 1, 4: the least-squares line (slope 2 per step, through the mean 5/3 at
+  // step 1) predicts 5/3 + 2 * 2 at step 3, not the parabola's 9.
+  PolynomialPredictor three(options);
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(three.Add(k, Eigen::VectorXd::Constant(1, k * k)).ok());
+  ASSERT_TRUE(three.Predict(3.0, &prediction));
+  EXPECT_NEAR(prediction(0), 5.0 / 3.0 + 4.0, 1e-9);
+  options.states_per_order = 0;
+  std::string error;
+  EXPECT_FALSE(options.IsValid(&error));
+}
+
 TEST(PolynomialPredictorTest, RejectsBadSamples) {
   PolynomialPredictor predictor(PlainOptions(2, 5));
   ASSERT_TRUE(predictor.Add(1.0, Eigen::Vector3d::Zero()).ok());

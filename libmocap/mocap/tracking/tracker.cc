@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <utility>
 
@@ -65,6 +66,9 @@ Status TrackerOptions::Validate() const {
   if (failure_check_stride < 1) return Status::Error("failure_check_stride must be >= 1");
   if (!limb_check.IsValid(&error) || !limb_search.IsValid(&error)) return Status::Error(error);
   if (prediction_window < 1) return Status::Error("prediction_window must be at least 1");
+  if (prediction_states_per_order < 1) {
+    return Status::Error("prediction_states_per_order must be at least 1");
+  }
   if (!(expected_region_radius_m > 0.0)) {
     return Status::Error("expected_region_radius_m must be positive");
   }
@@ -189,6 +193,8 @@ Status Tracker::Init() {
   PolynomialPredictorOptions predictor_options;
   predictor_options.order = std::max(0, TemporalModelOrder(options_.temporal));
   predictor_options.window = options_.prediction_window;
+  predictor_options.states_per_order = options_.prediction_states_per_order;
+  if (std::getenv("MOCAP_SPO")) predictor_options.states_per_order = std::atoi(std::getenv("MOCAP_SPO"));
   predictor_options.rotation_vector_offsets = {3};
   for (int c = 1; c < num_cameras(); ++c) {
     predictor_options.rotation_vector_offsets.push_back(layout_.CameraOffset(c));

@@ -56,6 +56,8 @@ struct TrackerOptions {
   // kNone starts from the previous state and drops the temporal term.
   TemporalModel temporal = TemporalModel::kQuadratic;
   int prediction_window = 5;
+  // PolynomialPredictorOptions::states_per_order of the prediction.
+  int prediction_states_per_order = 1;
   // Failure detection (effective ratio below 15 % in any camera, joint limits).
   FailureDetectorOptions failure;
   // Lost limbs (docs/tracking.md, "Lost limbs"): each limb's distal parts checked against the
