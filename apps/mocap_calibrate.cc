@@ -122,7 +122,8 @@ int Run(int argc, char** argv) {
       ->check(NonNegativeInt());
   int refine_passes = RigRefinementOptions().passes;
   app.add_option("--refine-passes", refine_passes,
-                 "passes of the refinement by tracking both cameras (0 skips it)")
+                 "at most this many passes of the refinement by tracking both cameras, fewer "
+                 "once converged (0 skips it)")
       ->check(NonNegativeInt());
   app.add_option("--check", check_path, "write a plan view of both clouds (PNG) to this file");
   int exit_code = kExitOk;
@@ -191,6 +192,7 @@ int Run(int argc, char** argv) {
   }
 
   std::vector<JointTrack> joints(rig.cameras.size());
+  std::vector<std::string> weak_stages;  // printed at the end, one line each
   if (!joints_text.empty()) {
     std::vector<std::string> files;
     status = ParseJointFiles(joints_text, rig, &files);
@@ -212,6 +214,12 @@ int Run(int argc, char** argv) {
       std::cout << rig.cameras[c].camera.name << ": tracked alone, joints in "
                 << joints[c].num_frames() << " of " << summary.frames_tracked << " frames ("
                 << summary.reinitialised << " detections)\n";
+      if (!summary.floor_fallback.empty()) {
+        weak_stages.push_back(rig.cameras[c].camera.name +
+                              ": tracked alone: too little floor in the learned background (" +
+                              summary.floor_fallback + "); its floor is fitted to its up-facing "
+                              "pixels alone");
+      }
     }
   }
 
@@ -219,11 +227,14 @@ int Run(int argc, char** argv) {
   RigCalibrationReport report;
   status = CalibrateRig(reader, joints, options, &calibrated, &report);
   if (!status.ok()) return ReportStatus(kTool, status);
+  weak_stages.insert(weak_stages.end(), report.weak_stages.begin(), report.weak_stages.end());
+  report.weak_stages.clear();  // printed with the others below
   std::cout << report.Text();
   // Last stage: both cameras tracked together with the calibrated rig; the tracker's per-frame
   // camera corrections, averaged, go into the rig (docs/calibration.md).
   if (detector == nullptr) {
     std::cout << "refinement by tracking: skipped (no detector forest)\n";
+    weak_stages.push_back("refinement by tracking: skipped (no detector forest)");
   } else {
     RigRefinementOptions refine;
     refine.passes = refine_passes;
@@ -234,6 +245,7 @@ int Run(int argc, char** argv) {
       // that found frames) stands.
       std::cout << "refinement by tracking: weak, stopped (" << status.message()
                 << "); the rig keeps the earlier stages' calibration\n";
+      weak_stages.push_back("refinement by tracking: stopped (" + status.message() + ")");
       if (!refined.passes.empty() && refined.passes.back().frames_used == 0)
         refined.passes.pop_back();
     } else if (!status.ok()) {
@@ -249,7 +261,21 @@ int Run(int argc, char** argv) {
       }
       std::cout << "\n";
     }
+    if (refine_passes > 0 && status.ok()) {
+      if (refined.converged) {
+        std::cout << "refinement by tracking: converged after " << refined.passes.size()
+                  << " passes (the last moved every camera by < " << refine.converged_deg
+                  << " deg, " << 1000 * refine.converged_m << " mm)\n";
+      } else {
+        std::cout << "refinement by tracking: not converged after " << refined.passes.size()
+                  << " passes\n";
+        weak_stages.push_back("refinement by tracking: not converged after " +
+                              std::to_string(refined.passes.size()) +
+                              " passes (the last still moved the rig)");
+      }
+    }
   }
+  for (const std::string& weak : weak_stages) std::cout << "weak stage: " << weak << "\n";
   if (!check_path.empty()) {
     status = WriteCheckPicture(reader, calibrated, report.world_frame_index, check_path);
     if (!status.ok()) return ReportStatus(kTool, status);

@@ -6,6 +6,7 @@
 
 #include <glog/logging.h>
 
+#include "mocap/calibration/world_frame.h"
 #include "mocap/tracking/sequence_tracker.h"
 
 namespace mocap {
@@ -43,9 +44,22 @@ Status TrackCameraJoints(FrameSource* source, int camera, const BodyModel& body,
       LearnBackgrounds(source, {camera}, options.tracker.background, &tracking.backgrounds)
           .WithContext(name));
   Plane floor;
-  MOCAP_RETURN_IF_ERROR(
-      FitFloorPlane(tracking.backgrounds[0], rig_camera.camera.intrinsics, options.floor, &floor)
-          .WithContext(name + ": floor of the learned background"));
+  Status fitted =
+      FitFloorPlane(tracking.backgrounds[0], rig_camera.camera.intrinsics, options.floor, &floor);
+  if (!fitted.ok()) {
+    // A low camera sees the floor only far away and at grazing angles: too little of its view
+    // for the share asked of all pixels, but most of its up-facing ones.
+    std::vector<Eigen::Vector3d> points;
+    AppendUpFacingPoints(tracking.backgrounds[0], rig_camera.camera.intrinsics, options.floor,
+                         Eigen::Isometry3d::Identity(), &points);
+    const Status up_facing =
+        FitFloorToPoints(points, options.floor, options.min_floor_points, &floor);
+    if (!up_facing.ok()) {
+      return up_facing.WithContext(name + ": floor of the learned background (" +
+                                   fitted.message() + "; among the up-facing pixels)");
+    }
+    report.floor_fallback = fitted.message();
+  }
   report.floor_in_camera = floor;
   // The camera in a world of its own: up and height from its floor, the heading its own.
   tracking.rig = source->rig();
@@ -144,6 +158,8 @@ Status RefineRigByTracking(FrameSource* source, const BodyModel& body, PoseDetec
   CHECK(source != nullptr && detector != nullptr && rig != nullptr);
   CHECK_GE(options.passes, 0);
   CHECK_GE(options.camera_prior_weight, 0.0);
+  CHECK_GT(options.converged_deg, 0.0);
+  CHECK_GT(options.converged_m, 0.0);
   const int num_cameras = static_cast<int>(rig->cameras.size());
   CHECK_EQ(num_cameras, static_cast<int>(source->rig().cameras.size()));
   RigRefinementSummary local;
@@ -159,10 +175,18 @@ Status RefineRigByTracking(FrameSource* source, const BodyModel& body, PoseDetec
   for (int c = 0; c < num_cameras; ++c) tracking.cameras.push_back(c);
   MOCAP_RETURN_IF_ERROR(LearnBackgrounds(source, tracking.cameras, options.tracker.background,
                                          &tracking.backgrounds));
-  for (int pass = 0; pass < options.passes; ++pass) {
+  for (int pass = 0; pass < options.passes && !report.converged; ++pass) {
     report.passes.emplace_back();
+    const RigRefinementPass& done = report.passes.back();
     MOCAP_RETURN_IF_ERROR(
         RefineRigOnce(source, body, detector, options, tracking, rig, &report.passes.back()));
+    report.converged = true;
+    for (int c = 0; c < num_cameras; ++c) {
+      if (done.correction_deg[c] >= options.converged_deg ||
+          done.correction_m[c] >= options.converged_m) {
+        report.converged = false;
+      }
+    }
   }
   return Status::Ok();
 }

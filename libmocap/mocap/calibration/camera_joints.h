@@ -20,6 +20,11 @@ class FrameSource;
 
 struct CameraJointsOptions {
   FloorFitOptions floor;
+  // When the learned background holds too little floor for `floor` (floor.min_inlier_fraction of
+  // all its pixels: a low camera sees the floor only far away, at grazing angles), the floor is
+  // fitted again to its up-facing pixels alone (KeepUpFacing), needing floor.min_inlier_fraction
+  // of those and at least this many points; reported in the summary (docs/calibration.md).
+  int min_floor_points = 150;
   TrackerOptions tracker;
 };
 
@@ -28,6 +33,8 @@ struct CameraJointsSummary {
   int frames_failed = 0;  // flagged by the failure detector: left out of the track
   int reinitialised = 0;
   Plane floor_in_camera = Plane::Zero();
+  // Non-empty when the floor needed the up-facing fallback: why the first fit failed.
+  std::string floor_fallback;
 };
 
 // Tracks `camera` (rig index of source->rig(), which need not be calibrated) alone over the
@@ -48,8 +55,12 @@ Eigen::Isometry3d WorldFromFloor(const Plane& floor_in_camera);
 struct RigRefinementOptions {
   // The first frames after an initialisation are left out of the average (the fit settles).
   int settle_frames = 10;
-  // Passes over the frames; each tracks with the rig the previous one refined.
-  int passes = 2;
+  // At most this many passes over the frames, each tracking with the rig the previous one
+  // refined; they stop early once a pass moved every camera by less than converged_deg and
+  // converged_m (converged). 0 skips the refinement.
+  int passes = 6;
+  double converged_deg = 0.05;
+  double converged_m = 0.002;
   // Weight of the tracker's camera_prior term while refining. At the tracking default (1) the
   // prior held the per-frame corrections near zero: of a 0.5-degree yaw of cam1 about the person
   // (180-degree rig) a pass recovered only 0.05 degrees. At 0.01 the first pass recovers it
@@ -68,12 +79,15 @@ struct RigRefinementPass {
 
 struct RigRefinementSummary {
   std::vector<RigRefinementPass> passes;
+  // The last pass moved every camera by less than converged_deg and converged_m.
+  bool converged = false;
 };
 
 // Tracks the source with every camera of *rig together (TrackSequence with *rig in place of the
 // source's own; the tracker refines each camera's pose beyond the first, as a 6-DoF correction,
 // every frame) and folds the corrections' average into rig: world_from_camera_c <- C_c^-1
-// world_from_camera_c; options.passes times, rewinding the source before each. Camera 0 of the
+// world_from_camera_c; pass after pass (rewinding the source before each) until converged or
+// options.passes were run (summary->converged says which). Camera 0 of the
 // rig anchors the world. Errors: unreadable frames, a source that cannot be rewound, a pass
 // without a frame tracked without failure.
 Status RefineRigByTracking(FrameSource* source, const BodyModel& body, PoseDetector* detector,

@@ -49,8 +49,9 @@ TEST(WorldFromFloorTest, FloorAtZeroUpAlongTheNormalCameraAboveTheOrigin) {
 // The refinement by tracking on two cameras facing each other (180 degrees, 2.6 m, 0.8 m high:
 // they share only the floor, so the person alone can show their relative heading). cam1 starts
 // turned 0.5 degrees about the vertical through the person, which moves it 23 mm sideways: the
-// error the skeleton stage leaves on such rigs. Two passes must bring it within 0.2 degrees and
-// 10 mm; with the tracking default for the camera prior a pass moves it by a fraction of that.
+// error the skeleton stage leaves on such rigs. The passes (until converged) must bring it within
+// 0.2 degrees and 10 mm; with the tracking default for the camera prior a pass moves it by a
+// fraction of that.
 class RefineRigByTrackingTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -125,7 +126,12 @@ TEST_F(RefineRigByTrackingTest, RecoversTheHeadingOfOppositeCameras) {
   RigRefinementSummary summary;
   Status status = RefineRigByTracking(&source, *body_, &detector, options, &rig, &summary);
   ASSERT_TRUE(status.ok()) << status.message();
-  ASSERT_EQ(summary.passes.size(), 2u);
+  // Passes until one moves cam1 by less than the convergence threshold.
+  ASSERT_GE(summary.passes.size(), 2u);
+  ASSERT_LE(summary.passes.size(), static_cast<size_t>(options.passes));
+  EXPECT_TRUE(summary.converged);
+  EXPECT_LT(summary.passes.back().correction_deg[1], options.converged_deg);
+  EXPECT_LT(summary.passes.back().correction_m[1], options.converged_m);
   EXPECT_GT(summary.passes[0].frames_used, 40);
   RelativeError(rig, &degrees, &metres);
   EXPECT_LT(degrees, 0.2);

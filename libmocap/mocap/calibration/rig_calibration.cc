@@ -31,37 +31,6 @@ Status ReadDepthMetres(const SequenceReader& reader, int camera, int frame, Floa
   return Status::Ok();
 }
 
-// Keeps only the pixels whose surface normal (central differences at +-radius pixels) is within
-// max_tilt_deg of up_in_camera; the rest become 0. The floor is a few per cent of a Kinect's
-// view (grazing, with dropouts), too few for RANSAC over three-point samples of everything;
-// among up-facing pixels it is the majority.
-void KeepUpFacing(const CameraIntrinsics& intrinsics, const FloorFitOptions& floor, int radius,
-                  FloatImage* depth) {
-  const FloatImage input = *depth;
-  const double min_cos = std::cos(floor.max_tilt_deg * M_PI / 180.0);
-  const Eigen::Vector3d up = floor.up_in_camera.normalized();
-  const int width = input.width(), height = input.height();
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      float& out = (*depth)(x, y);
-      if (!(input(x, y) > 0.0f)) continue;
-      if (x < radius || y < radius || x + radius >= width || y + radius >= height ||
-          !(input(x - radius, y) > 0.0f) || !(input(x + radius, y) > 0.0f) ||
-          !(input(x, y - radius) > 0.0f) || !(input(x, y + radius) > 0.0f)) {
-        out = 0.0f;
-        continue;
-      }
-      auto point = [&](int u, int v) {
-        return intrinsics.Unproject(Eigen::Vector2d(u, v), input(u, v));
-      };
-      Eigen::Vector3d normal = (point(x + radius, y) - point(x - radius, y))
-                                   .cross(point(x, y + radius) - point(x, y - radius));
-      const double length = normal.norm();
-      if (!(length > 0) || std::abs(normal.dot(up)) < min_cos * length) out = 0.0f;
-    }
-  }
-}
-
 double AngleDeg(const Eigen::Matrix3d& rotation) {
   return VectorFromRotation(rotation).norm() * 180.0 / M_PI;
 }
@@ -94,7 +63,11 @@ bool RigCalibrationOptions::IsValid(std::string* error) const {
     *error = "icp_frames must be >= 0";
     return false;
   }
-  return joints.IsValid(error) && source_cloud.IsValid(error) && target_cloud.IsValid(error) &&
+  if (floor_frames < 1 || min_floor_points < 3) {
+    *error = "floor_frames must be >= 1 and min_floor_points >= 3";
+    return false;
+  }
+  return joints.IsValid(error) && feet.IsValid(error) && floor.IsValid(error) && source_cloud.IsValid(error) && target_cloud.IsValid(error) &&
          icp.IsValid(error) && world.IsValid(error);
 }
 
@@ -123,8 +96,23 @@ std::string RigCalibrationReport::Text() const {
     }
   }
   if (world_frame_index >= 0) {
-    text << "world frame: floor and hips of frame " << world_frame_index << "\n";
+    switch (floor_source) {
+      case WorldFloorSource::kReferenceFrame:
+        text << "world frame: floor and hips of frame " << world_frame_index << " ("
+             << floor_inliers << " of " << floor_points << " up-facing points on the floor)\n";
+        break;
+      case WorldFloorSource::kAllCameras:
+        text << "world frame: floor of every camera's up-facing points over several frames ("
+             << floor_inliers << " of " << floor_points << " on the floor), hips of frame "
+             << world_frame_index << "\n";
+        break;
+      case WorldFloorSource::kFeet:
+        text << "world frame: floor from the person's trunk and ankles, hips of frame "
+             << world_frame_index << "\n";
+        break;
+    }
   }
+  for (const std::string& weak : weak_stages) text << "weak stage: " << weak << "\n";
   return text.str();
 }
 
@@ -216,7 +204,12 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     camera_report.icp_accepted = camera_report.icp.converged &&
                                  AngleDeg(change.linear()) <= options.max_icp_change_deg &&
                                  change.translation().norm() <= options.max_icp_change_m;
-    if (!camera_report.icp_accepted) estimate = camera_report.reference_from_camera_skeleton;
+    if (!camera_report.icp_accepted) {
+      estimate = camera_report.reference_from_camera_skeleton;
+      report->weak_stages.push_back(input.cameras[c].camera.name + ": ICP stage: " +
+                                    (camera_report.icp.converged ? "moved too far" : "did not converge") +
+                                    ", not used; the skeleton estimate stands");
+    }
     camera_report.reference_from_camera = estimate;
     reference_from_camera[c] = estimate;
   }
@@ -232,14 +225,74 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
   const int frame = ref_track.frames[0];
   FloatImage depth;
   MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, ref, frame, &depth));
-  KeepUpFacing(input.cameras[ref].camera.intrinsics, options.floor, 3, &depth);
+  const CameraIntrinsics& ref_intrinsics = input.cameras[ref].camera.intrinsics;
+  std::vector<Eigen::Vector3d> points;
+  AppendUpFacingPoints(depth, ref_intrinsics, options.floor, Eigen::Isometry3d::Identity(),
+                       &points);
+  Plane floor;
+  Status status = FitFloorToPoints(points, options.floor, 3, &floor, &report->floor_inliers);
+  report->floor_points = static_cast<int>(points.size());
+  if (!status.ok()) {
+    // Fallback 1: every camera's up-facing pixels over several frames, in the reference frame.
+    const std::string first_try = status.message();
+    std::vector<int> spread;
+    for (const SequenceFrame& sequence_frame : reader.frames(ref)) {
+      if (sequence_frame.index < options.begin_frame ||
+          (options.end_frame >= 0 && sequence_frame.index >= options.end_frame)) {
+        continue;
+      }
+      spread.push_back(sequence_frame.index);
+    }
+    const int count = std::min<int>(options.floor_frames, static_cast<int>(spread.size()));
+    points.clear();
+    for (int k = 0; k < count; ++k) {
+      const int index =
+          spread[count > 1 ? static_cast<size_t>(k) * (spread.size() - 1) / (count - 1) : 0];
+      for (int c = 0; c < num_cameras; ++c) {
+        if (reader.FindFrame(c, index) < 0) continue;
+        MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, c, index, &depth));
+        // Each camera's own image up (upright cameras) picks its up-facing pixels.
+        AppendUpFacingPoints(depth, input.cameras[c].camera.intrinsics, options.floor,
+                             reference_from_camera[c], &points);
+      }
+    }
+    report->floor_points = static_cast<int>(points.size());
+    status = FitFloorToPoints(points, options.floor, options.min_floor_points, &floor,
+                              &report->floor_inliers);
+    if (status.ok()) {
+      report->floor_source = WorldFloorSource::kAllCameras;
+      report->weak_stages.push_back(
+          "world frame: too little floor in " + ref_name + "'s frame " + std::to_string(frame) +
+          " (" + first_try + "); the floor is fitted to every camera's up-facing points over " +
+          std::to_string(count) + " frames through the pairwise calibration");
+    } else if (options.floor_from_feet) {
+      // Fallback 2: the person's trunk and feet; gravity from the person, not the depth.
+      const std::string second_try = status.message();
+      status = FloorFromFeet(ref_track, options.feet, &floor);
+      if (!status.ok()) {
+        return status.WithContext("camera " + ref_name + ": world frame: no floor in the views (" +
+                                  second_try + ")");
+      }
+      report->floor_source = WorldFloorSource::kFeet;
+      report->floor_inliers = 0;
+      report->weak_stages.push_back(
+          "world frame: no floor in any camera's view (" + second_try +
+          "); up from the person's trunk, the floor from the ankles: expect degrees of tilt");
+    } else {
+      return status.WithContext("camera " + ref_name + ": world frame (every camera, " +
+                                std::to_string(count) + " frames)");
+    }
+  }
   std::vector<Eigen::Isometry3d> world_from_camera;
-  Status status = WorldFromCameras(depth, input.cameras[ref].camera.intrinsics, options.floor,
-                                   ref_track.positions[0][left], ref_track.positions[0][right],
-                                   reference_from_camera, options.world, &world_from_camera);
+  Eigen::Isometry3d world_from_reference;
+  status = WorldFromReference(floor, ref_track.positions[0][left], ref_track.positions[0][right],
+                              options.world, &world_from_reference);
   if (!status.ok()) {
     return status.WithContext("camera " + ref_name + ": world frame (frame " +
                               std::to_string(frame) + ")");
+  }
+  for (const Eigen::Isometry3d& transform : reference_from_camera) {
+    world_from_camera.push_back(world_from_reference * transform);
   }
   report->world_frame_index = frame;
   *rig = input;

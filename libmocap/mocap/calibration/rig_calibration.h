@@ -44,6 +44,17 @@ struct RigCalibrationOptions {
   double max_icp_change_m = 0.15;
   // Fitted to the reference's up-facing pixels only; inliers within 1.5 cm, 1000 hypotheses.
   FloorFitOptions floor;
+  // Fallbacks when the reference's first frame shows too little floor (a low camera sees it only
+  // far away, at grazing angles; docs/calibration.md, "Fallbacks"), each reported as a weak
+  // stage: (1) the up-facing pixels of every camera over floor_frames frames spread over the
+  // range, moved into the reference frame by the stages before, fitted together, needing
+  // floor.min_inlier_fraction of those points and at least min_floor_points; (2) with
+  // floor_from_feet, the floor from the person's trunk and ankles in the reference's joints
+  // (FloorFromFeet; no gravity from the depth at all).
+  int floor_frames = 6;
+  int min_floor_points = 150;
+  bool floor_from_feet = true;
+  FeetFloorOptions feet;
   WorldFrameOptions world;
 
   RigCalibrationOptions();
@@ -64,9 +75,21 @@ struct CameraCalibrationReport {
   Eigen::Isometry3d reference_from_camera = Eigen::Isometry3d::Identity();  // the result
 };
 
+enum class WorldFloorSource {
+  kReferenceFrame,  // the reference's up-facing pixels of the first frame (the normal case)
+  kAllCameras,      // fallback 1: every camera's up-facing pixels over several frames
+  kFeet,            // fallback 2: the person's trunk and ankles (no gravity from the depth)
+};
+
 struct RigCalibrationReport {
   std::vector<CameraCalibrationReport> cameras;  // rig order
   int world_frame_index = -1;  // the frame whose floor and hips fixed the world
+  WorldFloorSource floor_source = WorldFloorSource::kReferenceFrame;
+  int floor_inliers = 0;  // points on the floor found (not for kFeet)
+  int floor_points = 0;   // up-facing points it was fitted to
+  // One line per stage that fell back or whose result was not used ("world frame: ...",
+  // "cam1: ICP stage: ..."); empty when every stage did its normal work.
+  std::vector<std::string> weak_stages;
   // Several lines: per camera the frames used and residuals of each stage.
   std::string Text() const;
 };

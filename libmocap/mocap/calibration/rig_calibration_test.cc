@@ -12,6 +12,7 @@
 #include "mocap/body/builtin_motions.h"
 #include "mocap/body/template_body.h"
 #include "mocap/core/rotation.h"
+#include "mocap/io/rig_io.h"
 #include "mocap/io/sequence.h"
 #include "mocap/synth/simulator.h"
 #include "mocap/testing/testing.h"
@@ -174,6 +175,121 @@ TEST_F(RigCalibrationTest, BadInputGivesAClearError) {
   RigCalibrationOptions no_camera;
   no_camera.reference = 5;
   EXPECT_FALSE(CalibrateRig(reader, joints, no_camera, &rig, &report).ok());
+}
+
+// Issue 12 (a): two cameras facing each other 0.6 m above the floor, looking slightly up at the
+// person: the reference's first frame shows the floor only far away and at grazing angles, too
+// little for the floor fit (mocap-calibrate used to stop with "no up-facing plane with enough
+// support"). The calibration must fall back (every camera's up-facing points over several frames,
+// else the person's feet), say so as a weak stage, and still give the world's up and heights.
+TEST(RigCalibrationFallbackTest, LowOppositeCamerasFallBackForTheFloor) {
+  TemplateBodyOptions body_options;
+  body_options.target_vertices = 6000;
+  BodyModel body;
+  ASSERT_TRUE(MakeTemplateBody(BodyShape(), body_options, &body).ok());
+  Motion motion;
+  ASSERT_TRUE(MakeBuiltinMotion("swing", body.skeleton, &motion).ok());
+  CameraRig truth = TwoKinectRig();
+  for (int c = 0; c < 2; ++c) {
+    truth.cameras[c].camera.world_from_camera =
+        MakeLookAtCamera(Eigen::Vector3d(c == 0 ? -2.6 : 2.6, 0.6, 0.0), {0, 1.0, 0});
+  }
+  SimulatorOptions sim;
+  sim.frames = 60;
+  sim.write_color = false;
+  const std::string dir = testing::MakeTempDir("rig_calibration_low") + "/seq";
+  Status status = SimulateSequence(body, motion, truth, sim, dir);
+  ASSERT_TRUE(status.ok()) << status.message();
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(dir).ok());
+
+  // Per-camera joints as a tracker would give them (noise, pulled towards the camera).
+  JointTrack joints;
+  ASSERT_TRUE(reader.ReadTruth(&joints).ok());
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.015);
+  std::vector<JointTrack> tracks;
+  for (const RigCamera& camera : truth.cameras) {
+    JointTrack track;
+    track.joint_names = joints.joint_names;
+    for (int f = 0; f < joints.num_frames(); ++f) {
+      std::vector<Eigen::Vector3d> seen;
+      for (const Eigen::Vector3d& p : joints.positions[f]) {
+        Eigen::Vector3d q = camera.camera.camera_from_world() * p;
+        q -= 0.03 * q.normalized();
+        seen.push_back(q + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+      }
+      track.AddFrame(joints.frames[f], joints.times[f], seen);
+    }
+    tracks.push_back(track);
+  }
+
+  // The first frame alone holds too little floor: the plain fit fails as before.
+  FloatImage depth;
+  {
+    DepthImage depth_mm;
+    ASSERT_TRUE(reader.ReadDepth(0, joints.frames[0], &depth_mm).ok());
+    depth.Resize(depth_mm.width(), depth_mm.height());
+    for (size_t i = 0; i < depth_mm.size(); ++i) depth.data()[i] = 0.001f * depth_mm.data()[i];
+  }
+  const RigCalibrationOptions options;
+  std::vector<Eigen::Vector3d> points;
+  AppendUpFacingPoints(depth, truth.cameras[0].camera.intrinsics, options.floor,
+                       Eigen::Isometry3d::Identity(), &points);
+  Plane plane;
+  const bool first_frame_ok = FitFloorToPoints(points, options.floor, 3, &plane).ok();
+
+  CameraRig rig;
+  RigCalibrationReport report;
+  status = CalibrateRig(reader, tracks, options, &rig, &report);
+  ASSERT_TRUE(status.ok()) << status.message();
+  std::printf("%s", report.Text().c_str());
+  if (!first_frame_ok) {
+    EXPECT_NE(report.floor_source, WorldFloorSource::kReferenceFrame);
+    ASSERT_FALSE(report.weak_stages.empty());
+    EXPECT_NE(report.Text().find("weak stage: world frame"), std::string::npos) << report.Text();
+  } else {
+    std::printf("note: the first frame's floor was enough here\n");
+  }
+  // The world's up and the cameras' heights: within 1 degree and 3 cm from the depth fallback,
+  // 6 degrees and 15 cm from the feet.
+  const bool feet = report.floor_source == WorldFloorSource::kFeet;
+  for (int c = 0; c < 2; ++c) {
+    const Eigen::Vector3d up = rig.cameras[c].camera.world_from_camera.linear().row(1);
+    const Eigen::Vector3d true_up = truth.cameras[c].camera.world_from_camera.linear().row(1);
+    const double up_error = std::acos(std::min(1.0, up.dot(true_up))) * 180 / M_PI;
+    const double height_error = rig.cameras[c].camera.world_from_camera.translation().y() -
+                                truth.cameras[c].camera.world_from_camera.translation().y();
+    std::printf("camera %d: up %.3f deg off, height %.1f mm off\n", c, up_error,
+                1000 * height_error);
+    EXPECT_LT(up_error, feet ? 6.0 : 1.0) << c;
+    EXPECT_LT(std::abs(height_error), feet ? 0.15 : 0.03) << c;
+  }
+}
+
+// The floor from the person alone: an upright trunk and the ankles 8 cm above the floor.
+TEST(FloorFromFeetTest, UpFromTheTrunkFloorBelowTheAnkles) {
+  const Eigen::Isometry3d camera_from_world =
+      MakeLookAtCamera(Eigen::Vector3d(2.0, 0.6, 1.0), {0, 1.0, 0}).inverse();
+  JointTrack track;
+  track.joint_names = {"neck", "left_hip", "right_hip", "left_ankle", "right_ankle"};
+  for (int f = 0; f < 20; ++f) {
+    const double x = 0.02 * f, lift = (f % 4 == 0) ? 0.2 : 0.0;  // one foot raised now and then
+    track.AddFrame(f, f / 30.0,
+                   {camera_from_world * Eigen::Vector3d(x, 1.45, 0.0),
+                    camera_from_world * Eigen::Vector3d(x + 0.1, 0.95, 0.0),
+                    camera_from_world * Eigen::Vector3d(x - 0.1, 0.95, 0.0),
+                    camera_from_world * Eigen::Vector3d(x + 0.1, 0.08 + lift, 0.0),
+                    camera_from_world * Eigen::Vector3d(x - 0.1, 0.08, 0.0)});
+  }
+  Plane floor;
+  ASSERT_TRUE(FloorFromFeet(track, FeetFloorOptions(), &floor).ok());
+  const Plane truth = FloorPlaneFromExtrinsics(camera_from_world.inverse());
+  EXPECT_LT((floor - truth).norm(), 1e-9) << floor.transpose() << " vs " << truth.transpose();
+  track.positions.resize(3);
+  track.frames.resize(3);
+  track.times.resize(3);
+  EXPECT_FALSE(FloorFromFeet(track, FeetFloorOptions(), &floor).ok());  // too few frames
 }
 
 }  // namespace

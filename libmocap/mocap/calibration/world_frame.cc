@@ -1,7 +1,11 @@
 #include "mocap/calibration/world_frame.h"
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <sstream>
+
+#include <Eigen/Eigenvalues>
 
 #include <glog/logging.h>
 
@@ -89,6 +93,183 @@ Status WorldFromCameras(const FloatImage& reference_depth_m,
   for (const Eigen::Isometry3d& transform : reference_from_camera) {
     world_from_camera->push_back(world_from_reference * transform);
   }
+  return Status::Ok();
+}
+
+void KeepUpFacing(const CameraIntrinsics& intrinsics, const FloorFitOptions& floor, int radius,
+                  FloatImage* depth) {
+  const FloatImage input = *depth;
+  const double min_cos = std::cos(floor.max_tilt_deg * M_PI / 180.0);
+  const Eigen::Vector3d up = floor.up_in_camera.normalized();
+  const int width = input.width(), height = input.height();
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      float& out = (*depth)(x, y);
+      if (!(input(x, y) > 0.0f)) continue;
+      if (x < radius || y < radius || x + radius >= width || y + radius >= height ||
+          !(input(x - radius, y) > 0.0f) || !(input(x + radius, y) > 0.0f) ||
+          !(input(x, y - radius) > 0.0f) || !(input(x, y + radius) > 0.0f)) {
+        out = 0.0f;
+        continue;
+      }
+      auto point = [&](int u, int v) {
+        return intrinsics.Unproject(Eigen::Vector2d(u, v), input(u, v));
+      };
+      Eigen::Vector3d normal = (point(x + radius, y) - point(x - radius, y))
+                                   .cross(point(x, y + radius) - point(x, y - radius));
+      const double length = normal.norm();
+      if (!(length > 0) || std::abs(normal.dot(up)) < min_cos * length) out = 0.0f;
+    }
+  }
+}
+
+void AppendUpFacingPoints(const FloatImage& depth_m, const CameraIntrinsics& intrinsics,
+                          const FloorFitOptions& floor, const Eigen::Isometry3d& to_from_camera,
+                          std::vector<Eigen::Vector3d>* points) {
+  FloatImage up_facing = depth_m;
+  KeepUpFacing(intrinsics, floor, 3, &up_facing);
+  for (int y = 0; y < up_facing.height(); y += floor.stride) {
+    for (int x = 0; x < up_facing.width(); x += floor.stride) {
+      const float z = up_facing(x, y);
+      if (z > 0.0f && std::isfinite(z)) {
+        points->push_back(to_from_camera * intrinsics.Unproject(Eigen::Vector2d(x, y), z));
+      }
+    }
+  }
+}
+
+namespace {
+
+int CountInliers(const std::vector<Eigen::Vector3d>& points, const Plane& plane, double distance) {
+  int count = 0;
+  for (const Eigen::Vector3d& p : points) count += std::abs(SignedDistance(plane, p)) < distance;
+  return count;
+}
+
+// Least squares on the inliers of `plane`: their centroid and smallest principal axis.
+Plane RefinePlane(const std::vector<Eigen::Vector3d>& points, const Plane& plane,
+                  double distance) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const Eigen::Vector3d& p : points) {
+    if (std::abs(SignedDistance(plane, p)) >= distance) continue;
+    centroid += p;
+    ++n;
+  }
+  if (n < 3) return plane;
+  centroid /= n;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points) {
+    if (std::abs(SignedDistance(plane, p)) >= distance) continue;
+    scatter += (p - centroid) * (p - centroid).transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);
+  Eigen::Vector3d normal = solver.eigenvectors().col(0);
+  if (normal.dot(plane.head<3>()) < 0) normal = -normal;
+  Plane refined;
+  refined << normal, -normal.dot(centroid);
+  return refined;
+}
+
+}  // namespace
+
+Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorFitOptions& floor,
+                        int min_points, Plane* plane, int* num_inliers) {
+  CHECK(plane != nullptr);
+  std::string error;
+  if (!floor.IsValid(&error)) return Status::Error(error);
+  if (points.size() < 3) return Status::Error("floor fit: fewer than 3 up-facing points");
+  const Eigen::Vector3d up = floor.up_in_camera.normalized();
+  const double min_cos = std::cos(floor.max_tilt_deg * M_PI / 180.0);
+  std::mt19937 rng(floor.seed);
+  std::uniform_int_distribution<size_t> pick(0, points.size() - 1);
+  Plane best = Plane::Zero();
+  int best_count = 0;
+  for (int it = 0; it < floor.iterations; ++it) {
+    const Eigen::Vector3d& a = points[pick(rng)];
+    Eigen::Vector3d normal = (points[pick(rng)] - a).cross(points[pick(rng)] - a);
+    const double norm = normal.norm();
+    if (norm < 1e-9) continue;
+    normal /= norm;
+    if (normal.dot(up) < 0) normal = -normal;
+    if (normal.dot(up) < min_cos) continue;
+    Plane candidate;
+    candidate << normal, -normal.dot(a);
+    if (candidate(3) <= 0.0) continue;  // the origin (a camera) must be above its floor
+    const int count = CountInliers(points, candidate, floor.inlier_distance_m);
+    if (count > best_count) {
+      best_count = count;
+      best = candidate;
+    }
+  }
+  const int min_count = std::max(
+      {3, min_points,
+       static_cast<int>(std::ceil(floor.min_inlier_fraction * static_cast<double>(points.size())))});
+  if (best_count < min_count) {
+    return Status::Error("floor fit: no up-facing plane with enough support (best " +
+                         std::to_string(best_count) + " of " + std::to_string(points.size()) +
+                         " up-facing points, need " + std::to_string(min_count) + ")");
+  }
+  for (int round = 0; round < 2; ++round) best = RefinePlane(points, best, floor.inlier_distance_m);
+  *plane = best;
+  if (num_inliers != nullptr) *num_inliers = CountInliers(points, best, floor.inlier_distance_m);
+  return Status::Ok();
+}
+
+bool FeetFloorOptions::IsValid(std::string* error) const {
+  if (!(ankle_height_m >= 0.0 && ankle_height_m < 0.5)) {
+    *error = "ankle_height_m must be in [0, 0.5)";
+  } else if (min_frames < 1) {
+    *error = "min_frames must be >= 1";
+  } else {
+    return true;
+  }
+  return false;
+}
+
+Status FloorFromFeet(const JointTrack& joints, const FeetFloorOptions& options, Plane* plane) {
+  CHECK(plane != nullptr);
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("floor from the feet: " + error);
+  const int neck = joints.JointIndex("neck");
+  const int left_hip = joints.JointIndex("left_hip"), right_hip = joints.JointIndex("right_hip");
+  const int left_ankle = joints.JointIndex("left_ankle");
+  const int right_ankle = joints.JointIndex("right_ankle");
+  if (neck < 0 || left_hip < 0 || right_hip < 0 || left_ankle < 0 || right_ankle < 0) {
+    return Status::Error("floor from the feet: the joints need neck, left_/right_hip and ankle");
+  }
+  Eigen::Vector3d trunk_sum = Eigen::Vector3d::Zero();
+  std::vector<int> used;
+  for (int k = 0; k < joints.num_frames(); ++k) {
+    const std::vector<Eigen::Vector3d>& p = joints.positions[k];
+    if (!p[neck].allFinite() || !p[left_hip].allFinite() || !p[right_hip].allFinite() ||
+        !p[left_ankle].allFinite() || !p[right_ankle].allFinite()) {
+      continue;
+    }
+    const Eigen::Vector3d trunk = p[neck] - 0.5 * (p[left_hip] + p[right_hip]);
+    if (!(trunk.norm() > 0.1)) continue;
+    trunk_sum += trunk.normalized();
+    used.push_back(k);
+  }
+  if (static_cast<int>(used.size()) < options.min_frames) {
+    return Status::Error("floor from the feet: " + std::to_string(used.size()) +
+                         " frames with neck, hips and ankles, need " +
+                         std::to_string(options.min_frames));
+  }
+  const Eigen::Vector3d up = trunk_sum.normalized();
+  std::vector<double> lower_ankle;
+  for (const int k : used) {
+    const std::vector<Eigen::Vector3d>& p = joints.positions[k];
+    lower_ankle.push_back(std::min(up.dot(p[left_ankle]), up.dot(p[right_ankle])));
+  }
+  std::nth_element(lower_ankle.begin(), lower_ankle.begin() + lower_ankle.size() / 2,
+                   lower_ankle.end());
+  const double floor_along_up = lower_ankle[lower_ankle.size() / 2] - options.ankle_height_m;
+  // up . p + d = 0 on the floor; the camera (origin) must be above it: d > 0.
+  if (!(floor_along_up < 0.0)) {
+    return Status::Error("floor from the feet: the camera would be below the feet");
+  }
+  *plane << up, -floor_along_up;
   return Status::Ok();
 }
 

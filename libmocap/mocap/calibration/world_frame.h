@@ -13,6 +13,7 @@
 #include "mocap/core/camera.h"
 #include "mocap/core/image.h"
 #include "mocap/core/status.h"
+#include "mocap/io/motion_csv.h"
 #include "mocap/preprocess/floor_plane.h"
 
 namespace mocap {
@@ -54,5 +55,42 @@ Status WorldFromCameras(const FloatImage& reference_depth_m,
                         const std::vector<Eigen::Isometry3d>& reference_from_camera,
                         const WorldFrameOptions& options,
                         std::vector<Eigen::Isometry3d>* world_from_camera);
+
+// Keeps only the pixels of a depth image (metres, 0 = none) whose surface normal (differences at
+// +-radius pixels) is within floor.max_tilt_deg of floor.up_in_camera (either sign); the others
+// become 0. The floor is a few per cent of a Kinect's view, too few for RANSAC over everything;
+// among the up-facing pixels it is the majority.
+void KeepUpFacing(const CameraIntrinsics& intrinsics, const FloorFitOptions& floor, int radius,
+                  FloatImage* depth);
+
+// The up-facing pixels of a depth image (KeepUpFacing, then every floor.stride-th pixel) as
+// points in the frame `to_from_camera` maps the camera into, appended to *points.
+void AppendUpFacingPoints(const FloatImage& depth_m, const CameraIntrinsics& intrinsics,
+                          const FloorFitOptions& floor, const Eigen::Isometry3d& to_from_camera,
+                          std::vector<Eigen::Vector3d>* points);
+
+// RANSAC floor (as FitFloorPlane: floor.iterations three-point planes within floor.max_tilt_deg
+// of floor.up_in_camera, inliers within floor.inlier_distance_m, the origin above it, refined by
+// least squares) fitted to points of any number of views in one frame. The floor needs
+// floor.min_inlier_fraction of the points and at least min_points. Errors say the best support.
+Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorFitOptions& floor,
+                        int min_points, Plane* plane, int* num_inliers = nullptr);
+
+struct FeetFloorOptions {
+  // Height of the ankle joint above the sole when standing (the template body's is ~8 cm).
+  double ankle_height_m = 0.08;
+  // Frames with the neck, both hips and both ankles needed.
+  int min_frames = 10;
+
+  bool IsValid(std::string* error) const;
+};
+
+// A gravity-free floor from the person alone, for a rig whose cameras see too little floor: up is
+// the mean direction from the hips' midpoint to the neck over the frames (a standing person's
+// trunk: within a few degrees of vertical, worse for a person who bends), the floor lies
+// ankle_height_m below the median over the frames of the lower ankle along that up. `joints` in
+// one camera's frame; the plane in the same frame, normal up. Errors: missing joints, too few
+// frames, a camera below the floor so found.
+Status FloorFromFeet(const JointTrack& joints, const FeetFloorOptions& options, Plane* plane);
 
 }  // namespace mocap
