@@ -63,8 +63,8 @@ bool RigCalibrationOptions::IsValid(std::string* error) const {
     *error = "icp_frames must be >= 0";
     return false;
   }
-  if (floor_frames < 1 || min_floor_points < 3) {
-    *error = "floor_frames must be >= 1 and min_floor_points >= 3";
+  if (floor_frames < 1 || min_floor_points < 3 || !(min_floor_spread_m >= 0.0)) {
+    *error = "floor_frames must be >= 1, min_floor_points >= 3, min_floor_spread_m >= 0";
     return false;
   }
   return joints.IsValid(error) && feet.IsValid(error) && floor.IsValid(error) && source_cloud.IsValid(error) && target_cloud.IsValid(error) &&
@@ -107,7 +107,7 @@ std::string RigCalibrationReport::Text() const {
              << world_frame_index << "\n";
         break;
       case WorldFloorSource::kFeet:
-        text << "world frame: floor from the person's trunk and ankles, hips of frame "
+        text << "world frame: floor from the person's feet and trunk, hips of frame "
              << world_frame_index << "\n";
         break;
     }
@@ -162,6 +162,23 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     Eigen::Isometry3d estimate;
     status = AbsoluteOrientationFromJoints(source, target, {}, options.joints, &estimate,
                                            &camera_report.skeleton);
+    if (!status.ok() && status.message().find("no consensus") != std::string::npos) {
+      // One camera's skeletons were often wrong (a near camera that sees the feet or the head
+      // only part of the time re-detects the person again and again): the frames it tracked
+      // well still agree, fewer of them. Half the share of inliers and 1.5 times the threshold,
+      // reported as a weak stage; ICP and the refinement by tracking refine it.
+      const std::string first_try = status.message();
+      JointOrientationOptions loose = options.joints;
+      loose.ransac.min_inlier_fraction *= 0.5;
+      loose.ransac.inlier_threshold_m *= 1.5;
+      status = AbsoluteOrientationFromJoints(source, target, {}, loose, &estimate,
+                                             &camera_report.skeleton);
+      if (status.ok()) {
+        report->weak_stages.push_back(input.cameras[c].camera.name + ": skeleton stage: " +
+                                      first_try + "; refitted with looser consensus (" +
+                                      camera_report.skeleton.BriefReport() + ")");
+      }
+    }
     if (!status.ok()) return status.WithContext(where + "skeleton stage");
     camera_report.reference_from_camera_skeleton = estimate;
     camera_report.reference_from_camera = estimate;
@@ -198,7 +215,14 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     }
     camera_report.icp_frames = count;
     status = AlignPointToPlane(frames, options.icp, &estimate, &camera_report.icp);
-    if (!status.ok()) return status.WithContext(where + "ICP stage");
+    if (!status.ok()) {
+      // Cameras far apart share too little of the scene (opposite, low cameras see little but
+      // the person): a weak stage, not a failed calibration; the skeleton estimate stands.
+      camera_report.icp_accepted = false;
+      report->weak_stages.push_back(input.cameras[c].camera.name + ": ICP stage: " +
+                                    status.message() + "; not used, the skeleton estimate stands");
+      continue;
+    }
     const Eigen::Isometry3d change =
         camera_report.reference_from_camera_skeleton.inverse() * estimate;
     camera_report.icp_accepted = camera_report.icp.converged &&
@@ -230,7 +254,11 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
   AppendUpFacingPoints(depth, ref_intrinsics, options.floor, Eigen::Isometry3d::Identity(),
                        &points);
   Plane floor;
-  Status status = FitFloorToPoints(points, options.floor, 3, &floor, &report->floor_inliers);
+  // At least min_floor_points on the floor, not just a share of the up-facing points: a low
+  // camera may see a few dozen up-facing points only (the person's shoulders, the far floor's
+  // depth steps), and a plane through a dozen of them was seen 34 degrees off.
+  Status status = FitFloorToPoints(points, options.floor, options.min_floor_points, &floor,
+                                   &report->floor_inliers, options.min_floor_spread_m);
   report->floor_points = static_cast<int>(points.size());
   if (!status.ok()) {
     // Fallback 1: every camera's up-facing pixels over several frames, in the reference frame.
@@ -258,7 +286,7 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     }
     report->floor_points = static_cast<int>(points.size());
     status = FitFloorToPoints(points, options.floor, options.min_floor_points, &floor,
-                              &report->floor_inliers);
+                              &report->floor_inliers, options.min_floor_spread_m);
     if (status.ok()) {
       report->floor_source = WorldFloorSource::kAllCameras;
       report->weak_stages.push_back(
@@ -277,7 +305,7 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
       report->floor_inliers = 0;
       report->weak_stages.push_back(
           "world frame: no floor in any camera's view (" + second_try +
-          "); up from the person's trunk, the floor from the ankles: expect degrees of tilt");
+          "); up from the feet to the trunk, the floor below the ankles: expect degrees of tilt");
     } else {
       return status.WithContext("camera " + ref_name + ": world frame (every camera, " +
                                 std::to_string(count) + " frames)");

@@ -48,11 +48,14 @@ struct RigCalibrationOptions {
   // far away, at grazing angles; docs/calibration.md, "Fallbacks"), each reported as a weak
   // stage: (1) the up-facing pixels of every camera over floor_frames frames spread over the
   // range, moved into the reference frame by the stages before, fitted together, needing
-  // floor.min_inlier_fraction of those points and at least min_floor_points; (2) with
+  // floor.min_inlier_fraction of those points and at least min_floor_points (the first frame's
+  // fit needs as many); (2) with
   // floor_from_feet, the floor from the person's trunk and ankles in the reference's joints
   // (FloorFromFeet; no gravity from the depth at all).
   int floor_frames = 6;
-  int min_floor_points = 150;
+  int min_floor_points = 100;
+  // Every floor fit's inliers must spread this far (standard deviation) both ways along it.
+  double min_floor_spread_m = 0.2;
   bool floor_from_feet = true;
   FeetFloorOptions feet;
   WorldFrameOptions world;

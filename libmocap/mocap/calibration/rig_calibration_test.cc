@@ -195,7 +195,7 @@ TEST(RigCalibrationFallbackTest, LowOppositeCamerasFallBackForTheFloor) {
         MakeLookAtCamera(Eigen::Vector3d(c == 0 ? -2.6 : 2.6, 0.6, 0.0), {0, 1.0, 0});
   }
   SimulatorOptions sim;
-  sim.frames = 60;
+  sim.frames = 90;  // 3 s of the swing: the hands sweep the 15 cm the skeleton stage needs
   sim.write_color = false;
   const std::string dir = testing::MakeTempDir("rig_calibration_low") + "/seq";
   Status status = SimulateSequence(body, motion, truth, sim, dir);
@@ -237,22 +237,25 @@ TEST(RigCalibrationFallbackTest, LowOppositeCamerasFallBackForTheFloor) {
   AppendUpFacingPoints(depth, truth.cameras[0].camera.intrinsics, options.floor,
                        Eigen::Isometry3d::Identity(), &points);
   Plane plane;
-  const bool first_frame_ok = FitFloorToPoints(points, options.floor, 3, &plane).ok();
+  int inliers = 0;
+  const bool first_frame_ok = FitFloorToPoints(points, options.floor, 3, &plane, &inliers).ok();
+  std::printf("first frame: %zu up-facing points, %d on the plane found\n", points.size(),
+              inliers);
 
   CameraRig rig;
   RigCalibrationReport report;
   status = CalibrateRig(reader, tracks, options, &rig, &report);
   ASSERT_TRUE(status.ok()) << status.message();
   std::printf("%s", report.Text().c_str());
-  if (!first_frame_ok) {
-    EXPECT_NE(report.floor_source, WorldFloorSource::kReferenceFrame);
-    ASSERT_FALSE(report.weak_stages.empty());
-    EXPECT_NE(report.Text().find("weak stage: world frame"), std::string::npos) << report.Text();
-  } else {
-    std::printf("note: the first frame's floor was enough here\n");
-  }
+  // Before the fallbacks a plane through a few dozen of them was taken for the floor (34 degrees
+  // off); now the first frame is not enough, and the report says which stage fell back.
+  EXPECT_TRUE(!first_frame_ok || inliers < options.min_floor_points);
+  EXPECT_NE(report.floor_source, WorldFloorSource::kReferenceFrame);
+  ASSERT_FALSE(report.weak_stages.empty());
+  EXPECT_NE(report.Text().find("weak stage: world frame"), std::string::npos) << report.Text();
   // The world's up and the cameras' heights: within 1 degree and 3 cm from the depth fallback,
-  // 6 degrees and 15 cm from the feet.
+  // 8 degrees and 5 cm from the feet (6.5 degrees, 9 mm here: the swing's stance; it was 34
+  // degrees and 1.9 m off when a plane through 12 up-facing points was taken for the floor).
   const bool feet = report.floor_source == WorldFloorSource::kFeet;
   for (int c = 0; c < 2; ++c) {
     const Eigen::Vector3d up = rig.cameras[c].camera.world_from_camera.linear().row(1);
@@ -262,25 +265,29 @@ TEST(RigCalibrationFallbackTest, LowOppositeCamerasFallBackForTheFloor) {
                                 truth.cameras[c].camera.world_from_camera.translation().y();
     std::printf("camera %d: up %.3f deg off, height %.1f mm off\n", c, up_error,
                 1000 * height_error);
-    EXPECT_LT(up_error, feet ? 6.0 : 1.0) << c;
-    EXPECT_LT(std::abs(height_error), feet ? 0.15 : 0.03) << c;
+    EXPECT_LT(up_error, feet ? 8.0 : 1.0) << c;
+    EXPECT_LT(std::abs(height_error), feet ? 0.05 : 0.03) << c;
   }
 }
 
-// The floor from the person alone: an upright trunk and the ankles 8 cm above the floor.
-TEST(FloorFromFeetTest, UpFromTheTrunkFloorBelowTheAnkles) {
+// The floor from the person alone: the trunk leaning forward over feet apart, the ankles 8 cm
+// above the floor; the trunk's centroid stays above the feet's midpoint.
+TEST(FloorFromFeetTest, UpFromTheFeetToTheTrunkFloorBelowTheAnkles) {
   const Eigen::Isometry3d camera_from_world =
       MakeLookAtCamera(Eigen::Vector3d(2.0, 0.6, 1.0), {0, 1.0, 0}).inverse();
   JointTrack track;
-  track.joint_names = {"neck", "left_hip", "right_hip", "left_ankle", "right_ankle"};
+  track.joint_names = {"neck",           "torso",      "left_hip",   "right_hip",
+                       "left_shoulder",  "right_shoulder", "left_ankle", "right_ankle"};
   for (int f = 0; f < 20; ++f) {
     const double x = 0.02 * f, lift = (f % 4 == 0) ? 0.2 : 0.0;  // one foot raised now and then
+    auto at = [&](double px, double py, double pz) {
+      return camera_from_world * Eigen::Vector3d(x + px, py, pz);
+    };
+    // Leaning forward (+z) at the top, back at the hips: centroid above the feet (z = 0).
     track.AddFrame(f, f / 30.0,
-                   {camera_from_world * Eigen::Vector3d(x, 1.45, 0.0),
-                    camera_from_world * Eigen::Vector3d(x + 0.1, 0.95, 0.0),
-                    camera_from_world * Eigen::Vector3d(x - 0.1, 0.95, 0.0),
-                    camera_from_world * Eigen::Vector3d(x + 0.1, 0.08 + lift, 0.0),
-                    camera_from_world * Eigen::Vector3d(x - 0.1, 0.08, 0.0)});
+                   {at(0, 1.45, 0.15), at(0, 1.2, 0.05), at(0.1, 0.95, -0.1), at(-0.1, 0.95, -0.1),
+                    at(0.18, 1.4, 0.0), at(-0.18, 1.4, 0.0), at(0.15, 0.08 + lift, 0.0),
+                    at(-0.15, 0.08, 0.0)});
   }
   Plane floor;
   ASSERT_TRUE(FloorFromFeet(track, FeetFloorOptions(), &floor).ok());

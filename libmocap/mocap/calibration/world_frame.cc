@@ -146,9 +146,11 @@ int CountInliers(const std::vector<Eigen::Vector3d>& points, const Plane& plane,
   return count;
 }
 
-// Least squares on the inliers of `plane`: their centroid and smallest principal axis.
-Plane RefinePlane(const std::vector<Eigen::Vector3d>& points, const Plane& plane,
-                  double distance) {
+// Least squares on the inliers of `plane`: their centroid and smallest principal axis. *spread
+// (if given) becomes the inliers' standard deviation along the plane's narrower direction.
+Plane RefinePlane(const std::vector<Eigen::Vector3d>& points, const Plane& plane, double distance,
+                  double* spread = nullptr) {
+  if (spread != nullptr) *spread = 0.0;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   int n = 0;
   for (const Eigen::Vector3d& p : points) {
@@ -166,6 +168,7 @@ Plane RefinePlane(const std::vector<Eigen::Vector3d>& points, const Plane& plane
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);
   Eigen::Vector3d normal = solver.eigenvectors().col(0);
   if (normal.dot(plane.head<3>()) < 0) normal = -normal;
+  if (spread != nullptr) *spread = std::sqrt(std::max(0.0, solver.eigenvalues()(1) / n));
   Plane refined;
   refined << normal, -normal.dot(centroid);
   return refined;
@@ -174,7 +177,7 @@ Plane RefinePlane(const std::vector<Eigen::Vector3d>& points, const Plane& plane
 }  // namespace
 
 Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorFitOptions& floor,
-                        int min_points, Plane* plane, int* num_inliers) {
+                        int min_points, Plane* plane, int* num_inliers, double min_spread_m) {
   CHECK(plane != nullptr);
   std::string error;
   if (!floor.IsValid(&error)) return Status::Error(error);
@@ -210,7 +213,16 @@ Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorF
                          std::to_string(best_count) + " of " + std::to_string(points.size()) +
                          " up-facing points, need " + std::to_string(min_count) + ")");
   }
-  for (int round = 0; round < 2; ++round) best = RefinePlane(points, best, floor.inlier_distance_m);
+  double spread = 0.0;
+  for (int round = 0; round < 2; ++round) {
+    best = RefinePlane(points, best, floor.inlier_distance_m, &spread);
+  }
+  if (spread < min_spread_m) {
+    std::ostringstream out;
+    out << "floor fit: the best up-facing plane (" << best_count << " of " << points.size()
+        << " points) spreads only " << spread << " m, need " << min_spread_m << " m";
+    return Status::Error(out.str());
+  }
   *plane = best;
   if (num_inliers != nullptr) *num_inliers = CountInliers(points, best, floor.inlier_distance_m);
   return Status::Ok();
@@ -231,32 +243,37 @@ Status FloorFromFeet(const JointTrack& joints, const FeetFloorOptions& options, 
   CHECK(plane != nullptr);
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("floor from the feet: " + error);
-  const int neck = joints.JointIndex("neck");
-  const int left_hip = joints.JointIndex("left_hip"), right_hip = joints.JointIndex("right_hip");
+  // The trunk's joints (most of the body's mass) and the ankles.
+  const std::vector<std::string> trunk_names = {"neck",          "torso",        "left_hip",
+                                                "right_hip",     "left_shoulder", "right_shoulder"};
+  std::vector<int> trunk;
+  for (const std::string& name : trunk_names) trunk.push_back(joints.JointIndex(name));
   const int left_ankle = joints.JointIndex("left_ankle");
   const int right_ankle = joints.JointIndex("right_ankle");
-  if (neck < 0 || left_hip < 0 || right_hip < 0 || left_ankle < 0 || right_ankle < 0) {
-    return Status::Error("floor from the feet: the joints need neck, left_/right_hip and ankle");
+  if (*std::min_element(trunk.begin(), trunk.end()) < 0 || left_ankle < 0 || right_ankle < 0) {
+    return Status::Error(
+        "floor from the feet: the joints need neck, torso, left_/right_ hip, shoulder and ankle");
   }
-  Eigen::Vector3d trunk_sum = Eigen::Vector3d::Zero();
+  // A person who keeps their balance holds the centre of mass above the feet, however the trunk
+  // leans (a batting stance leans ~20 degrees): up is the mean direction from the ankles'
+  // midpoint to the trunk's centroid.
+  Eigen::Vector3d up_sum = Eigen::Vector3d::Zero();
   std::vector<int> used;
   for (int k = 0; k < joints.num_frames(); ++k) {
     const std::vector<Eigen::Vector3d>& p = joints.positions[k];
-    if (!p[neck].allFinite() || !p[left_hip].allFinite() || !p[right_hip].allFinite() ||
-        !p[left_ankle].allFinite() || !p[right_ankle].allFinite()) {
-      continue;
-    }
-    const Eigen::Vector3d trunk = p[neck] - 0.5 * (p[left_hip] + p[right_hip]);
-    if (!(trunk.norm() > 0.1)) continue;
-    trunk_sum += trunk.normalized();
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const int j : trunk) centroid += p[j] / static_cast<double>(trunk.size());
+    const Eigen::Vector3d rise = centroid - 0.5 * (p[left_ankle] + p[right_ankle]);
+    if (!rise.allFinite() || !(rise.norm() > 0.3)) continue;
+    up_sum += rise.normalized();
     used.push_back(k);
   }
   if (static_cast<int>(used.size()) < options.min_frames) {
     return Status::Error("floor from the feet: " + std::to_string(used.size()) +
-                         " frames with neck, hips and ankles, need " +
+                         " frames with the trunk and both ankles, need " +
                          std::to_string(options.min_frames));
   }
-  const Eigen::Vector3d up = trunk_sum.normalized();
+  const Eigen::Vector3d up = up_sum.normalized();
   std::vector<double> lower_ankle;
   for (const int k : used) {
     const std::vector<Eigen::Vector3d>& p = joints.positions[k];

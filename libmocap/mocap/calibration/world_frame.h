@@ -72,9 +72,13 @@ void AppendUpFacingPoints(const FloatImage& depth_m, const CameraIntrinsics& int
 // RANSAC floor (as FitFloorPlane: floor.iterations three-point planes within floor.max_tilt_deg
 // of floor.up_in_camera, inliers within floor.inlier_distance_m, the origin above it, refined by
 // least squares) fitted to points of any number of views in one frame. The floor needs
-// floor.min_inlier_fraction of the points and at least min_points. Errors say the best support.
+// floor.min_inlier_fraction of the points and at least min_points, and its inliers must spread
+// at least min_spread_m (standard deviation) along both directions of the plane: a plane through
+// a small patch (the person's shoulders, one tile) is not determined well enough to be the floor.
+// Errors say the best support.
 Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorFitOptions& floor,
-                        int min_points, Plane* plane, int* num_inliers = nullptr);
+                        int min_points, Plane* plane, int* num_inliers = nullptr,
+                        double min_spread_m = 0.0);
 
 struct FeetFloorOptions {
   // Height of the ankle joint above the sole when standing (the template body's is ~8 cm).
@@ -86,11 +90,12 @@ struct FeetFloorOptions {
 };
 
 // A gravity-free floor from the person alone, for a rig whose cameras see too little floor: up is
-// the mean direction from the hips' midpoint to the neck over the frames (a standing person's
-// trunk: within a few degrees of vertical, worse for a person who bends), the floor lies
-// ankle_height_m below the median over the frames of the lower ankle along that up. `joints` in
-// one camera's frame; the plane in the same frame, normal up. Errors: missing joints, too few
-// frames, a camera below the floor so found.
+// the mean direction from the ankles' midpoint to the trunk's centroid (neck, torso, hips,
+// shoulders) over the frames: a balanced person keeps the centre of mass above the feet however
+// the trunk leans, so this is good to a few degrees for standing, swinging or walking people,
+// worse for a person who bends or jumps. The floor lies ankle_height_m below the median over the
+// frames of the lower ankle along that up. `joints` in one camera's frame; the plane in the same
+// frame, normal up. Errors: missing joints, too few frames, a camera below the floor so found.
 Status FloorFromFeet(const JointTrack& joints, const FeetFloorOptions& options, Plane* plane);
 
 }  // namespace mocap
