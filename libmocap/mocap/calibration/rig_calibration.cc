@@ -296,7 +296,14 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     } else if (options.floor_from_feet) {
       // Fallback 2: the person's trunk and feet; gravity from the person, not the depth.
       const std::string second_try = status.message();
-      status = FloorFromFeet(ref_track, options.feet, &floor);
+      // Level cameras (no roll): their x axes are horizontal.
+      FeetFloorOptions feet = options.feet;
+      if (options.level_cameras) {
+        for (const Eigen::Isometry3d& transform : reference_from_camera) {
+          feet.level_axes.push_back(transform.linear().col(0));
+        }
+      }
+      status = FloorFromFeet(ref_track, feet, &floor);
       if (!status.ok()) {
         return status.WithContext("camera " + ref_name + ": world frame: no floor in the views (" +
                                   second_try + ")");
@@ -305,7 +312,8 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
       report->floor_inliers = 0;
       report->weak_stages.push_back(
           "world frame: no floor in any camera's view (" + second_try +
-          "); up from the feet to the trunk, the floor below the ankles: expect degrees of tilt");
+          "); up from " + (options.level_cameras ? "level cameras (no roll) and " : "") +
+          "the feet to the trunk, the floor below the ankles: expect degrees of tilt");
     } else {
       return status.WithContext("camera " + ref_name + ": world frame (every camera, " +
                                 std::to_string(count) + " frames)");

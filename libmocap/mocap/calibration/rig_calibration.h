@@ -58,6 +58,9 @@ struct RigCalibrationOptions {
   double min_floor_spread_m = 0.2;
   bool floor_from_feet = true;
   FeetFloorOptions feet;
+  // For (2): the cameras are mounted level (no roll), so their x axes are horizontal
+  // (FeetFloorOptions::level_axes); false trusts the person alone.
+  bool level_cameras = true;
   WorldFrameOptions world;
 
   RigCalibrationOptions();

@@ -242,31 +242,36 @@ TEST(RigCalibrationFallbackTest, LowOppositeCamerasFallBackForTheFloor) {
   std::printf("first frame: %zu up-facing points, %d on the plane found\n", points.size(),
               inliers);
 
-  CameraRig rig;
-  RigCalibrationReport report;
-  status = CalibrateRig(reader, tracks, options, &rig, &report);
-  ASSERT_TRUE(status.ok()) << status.message();
-  std::printf("%s", report.Text().c_str());
-  // Before the fallbacks a plane through a few dozen of them was taken for the floor (34 degrees
-  // off); now the first frame is not enough, and the report says which stage fell back.
-  EXPECT_TRUE(!first_frame_ok || inliers < options.min_floor_points);
-  EXPECT_NE(report.floor_source, WorldFloorSource::kReferenceFrame);
-  ASSERT_FALSE(report.weak_stages.empty());
-  EXPECT_NE(report.Text().find("weak stage: world frame"), std::string::npos) << report.Text();
-  // The world's up and the cameras' heights: within 1 degree and 3 cm from the depth fallback,
-  // 8 degrees and 5 cm from the feet (6.5 degrees, 9 mm here: the swing's stance; it was 34
-  // degrees and 1.9 m off when a plane through 12 up-facing points was taken for the floor).
-  const bool feet = report.floor_source == WorldFloorSource::kFeet;
-  for (int c = 0; c < 2; ++c) {
-    const Eigen::Vector3d up = rig.cameras[c].camera.world_from_camera.linear().row(1);
-    const Eigen::Vector3d true_up = truth.cameras[c].camera.world_from_camera.linear().row(1);
-    const double up_error = std::acos(std::min(1.0, up.dot(true_up))) * 180 / M_PI;
-    const double height_error = rig.cameras[c].camera.world_from_camera.translation().y() -
-                                truth.cameras[c].camera.world_from_camera.translation().y();
-    std::printf("camera %d: up %.3f deg off, height %.1f mm off\n", c, up_error,
-                1000 * height_error);
-    EXPECT_LT(up_error, feet ? 8.0 : 1.0) << c;
-    EXPECT_LT(std::abs(height_error), feet ? 0.05 : 0.03) << c;
+  // Level cameras (the default) fix the up they constrain; the person's estimate alone is degrees
+  // off (6.5 degrees here: the swing's stance; it was 34 degrees and 1.9 m off when a plane
+  // through 12 up-facing points was taken for the floor).
+  for (const bool level : {true, false}) {
+    RigCalibrationOptions run = options;
+    run.level_cameras = level;
+    CameraRig rig;
+    RigCalibrationReport report;
+    status = CalibrateRig(reader, tracks, run, &rig, &report);
+    ASSERT_TRUE(status.ok()) << status.message();
+    std::printf("%s", report.Text().c_str());
+    // The first frame is not enough, and the report says which stage fell back.
+    EXPECT_TRUE(!first_frame_ok || inliers < options.min_floor_points);
+    EXPECT_NE(report.floor_source, WorldFloorSource::kReferenceFrame);
+    ASSERT_FALSE(report.weak_stages.empty());
+    EXPECT_NE(report.Text().find("weak stage: world frame"), std::string::npos) << report.Text();
+    // Within 1 degree and 3 cm from the depth fallback or level cameras, 8 degrees and 5 cm from
+    // the person alone.
+    const bool person = report.floor_source == WorldFloorSource::kFeet && !level;
+    for (int c = 0; c < 2; ++c) {
+      const Eigen::Vector3d up = rig.cameras[c].camera.world_from_camera.linear().row(1);
+      const Eigen::Vector3d true_up = truth.cameras[c].camera.world_from_camera.linear().row(1);
+      const double up_error = std::acos(std::min(1.0, up.dot(true_up))) * 180 / M_PI;
+      const double height_error = rig.cameras[c].camera.world_from_camera.translation().y() -
+                                  truth.cameras[c].camera.world_from_camera.translation().y();
+      std::printf("level %d camera %d: up %.3f deg off, height %.1f mm off\n", level, c,
+                  up_error, 1000 * height_error);
+      EXPECT_LT(up_error, person ? 8.0 : 1.0) << c;
+      EXPECT_LT(std::abs(height_error), person ? 0.05 : 0.03) << c;
+    }
   }
 }
 

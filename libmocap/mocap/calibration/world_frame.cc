@@ -231,6 +231,8 @@ Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorF
 bool FeetFloorOptions::IsValid(std::string* error) const {
   if (!(ankle_height_m >= 0.0 && ankle_height_m < 0.5)) {
     *error = "ankle_height_m must be in [0, 0.5)";
+  } else if (!(person_weight > 0.0)) {
+    *error = "person_weight must be > 0";
   } else if (min_frames < 1) {
     *error = "min_frames must be >= 1";
   } else {
@@ -273,7 +275,16 @@ Status FloorFromFeet(const JointTrack& joints, const FeetFloorOptions& options, 
                          " frames with the trunk and both ankles, need " +
                          std::to_string(options.min_frames));
   }
-  const Eigen::Vector3d up = up_sum.normalized();
+  Eigen::Vector3d up = up_sum.normalized();
+  if (!options.level_axes.empty()) {
+    Eigen::Matrix3d normal = options.person_weight * Eigen::Matrix3d::Identity();
+    for (const Eigen::Vector3d& axis : options.level_axes) {
+      const Eigen::Vector3d a = axis.normalized();
+      normal += a * a.transpose();
+    }
+    const Eigen::Vector3d level = normal.ldlt().solve(options.person_weight * up);
+    if (level.allFinite() && level.norm() > 0) up = level.normalized();
+  }
   std::vector<double> lower_ankle;
   for (const int k : used) {
     const std::vector<Eigen::Vector3d>& p = joints.positions[k];

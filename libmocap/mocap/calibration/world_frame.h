@@ -83,8 +83,15 @@ Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorF
 struct FeetFloorOptions {
   // Height of the ankle joint above the sole when standing (the template body's is ~8 cm).
   double ankle_height_m = 0.08;
-  // Frames with the neck, both hips and both ankles needed.
+  // Frames with the trunk's joints and both ankles needed.
   int min_frames = 10;
+  // Directions known to be horizontal, in the joints' frame (the x axes of cameras mounted level,
+  // without roll: a tripod's usual error is a degree or two, far below the person's). Up is the
+  // unit u minimising sum (a . u)^2 + person_weight |u - u_person|^2: the person's estimate only
+  // fills in the directions the axes leave free (all of them without axes; one for two opposite
+  // cameras; none for two cameras 90 degrees apart).
+  std::vector<Eigen::Vector3d> level_axes;
+  double person_weight = 0.05;
 
   bool IsValid(std::string* error) const;
 };
@@ -94,8 +101,9 @@ struct FeetFloorOptions {
 // shoulders) over the frames: a balanced person keeps the centre of mass above the feet however
 // the trunk leans, so this is good to a few degrees for standing, swinging or walking people,
 // worse for a person who bends or jumps. The floor lies ankle_height_m below the median over the
-// frames of the lower ankle along that up. `joints` in one camera's frame; the plane in the same
-// frame, normal up. Errors: missing joints, too few frames, a camera below the floor so found.
+// frames of the lower ankle along that up (blended with options.level_axes when given). `joints`
+// in one camera's frame; the plane in the same frame, normal up. Errors: missing joints, too few
+// frames, a camera below the floor so found.
 Status FloorFromFeet(const JointTrack& joints, const FeetFloorOptions& options, Plane* plane);
 
 }  // namespace mocap
