@@ -217,8 +217,7 @@ int Run(int argc, char** argv) {
       if (!summary.floor_fallback.empty()) {
         weak_stages.push_back(rig.cameras[c].camera.name +
                               ": tracked alone: too little floor in the learned background (" +
-                              summary.floor_fallback + "); its floor is fitted to its up-facing "
-                              "pixels alone");
+                              summary.floor_fallback + ")");
       }
     }
   }

@@ -1,5 +1,6 @@
 #include "mocap/calibration/camera_joints.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -24,6 +25,40 @@ Eigen::Isometry3d WorldFromFloor(const Plane& floor_in_camera) {
   world_from_camera.translation() =
       Eigen::Vector3d(0.0, floor_in_camera(3) / floor_in_camera.head<3>().norm(), 0.0);
   return world_from_camera;
+}
+
+Status FloorFromWall(const FloatImage& depth_m, const CameraIntrinsics& intrinsics,
+                     const FloorFitOptions& floor_options, int min_points, Plane* floor) {
+  // The wall: the dominant plane facing the camera (normal within max_tilt_deg of -z).
+  FloorFitOptions wall_options = floor_options;
+  wall_options.up_in_camera = Eigen::Vector3d(0.0, 0.0, -1.0);
+  std::vector<Eigen::Vector3d> facing;
+  AppendUpFacingPoints(depth_m, intrinsics, wall_options, Eigen::Isometry3d::Identity(), &facing);
+  Plane wall;
+  MOCAP_RETURN_IF_ERROR(FitFloorToPoints(facing, wall_options, min_points, &wall)
+                            .WithContext("no wall facing the camera either"));
+  Eigen::Vector3d up = wall.head<3>().cross(Eigen::Vector3d::UnitX());
+  if (up.y() > 0) up = -up;  // up is -y for an upright camera (OpenCV axes)
+  if (!(up.norm() > 0.5)) return Status::Error("the wall facing the camera gives no up");
+  up.normalize();
+  std::vector<double> heights;
+  for (int y = 0; y < depth_m.height(); y += floor_options.stride) {
+    for (int x = 0; x < depth_m.width(); x += floor_options.stride) {
+      const float z = depth_m(x, y);
+      if (z > 0.0f && std::isfinite(z)) {
+        heights.push_back(up.dot(intrinsics.Unproject(Eigen::Vector2d(x, y), z)));
+      }
+    }
+  }
+  if (heights.size() < static_cast<size_t>(min_points)) {
+    return Status::Error("too few background points for the wall's foot");
+  }
+  // The 1st percentile, not the minimum: a few noisy points lie below the floor.
+  const size_t low = heights.size() / 100;
+  std::nth_element(heights.begin(), heights.begin() + low, heights.end());
+  if (!(heights[low] < 0.0)) return Status::Error("the wall's foot is above the camera");
+  *floor << up, -heights[low];
+  return Status::Ok();
 }
 
 Status TrackCameraJoints(FrameSource* source, int camera, const BodyModel& body,
@@ -54,11 +89,24 @@ Status TrackCameraJoints(FrameSource* source, int camera, const BodyModel& body,
                          Eigen::Isometry3d::Identity(), &points);
     const Status up_facing =
         FitFloorToPoints(points, options.floor, options.min_floor_points, &floor);
-    if (!up_facing.ok()) {
-      return up_facing.WithContext(name + ": floor of the learned background (" +
-                                   fitted.message() + "; among the up-facing pixels)");
+    if (up_facing.ok()) {
+      report.floor_fallback = fitted.message() + "; fitted to the up-facing pixels alone";
+    } else {
+      // No floor in view at all (a low camera near the person looks up past it): the wall
+      // behind the person and a level camera (no roll) give up = wall normal x camera x axis;
+      // the floor lies at the lowest background points along it (the wall's foot). Good enough
+      // for a world the camera is tracked in alone; the rig's world is fixed later.
+      Status walled = FloorFromWall(tracking.backgrounds[0], rig_camera.camera.intrinsics,
+                                    options.floor, options.min_floor_points, &floor);
+      if (!walled.ok()) {
+        return walled.WithContext(name + ": floor of the learned background (" +
+                                  fitted.message() + "; among the up-facing pixels: " +
+                                  up_facing.message() + ")");
+      }
+      report.floor_fallback = fitted.message() + "; " + up_facing.message() +
+                              " among the up-facing pixels; up from the wall facing the camera "
+                              "and the camera's level x axis, the floor at the wall's foot";
     }
-    report.floor_fallback = fitted.message();
   }
   report.floor_in_camera = floor;
   // The camera in a world of its own: up and height from its floor, the heading its own.

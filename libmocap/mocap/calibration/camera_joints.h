@@ -23,7 +23,8 @@ struct CameraJointsOptions {
   // When the learned background holds too little floor for `floor` (floor.min_inlier_fraction of
   // all its pixels: a low camera sees the floor only far away, at grazing angles), the floor is
   // fitted again to its up-facing pixels alone (KeepUpFacing), needing floor.min_inlier_fraction
-  // of those and at least this many points; reported in the summary (docs/calibration.md).
+  // of those and at least this many points; failing that, from the wall (FloorFromWall).
+  // Reported in the summary (docs/calibration.md).
   int min_floor_points = 150;
   TrackerOptions tracker;
 };
@@ -33,7 +34,8 @@ struct CameraJointsSummary {
   int frames_failed = 0;  // flagged by the failure detector: left out of the track
   int reinitialised = 0;
   Plane floor_in_camera = Plane::Zero();
-  // Non-empty when the floor needed the up-facing fallback: why the first fit failed.
+  // Non-empty when the floor needed a fallback (up-facing pixels alone, or the wall): why, and
+  // what was done.
   std::string floor_fallback;
 };
 
@@ -46,6 +48,14 @@ struct CameraJointsSummary {
 Status TrackCameraJoints(FrameSource* source, int camera, const BodyModel& body,
                          PoseDetector* detector, const CameraJointsOptions& options,
                          JointTrack* joints, CameraJointsSummary* summary = nullptr);
+
+// For a camera that sees no floor: up from the dominant plane facing it (a wall behind the person;
+// normal within floor_options.max_tilt_deg of -z, at least min_points) and the camera's x axis,
+// assumed level (no roll): up = wall normal x x, pointing to -y; the floor (normal up) through the
+// 1st percentile of the background points along up, the wall's foot. Errors: no wall, a foot
+// above the camera.
+Status FloorFromWall(const FloatImage& depth_m, const CameraIntrinsics& intrinsics,
+                     const FloorFitOptions& floor_options, int min_points, Plane* floor);
 
 // A world for an uncalibrated camera from its floor (camera frame, normal up): +Y along the
 // normal, the floor at y = 0, the camera above the origin looking along +Z (its optical axis
