@@ -120,6 +120,12 @@ table=$(
 )
 echo "$table"
 if [ -n "$results_md" ]; then
+  # The robustness section from the marker on (bench/calibration_robustness.sh, pasted) is kept.
+  marker="<!-- robustness section -->"
+  kept=""
+  if [ -f "$results_md" ] && grep -qF "$marker" "$results_md"; then
+    kept=$(sed -n "/$marker/,\$p" "$results_md")
+  fi
   {
     echo "# Calibration results"
     echo
@@ -132,6 +138,10 @@ if [ -n "$results_md" ]; then
     echo "translation <= 10 mm, tracking within 10 % of the true rig. Machine: $(hostname) ($(nproc) cores)."
     echo
     echo "$table"
+    if [ -n "$kept" ]; then
+      echo
+      echo "$kept"
+    fi
   } >"$results_md.tmp"
   mv "$results_md.tmp" "$results_md"
   echo "wrote $results_md"

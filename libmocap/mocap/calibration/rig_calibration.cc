@@ -102,7 +102,7 @@ std::string RigCalibrationReport::Text() const {
              << floor_inliers << " of " << floor_points << " up-facing points on the floor)\n";
         break;
       case WorldFloorSource::kAllCameras:
-        text << "world frame: floor of every camera's up-facing points over several frames ("
+        text << "world frame: floor of every camera's points over several frames ("
              << floor_inliers << " of " << floor_points << " on the floor), hips of frame "
              << world_frame_index << "\n";
         break;
@@ -279,19 +279,32 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
       for (int c = 0; c < num_cameras; ++c) {
         if (reader.FindFrame(c, index) < 0) continue;
         MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, c, index, &depth));
-        // Each camera's own image up (upright cameras) picks its up-facing pixels.
-        AppendUpFacingPoints(depth, input.cameras[c].camera.intrinsics, options.floor,
-                             reference_from_camera[c], &points);
+        // Every pixel, not only the up-facing ones: a floor seen at grazing angles far away has
+        // normals too noisy for KeepUpFacing (on the 180-degree rig 0.6 m high only a 13 cm patch
+        // of it passed), while its points still lie on one plane.
+        const CameraIntrinsics& k = input.cameras[c].camera.intrinsics;
+        for (int y = 0; y < depth.height(); y += options.floor.stride) {
+          for (int x = 0; x < depth.width(); x += options.floor.stride) {
+            const float z = depth(x, y);
+            if (z > 0.0f && std::isfinite(z)) {
+              points.push_back(reference_from_camera[c] * k.Unproject(Eigen::Vector2d(x, y), z));
+            }
+          }
+        }
       }
     }
     report->floor_points = static_cast<int>(points.size());
-    status = FitFloorToPoints(points, options.floor, options.min_floor_points, &floor,
+    // The share asked of all points is 1 % (the floor was 3.6 % of a low camera's view), with
+    // the absolute count and the spread as in the first try.
+    FloorFitOptions all_points = options.floor;
+    all_points.min_inlier_fraction = options.all_points_floor_fraction;
+    status = FitFloorToPoints(points, all_points, options.min_floor_points, &floor,
                               &report->floor_inliers, options.min_floor_spread_m);
     if (status.ok()) {
       report->floor_source = WorldFloorSource::kAllCameras;
       report->weak_stages.push_back(
           "world frame: too little floor in " + ref_name + "'s frame " + std::to_string(frame) +
-          " (" + first_try + "); the floor is fitted to every camera's up-facing points over " +
+          " (" + first_try + "); the floor is fitted to every camera's points over " +
           std::to_string(count) + " frames through the pairwise calibration");
     } else if (options.floor_from_feet) {
       // Fallback 2: the person's trunk and feet; gravity from the person, not the depth.

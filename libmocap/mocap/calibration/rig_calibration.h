@@ -46,14 +46,15 @@ struct RigCalibrationOptions {
   FloorFitOptions floor;
   // Fallbacks when the reference's first frame shows too little floor (a low camera sees it only
   // far away, at grazing angles; docs/calibration.md, "Fallbacks"), each reported as a weak
-  // stage: (1) the up-facing pixels of every camera over floor_frames frames spread over the
-  // range, moved into the reference frame by the stages before, fitted together, needing
-  // floor.min_inlier_fraction of those points and at least min_floor_points (the first frame's
+  // stage: (1) all pixels of every camera over floor_frames frames spread over the range, moved
+  // into the reference frame by the stages before, fitted together, needing
+  // all_points_floor_fraction of those points and at least min_floor_points (the first frame's
   // fit needs as many); (2) with
   // floor_from_feet, the floor from the person's trunk and ankles in the reference's joints
   // (FloorFromFeet; no gravity from the depth at all).
   int floor_frames = 6;
   int min_floor_points = 100;
+  double all_points_floor_fraction = 0.01;
   // Every floor fit's inliers must spread this far (standard deviation) both ways along it.
   double min_floor_spread_m = 0.2;
   bool floor_from_feet = true;
@@ -83,7 +84,7 @@ struct CameraCalibrationReport {
 
 enum class WorldFloorSource {
   kReferenceFrame,  // the reference's up-facing pixels of the first frame (the normal case)
-  kAllCameras,      // fallback 1: every camera's up-facing pixels over several frames
+  kAllCameras,      // fallback 1: every camera's pixels over several frames
   kFeet,            // fallback 2: the person's trunk and ankles (no gravity from the depth)
 };
 
@@ -92,7 +93,7 @@ struct RigCalibrationReport {
   int world_frame_index = -1;  // the frame whose floor and hips fixed the world
   WorldFloorSource floor_source = WorldFloorSource::kReferenceFrame;
   int floor_inliers = 0;  // points on the floor found (not for kFeet)
-  int floor_points = 0;   // up-facing points it was fitted to
+  int floor_points = 0;   // points it was fitted to (up-facing ones for kReferenceFrame)
   // One line per stage that fell back or whose result was not used ("world frame: ...",
   // "cam1: ICP stage: ..."); empty when every stage did its normal work.
   std::vector<std::string> weak_stages;

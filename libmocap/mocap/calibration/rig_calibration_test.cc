@@ -242,12 +242,15 @@ TEST(RigCalibrationFallbackTest, LowOppositeCamerasFallBackForTheFloor) {
   std::printf("first frame: %zu up-facing points, %d on the plane found\n", points.size(),
               inliers);
 
-  // Level cameras (the default) fix the up they constrain; the person's estimate alone is degrees
-  // off (6.5 degrees here: the swing's stance; it was 34 degrees and 1.9 m off when a plane
-  // through 12 up-facing points was taken for the floor).
-  for (const bool level : {true, false}) {
+  // The default falls back to every camera's points over several frames (the grazing floor's
+  // normals are too noisy for the up-facing test, its points are not). With that refused too,
+  // the feet: with level cameras (no roll) fixing what they constrain, or the person alone
+  // (6.5 degrees off here: the swing's stance). Before the fallbacks, a plane through 12
+  // up-facing points was taken for the floor, 34 degrees and 1.9 m off.
+  for (int variant = 0; variant < 3; ++variant) {
     RigCalibrationOptions run = options;
-    run.level_cameras = level;
+    if (variant > 0) run.all_points_floor_fraction = 1.0;  // refuse fallback 1
+    run.level_cameras = variant < 2;
     CameraRig rig;
     RigCalibrationReport report;
     status = CalibrateRig(reader, tracks, run, &rig, &report);
@@ -255,19 +258,20 @@ TEST(RigCalibrationFallbackTest, LowOppositeCamerasFallBackForTheFloor) {
     std::printf("%s", report.Text().c_str());
     // The first frame is not enough, and the report says which stage fell back.
     EXPECT_TRUE(!first_frame_ok || inliers < options.min_floor_points);
-    EXPECT_NE(report.floor_source, WorldFloorSource::kReferenceFrame);
+    EXPECT_EQ(report.floor_source,
+              variant == 0 ? WorldFloorSource::kAllCameras : WorldFloorSource::kFeet);
     ASSERT_FALSE(report.weak_stages.empty());
     EXPECT_NE(report.Text().find("weak stage: world frame"), std::string::npos) << report.Text();
-    // Within 1 degree and 3 cm from the depth fallback or level cameras, 8 degrees and 5 cm from
-    // the person alone.
-    const bool person = report.floor_source == WorldFloorSource::kFeet && !level;
+    // Within 1 degree and 3 cm from the depth or level cameras, 8 degrees and 5 cm from the
+    // person alone.
+    const bool person = variant == 2;
     for (int c = 0; c < 2; ++c) {
       const Eigen::Vector3d up = rig.cameras[c].camera.world_from_camera.linear().row(1);
       const Eigen::Vector3d true_up = truth.cameras[c].camera.world_from_camera.linear().row(1);
       const double up_error = std::acos(std::min(1.0, up.dot(true_up))) * 180 / M_PI;
       const double height_error = rig.cameras[c].camera.world_from_camera.translation().y() -
                                   truth.cameras[c].camera.world_from_camera.translation().y();
-      std::printf("level %d camera %d: up %.3f deg off, height %.1f mm off\n", level, c,
+      std::printf("variant %d camera %d: up %.3f deg off, height %.1f mm off\n", variant, c,
                   up_error, 1000 * height_error);
       EXPECT_LT(up_error, person ? 8.0 : 1.0) << c;
       EXPECT_LT(std::abs(height_error), person ? 0.05 : 0.03) << c;

@@ -211,7 +211,7 @@ Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorF
   if (best_count < min_count) {
     return Status::Error("floor fit: no up-facing plane with enough support (best " +
                          std::to_string(best_count) + " of " + std::to_string(points.size()) +
-                         " up-facing points, need " + std::to_string(min_count) + ")");
+                         " points, need " + std::to_string(min_count) + ")");
   }
   double spread = 0.0;
   for (int round = 0; round < 2; ++round) {
