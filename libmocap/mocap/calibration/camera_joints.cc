@@ -99,9 +99,8 @@ Status TrackCameraJoints(FrameSource* source, int camera, const BodyModel& body,
       Status walled = FloorFromWall(tracking.backgrounds[0], rig_camera.camera.intrinsics,
                                     options.floor, options.min_floor_points, &floor);
       if (!walled.ok()) {
-        return walled.WithContext(name + ": floor of the learned background (" +
-                                  fitted.message() + "; among the up-facing pixels: " +
-                                  up_facing.message() + ")");
+        return walled.WithContext(name + ": floor of the learned background (" + fitted.message() +
+                                  "; among the up-facing pixels: " + up_facing.message() + ")");
       }
       report.floor_fallback = fitted.message() + "; " + up_facing.message() +
                               " among the up-facing pixels; up from the wall facing the camera "

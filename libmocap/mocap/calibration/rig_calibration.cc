@@ -67,8 +67,9 @@ bool RigCalibrationOptions::IsValid(std::string* error) const {
     *error = "floor_frames must be >= 1, min_floor_points >= 3, min_floor_spread_m >= 0";
     return false;
   }
-  return joints.IsValid(error) && feet.IsValid(error) && floor.IsValid(error) && source_cloud.IsValid(error) && target_cloud.IsValid(error) &&
-         icp.IsValid(error) && world.IsValid(error);
+  return joints.IsValid(error) && feet.IsValid(error) && floor.IsValid(error) &&
+         source_cloud.IsValid(error) && target_cloud.IsValid(error) && icp.IsValid(error) &&
+         world.IsValid(error);
 }
 
 std::string RigCalibrationReport::Text() const {
@@ -102,9 +103,9 @@ std::string RigCalibrationReport::Text() const {
              << floor_inliers << " of " << floor_points << " up-facing points on the floor)\n";
         break;
       case WorldFloorSource::kAllCameras:
-        text << "world frame: floor of every camera's points over several frames ("
-             << floor_inliers << " of " << floor_points << " on the floor), hips of frame "
-             << world_frame_index << "\n";
+        text << "world frame: floor of every camera's points over several frames (" << floor_inliers
+             << " of " << floor_points << " on the floor), hips of frame " << world_frame_index
+             << "\n";
         break;
       case WorldFloorSource::kFeet:
         text << "world frame: floor from the person's feet and trunk, hips of frame "
@@ -174,9 +175,9 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
       status = AbsoluteOrientationFromJoints(source, target, {}, loose, &estimate,
                                              &camera_report.skeleton);
       if (status.ok()) {
-        report->weak_stages.push_back(input.cameras[c].camera.name + ": skeleton stage: " +
-                                      first_try + "; refitted with looser consensus (" +
-                                      camera_report.skeleton.BriefReport() + ")");
+        report->weak_stages.push_back(
+            input.cameras[c].camera.name + ": skeleton stage: " + first_try +
+            "; refitted with looser consensus (" + camera_report.skeleton.BriefReport() + ")");
       }
     }
     if (!status.ok()) return status.WithContext(where + "skeleton stage");
@@ -230,9 +231,10 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
                                  change.translation().norm() <= options.max_icp_change_m;
     if (!camera_report.icp_accepted) {
       estimate = camera_report.reference_from_camera_skeleton;
-      report->weak_stages.push_back(input.cameras[c].camera.name + ": ICP stage: " +
-                                    (camera_report.icp.converged ? "moved too far" : "did not converge") +
-                                    ", not used; the skeleton estimate stands");
+      report->weak_stages.push_back(
+          input.cameras[c].camera.name +
+          ": ICP stage: " + (camera_report.icp.converged ? "moved too far" : "did not converge") +
+          ", not used; the skeleton estimate stands");
     }
     camera_report.reference_from_camera = estimate;
     reference_from_camera[c] = estimate;
@@ -324,8 +326,8 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
       report->floor_source = WorldFloorSource::kFeet;
       report->floor_inliers = 0;
       report->weak_stages.push_back(
-          "world frame: no floor in any camera's view (" + second_try +
-          "); up from " + (options.level_cameras ? "level cameras (no roll) and " : "") +
+          "world frame: no floor in any camera's view (" + second_try + "); up from " +
+          (options.level_cameras ? "level cameras (no roll) and " : "") +
           "the feet to the trunk, the floor below the ankles: expect degrees of tilt");
     } else {
       return status.WithContext("camera " + ref_name + ": world frame (every camera, " +

@@ -90,7 +90,7 @@ enum class WorldFloorSource {
 
 struct RigCalibrationReport {
   std::vector<CameraCalibrationReport> cameras;  // rig order
-  int world_frame_index = -1;  // the frame whose floor and hips fixed the world
+  int world_frame_index = -1;                    // the frame whose floor and hips fixed the world
   WorldFloorSource floor_source = WorldFloorSource::kReferenceFrame;
   int floor_inliers = 0;  // points on the floor found (not for kFeet)
   int floor_points = 0;   // points it was fitted to (up-facing ones for kReferenceFrame)

@@ -239,8 +239,7 @@ TEST(RigCalibrationFallbackTest, LowOppositeCamerasFallBackForTheFloor) {
   Plane plane;
   int inliers = 0;
   const bool first_frame_ok = FitFloorToPoints(points, options.floor, 3, &plane, &inliers).ok();
-  std::printf("first frame: %zu up-facing points, %d on the plane found\n", points.size(),
-              inliers);
+  std::printf("first frame: %zu up-facing points, %d on the plane found\n", points.size(), inliers);
 
   // The default falls back to every camera's points over several frames (the grazing floor's
   // normals are too noisy for the up-facing test, its points are not). With that refused too,
@@ -285,8 +284,8 @@ TEST(FloorFromFeetTest, UpFromTheFeetToTheTrunkFloorBelowTheAnkles) {
   const Eigen::Isometry3d camera_from_world =
       MakeLookAtCamera(Eigen::Vector3d(2.0, 0.6, 1.0), {0, 1.0, 0}).inverse();
   JointTrack track;
-  track.joint_names = {"neck",           "torso",      "left_hip",   "right_hip",
-                       "left_shoulder",  "right_shoulder", "left_ankle", "right_ankle"};
+  track.joint_names = {"neck",          "torso",          "left_hip",   "right_hip",
+                       "left_shoulder", "right_shoulder", "left_ankle", "right_ankle"};
   for (int f = 0; f < 20; ++f) {
     const double x = 0.02 * f, lift = (f % 4 == 0) ? 0.2 : 0.0;  // one foot raised now and then
     auto at = [&](double px, double py, double pz) {

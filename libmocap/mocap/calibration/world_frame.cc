@@ -205,9 +205,9 @@ Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorF
       best = candidate;
     }
   }
-  const int min_count = std::max(
-      {3, min_points,
-       static_cast<int>(std::ceil(floor.min_inlier_fraction * static_cast<double>(points.size())))});
+  const int min_count = std::max({3, min_points,
+                                  static_cast<int>(std::ceil(floor.min_inlier_fraction *
+                                                             static_cast<double>(points.size())))});
   if (best_count < min_count) {
     return Status::Error("floor fit: no up-facing plane with enough support (best " +
                          std::to_string(best_count) + " of " + std::to_string(points.size()) +
@@ -246,8 +246,8 @@ Status FloorFromFeet(const JointTrack& joints, const FeetFloorOptions& options, 
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("floor from the feet: " + error);
   // The trunk's joints (most of the body's mass) and the ankles.
-  const std::vector<std::string> trunk_names = {"neck",          "torso",        "left_hip",
-                                                "right_hip",     "left_shoulder", "right_shoulder"};
+  const std::vector<std::string> trunk_names = {"neck",      "torso",         "left_hip",
+                                                "right_hip", "left_shoulder", "right_shoulder"};
   std::vector<int> trunk;
   for (const std::string& name : trunk_names) trunk.push_back(joints.JointIndex(name));
   const int left_ankle = joints.JointIndex("left_ankle");
