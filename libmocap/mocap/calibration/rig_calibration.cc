@@ -302,6 +302,28 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     all_points.min_inlier_fraction = options.all_points_floor_fraction;
     status = FitFloorToPoints(points, all_points, options.min_floor_points, &floor,
                               &report->floor_inliers, options.min_floor_spread_m);
+    // The person's feet and the level cameras (fallback 2) must roughly agree: over all pixels a
+    // tilted plane through the walls' feet and floor strips was seen to pass (17.5 degrees off).
+    FeetFloorOptions feet = options.feet;
+    if (options.level_cameras) {
+      for (const Eigen::Isometry3d& transform : reference_from_camera) {
+        feet.level_axes.push_back(transform.linear().col(0));
+      }
+    }
+    Plane feet_floor;
+    const bool have_feet =
+        options.floor_from_feet && FloorFromFeet(ref_track, feet, &feet_floor).ok();
+    if (status.ok() && have_feet) {
+      const double disagree_deg =
+          std::acos(std::min(1.0, floor.head<3>().dot(feet_floor.head<3>()))) * 180.0 / M_PI;
+      if (disagree_deg > options.max_floor_feet_disagreement_deg) {
+        std::ostringstream out;
+        out << "floor fit: the plane found over every camera's points (" << report->floor_inliers
+            << " of " << points.size() << ") is " << disagree_deg
+            << " deg from the up of the person's feet and the level cameras";
+        status = Status::Error(out.str());
+      }
+    }
     if (status.ok()) {
       report->floor_source = WorldFloorSource::kAllCameras;
       report->weak_stages.push_back(
@@ -311,13 +333,6 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     } else if (options.floor_from_feet) {
       // Fallback 2: the person's trunk and feet; gravity from the person, not the depth.
       const std::string second_try = status.message();
-      // Level cameras (no roll): their x axes are horizontal.
-      FeetFloorOptions feet = options.feet;
-      if (options.level_cameras) {
-        for (const Eigen::Isometry3d& transform : reference_from_camera) {
-          feet.level_axes.push_back(transform.linear().col(0));
-        }
-      }
       status = FloorFromFeet(ref_track, feet, &floor);
       if (!status.ok()) {
         return status.WithContext("camera " + ref_name + ": world frame: no floor in the views (" +

@@ -62,6 +62,8 @@ struct RigCalibrationOptions {
   // For (2): the cameras are mounted level (no roll), so their x axes are horizontal
   // (FeetFloorOptions::level_axes); false trusts the person alone.
   bool level_cameras = true;
+  // Fallback (1) is refused when its floor's normal is further than this from the up of (2).
+  double max_floor_feet_disagreement_deg = 12.0;
   WorldFrameOptions world;
 
   RigCalibrationOptions();

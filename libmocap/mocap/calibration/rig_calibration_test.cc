@@ -248,7 +248,10 @@ TEST(RigCalibrationFallbackTest, LowOppositeCamerasFallBackForTheFloor) {
   // up-facing points was taken for the floor, 34 degrees and 1.9 m off.
   for (int variant = 0; variant < 3; ++variant) {
     RigCalibrationOptions run = options;
-    if (variant > 0) run.all_points_floor_fraction = 1.0;  // refuse fallback 1
+    if (variant > 0) {
+      run.all_points_floor_fraction = 1.0;  // refuse fallback 1
+      run.icp_frames = 0;                   // (not used here anyway: saves time)
+    }
     run.level_cameras = variant < 2;
     CameraRig rig;
     RigCalibrationReport report;
