@@ -284,12 +284,13 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
         // Every pixel, not only the up-facing ones: a floor seen at grazing angles far away has
         // normals too noisy for KeepUpFacing (on the 180-degree rig 0.6 m high only a 13 cm patch
         // of it passed), while its points still lie on one plane.
-        const CameraIntrinsics& k = input.cameras[c].camera.intrinsics;
+        const CameraIntrinsics& intrinsics = input.cameras[c].camera.intrinsics;
         for (int y = 0; y < depth.height(); y += options.floor.stride) {
           for (int x = 0; x < depth.width(); x += options.floor.stride) {
             const float z = depth(x, y);
             if (z > 0.0f && std::isfinite(z)) {
-              points.push_back(reference_from_camera[c] * k.Unproject(Eigen::Vector2d(x, y), z));
+              points.push_back(reference_from_camera[c] *
+                               intrinsics.Unproject(Eigen::Vector2d(x, y), z));
             }
           }
         }
