@@ -31,37 +31,6 @@ Status ReadDepthMetres(const SequenceReader& reader, int camera, int frame, Floa
   return Status::Ok();
 }
 
-// Keeps only the pixels whose surface normal (central differences at +-radius pixels) is within
-// max_tilt_deg of up_in_camera; the rest become 0. The floor is a few per cent of a Kinect's
-// view (grazing, with dropouts), too few for RANSAC over three-point samples of everything;
-// among up-facing pixels it is the majority.
-void KeepUpFacing(const CameraIntrinsics& intrinsics, const FloorFitOptions& floor, int radius,
-                  FloatImage* depth) {
-  const FloatImage input = *depth;
-  const double min_cos = std::cos(floor.max_tilt_deg * M_PI / 180.0);
-  const Eigen::Vector3d up = floor.up_in_camera.normalized();
-  const int width = input.width(), height = input.height();
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      float& out = (*depth)(x, y);
-      if (!(input(x, y) > 0.0f)) continue;
-      if (x < radius || y < radius || x + radius >= width || y + radius >= height ||
-          !(input(x - radius, y) > 0.0f) || !(input(x + radius, y) > 0.0f) ||
-          !(input(x, y - radius) > 0.0f) || !(input(x, y + radius) > 0.0f)) {
-        out = 0.0f;
-        continue;
-      }
-      auto point = [&](int u, int v) {
-        return intrinsics.Unproject(Eigen::Vector2d(u, v), input(u, v));
-      };
-      Eigen::Vector3d normal = (point(x + radius, y) - point(x - radius, y))
-                                   .cross(point(x, y + radius) - point(x, y - radius));
-      const double length = normal.norm();
-      if (!(length > 0) || std::abs(normal.dot(up)) < min_cos * length) out = 0.0f;
-    }
-  }
-}
-
 double AngleDeg(const Eigen::Matrix3d& rotation) {
   return VectorFromRotation(rotation).norm() * 180.0 / M_PI;
 }
@@ -94,8 +63,13 @@ bool RigCalibrationOptions::IsValid(std::string* error) const {
     *error = "icp_frames must be >= 0";
     return false;
   }
-  return joints.IsValid(error) && source_cloud.IsValid(error) && target_cloud.IsValid(error) &&
-         icp.IsValid(error) && world.IsValid(error);
+  if (floor_frames < 1 || min_floor_points < 3 || !(min_floor_spread_m >= 0.0)) {
+    *error = "floor_frames must be >= 1, min_floor_points >= 3, min_floor_spread_m >= 0";
+    return false;
+  }
+  return joints.IsValid(error) && feet.IsValid(error) && floor.IsValid(error) &&
+         source_cloud.IsValid(error) && target_cloud.IsValid(error) && icp.IsValid(error) &&
+         world.IsValid(error);
 }
 
 std::string RigCalibrationReport::Text() const {
@@ -123,8 +97,23 @@ std::string RigCalibrationReport::Text() const {
     }
   }
   if (world_frame_index >= 0) {
-    text << "world frame: floor and hips of frame " << world_frame_index << "\n";
+    switch (floor_source) {
+      case WorldFloorSource::kReferenceFrame:
+        text << "world frame: floor and hips of frame " << world_frame_index << " ("
+             << floor_inliers << " of " << floor_points << " up-facing points on the floor)\n";
+        break;
+      case WorldFloorSource::kAllCameras:
+        text << "world frame: floor of every camera's points over several frames (" << floor_inliers
+             << " of " << floor_points << " on the floor), hips of frame " << world_frame_index
+             << "\n";
+        break;
+      case WorldFloorSource::kFeet:
+        text << "world frame: floor from the person's feet and trunk, hips of frame "
+             << world_frame_index << "\n";
+        break;
+    }
   }
+  for (const std::string& weak : weak_stages) text << "weak stage: " << weak << "\n";
   return text.str();
 }
 
@@ -174,6 +163,23 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     Eigen::Isometry3d estimate;
     status = AbsoluteOrientationFromJoints(source, target, {}, options.joints, &estimate,
                                            &camera_report.skeleton);
+    if (!status.ok() && status.message().find("no consensus") != std::string::npos) {
+      // One camera's skeletons were often wrong (a near camera that sees the feet or the head
+      // only part of the time re-detects the person again and again): the frames it tracked
+      // well still agree, fewer of them. Half the share of inliers and 1.5 times the threshold,
+      // reported as a weak stage; ICP and the refinement by tracking refine it.
+      const std::string first_try = status.message();
+      JointOrientationOptions loose = options.joints;
+      loose.ransac.min_inlier_fraction *= 0.5;
+      loose.ransac.inlier_threshold_m *= 1.5;
+      status = AbsoluteOrientationFromJoints(source, target, {}, loose, &estimate,
+                                             &camera_report.skeleton);
+      if (status.ok()) {
+        report->weak_stages.push_back(
+            input.cameras[c].camera.name + ": skeleton stage: " + first_try +
+            "; refitted with looser consensus (" + camera_report.skeleton.BriefReport() + ")");
+      }
+    }
     if (!status.ok()) return status.WithContext(where + "skeleton stage");
     camera_report.reference_from_camera_skeleton = estimate;
     camera_report.reference_from_camera = estimate;
@@ -210,13 +216,26 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     }
     camera_report.icp_frames = count;
     status = AlignPointToPlane(frames, options.icp, &estimate, &camera_report.icp);
-    if (!status.ok()) return status.WithContext(where + "ICP stage");
+    if (!status.ok()) {
+      // Cameras far apart share too little of the scene (opposite, low cameras see little but
+      // the person): a weak stage, not a failed calibration; the skeleton estimate stands.
+      camera_report.icp_accepted = false;
+      report->weak_stages.push_back(input.cameras[c].camera.name + ": ICP stage: " +
+                                    status.message() + "; not used, the skeleton estimate stands");
+      continue;
+    }
     const Eigen::Isometry3d change =
         camera_report.reference_from_camera_skeleton.inverse() * estimate;
     camera_report.icp_accepted = camera_report.icp.converged &&
                                  AngleDeg(change.linear()) <= options.max_icp_change_deg &&
                                  change.translation().norm() <= options.max_icp_change_m;
-    if (!camera_report.icp_accepted) estimate = camera_report.reference_from_camera_skeleton;
+    if (!camera_report.icp_accepted) {
+      estimate = camera_report.reference_from_camera_skeleton;
+      report->weak_stages.push_back(
+          input.cameras[c].camera.name +
+          ": ICP stage: " + (camera_report.icp.converged ? "moved too far" : "did not converge") +
+          ", not used; the skeleton estimate stands");
+    }
     camera_report.reference_from_camera = estimate;
     reference_from_camera[c] = estimate;
   }
@@ -232,14 +251,115 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
   const int frame = ref_track.frames[0];
   FloatImage depth;
   MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, ref, frame, &depth));
-  KeepUpFacing(input.cameras[ref].camera.intrinsics, options.floor, 3, &depth);
+  const CameraIntrinsics& ref_intrinsics = input.cameras[ref].camera.intrinsics;
+  std::vector<Eigen::Vector3d> points;
+  AppendUpFacingPoints(depth, ref_intrinsics, options.floor, Eigen::Isometry3d::Identity(),
+                       &points);
+  Plane floor;
+  // At least min_floor_points on the floor, not just a share of the up-facing points: a low
+  // camera may see a few dozen up-facing points only (the person's shoulders, the far floor's
+  // depth steps), and a plane through a dozen of them was seen 34 degrees off.
+  Status status = FitFloorToPoints(points, options.floor, options.min_floor_points, &floor,
+                                   &report->floor_inliers, options.min_floor_spread_m);
+  report->floor_points = static_cast<int>(points.size());
+  if (!status.ok()) {
+    // Fallback 1: every camera's up-facing pixels over several frames, in the reference frame.
+    const std::string first_try = status.message();
+    std::vector<int> spread;
+    for (const SequenceFrame& sequence_frame : reader.frames(ref)) {
+      if (sequence_frame.index < options.begin_frame ||
+          (options.end_frame >= 0 && sequence_frame.index >= options.end_frame)) {
+        continue;
+      }
+      spread.push_back(sequence_frame.index);
+    }
+    const int count = std::min<int>(options.floor_frames, static_cast<int>(spread.size()));
+    points.clear();
+    for (int k = 0; k < count; ++k) {
+      const int index =
+          spread[count > 1 ? static_cast<size_t>(k) * (spread.size() - 1) / (count - 1) : 0];
+      for (int c = 0; c < num_cameras; ++c) {
+        if (reader.FindFrame(c, index) < 0) continue;
+        MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, c, index, &depth));
+        // Every pixel, not only the up-facing ones: a floor seen at grazing angles far away has
+        // normals too noisy for KeepUpFacing (on the 180-degree rig 0.6 m high only a 13 cm patch
+        // of it passed), while its points still lie on one plane.
+        const CameraIntrinsics& intrinsics = input.cameras[c].camera.intrinsics;
+        for (int y = 0; y < depth.height(); y += options.floor.stride) {
+          for (int x = 0; x < depth.width(); x += options.floor.stride) {
+            const float z = depth(x, y);
+            if (z > 0.0f && std::isfinite(z)) {
+              points.push_back(reference_from_camera[c] *
+                               intrinsics.Unproject(Eigen::Vector2d(x, y), z));
+            }
+          }
+        }
+      }
+    }
+    report->floor_points = static_cast<int>(points.size());
+    // The share asked of all points is 1 % (the floor was 3.6 % of a low camera's view), with
+    // the absolute count and the spread as in the first try.
+    FloorFitOptions all_points = options.floor;
+    all_points.min_inlier_fraction = options.all_points_floor_fraction;
+    status = FitFloorToPoints(points, all_points, options.min_floor_points, &floor,
+                              &report->floor_inliers, options.min_floor_spread_m);
+    // The person's feet and the level cameras (fallback 2) must roughly agree: over all pixels a
+    // tilted plane through the walls' feet and floor strips was seen to pass (17.5 degrees off).
+    FeetFloorOptions feet = options.feet;
+    if (options.level_cameras) {
+      for (const Eigen::Isometry3d& transform : reference_from_camera) {
+        feet.level_axes.push_back(transform.linear().col(0));
+      }
+    }
+    Plane feet_floor;
+    const bool have_feet =
+        options.floor_from_feet && FloorFromFeet(ref_track, feet, &feet_floor).ok();
+    if (status.ok() && have_feet) {
+      const double disagree_deg =
+          std::acos(std::min(1.0, floor.head<3>().dot(feet_floor.head<3>()))) * 180.0 / M_PI;
+      if (disagree_deg > options.max_floor_feet_disagreement_deg) {
+        std::ostringstream out;
+        out << "floor fit: the plane found over every camera's points (" << report->floor_inliers
+            << " of " << points.size() << ") is " << disagree_deg
+            << " deg from the up of the person's feet and the level cameras";
+        status = Status::Error(out.str());
+      }
+    }
+    if (status.ok()) {
+      report->floor_source = WorldFloorSource::kAllCameras;
+      report->weak_stages.push_back(
+          "world frame: too little floor in " + ref_name + "'s frame " + std::to_string(frame) +
+          " (" + first_try + "); the floor is fitted to every camera's points over " +
+          std::to_string(count) + " frames through the pairwise calibration");
+    } else if (options.floor_from_feet) {
+      // Fallback 2: the person's trunk and feet; gravity from the person, not the depth.
+      const std::string second_try = status.message();
+      status = FloorFromFeet(ref_track, feet, &floor);
+      if (!status.ok()) {
+        return status.WithContext("camera " + ref_name + ": world frame: no floor in the views (" +
+                                  second_try + ")");
+      }
+      report->floor_source = WorldFloorSource::kFeet;
+      report->floor_inliers = 0;
+      report->weak_stages.push_back(
+          "world frame: no floor in any camera's view (" + second_try + "); up from " +
+          (options.level_cameras ? "level cameras (no roll) and " : "") +
+          "the feet to the trunk, the floor below the ankles: expect degrees of tilt");
+    } else {
+      return status.WithContext("camera " + ref_name + ": world frame (every camera, " +
+                                std::to_string(count) + " frames)");
+    }
+  }
   std::vector<Eigen::Isometry3d> world_from_camera;
-  Status status = WorldFromCameras(depth, input.cameras[ref].camera.intrinsics, options.floor,
-                                   ref_track.positions[0][left], ref_track.positions[0][right],
-                                   reference_from_camera, options.world, &world_from_camera);
+  Eigen::Isometry3d world_from_reference;
+  status = WorldFromReference(floor, ref_track.positions[0][left], ref_track.positions[0][right],
+                              options.world, &world_from_reference);
   if (!status.ok()) {
     return status.WithContext("camera " + ref_name + ": world frame (frame " +
                               std::to_string(frame) + ")");
+  }
+  for (const Eigen::Isometry3d& transform : reference_from_camera) {
+    world_from_camera.push_back(world_from_reference * transform);
   }
   report->world_frame_index = frame;
   *rig = input;

@@ -1,7 +1,11 @@
 #include "mocap/calibration/world_frame.h"
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <sstream>
+
+#include <Eigen/Eigenvalues>
 
 #include <glog/logging.h>
 
@@ -89,6 +93,211 @@ Status WorldFromCameras(const FloatImage& reference_depth_m,
   for (const Eigen::Isometry3d& transform : reference_from_camera) {
     world_from_camera->push_back(world_from_reference * transform);
   }
+  return Status::Ok();
+}
+
+void KeepUpFacing(const CameraIntrinsics& intrinsics, const FloorFitOptions& floor, int radius,
+                  FloatImage* depth) {
+  const FloatImage input = *depth;
+  const double min_cos = std::cos(floor.max_tilt_deg * M_PI / 180.0);
+  const Eigen::Vector3d up = floor.up_in_camera.normalized();
+  const int width = input.width(), height = input.height();
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      float& out = (*depth)(x, y);
+      if (!(input(x, y) > 0.0f)) continue;
+      if (x < radius || y < radius || x + radius >= width || y + radius >= height ||
+          !(input(x - radius, y) > 0.0f) || !(input(x + radius, y) > 0.0f) ||
+          !(input(x, y - radius) > 0.0f) || !(input(x, y + radius) > 0.0f)) {
+        out = 0.0f;
+        continue;
+      }
+      auto point = [&](int u, int v) {
+        return intrinsics.Unproject(Eigen::Vector2d(u, v), input(u, v));
+      };
+      Eigen::Vector3d normal = (point(x + radius, y) - point(x - radius, y))
+                                   .cross(point(x, y + radius) - point(x, y - radius));
+      const double length = normal.norm();
+      if (!(length > 0) || std::abs(normal.dot(up)) < min_cos * length) out = 0.0f;
+    }
+  }
+}
+
+void AppendUpFacingPoints(const FloatImage& depth_m, const CameraIntrinsics& intrinsics,
+                          const FloorFitOptions& floor, const Eigen::Isometry3d& to_from_camera,
+                          std::vector<Eigen::Vector3d>* points) {
+  FloatImage up_facing = depth_m;
+  KeepUpFacing(intrinsics, floor, 3, &up_facing);
+  for (int y = 0; y < up_facing.height(); y += floor.stride) {
+    for (int x = 0; x < up_facing.width(); x += floor.stride) {
+      const float z = up_facing(x, y);
+      if (z > 0.0f && std::isfinite(z)) {
+        points->push_back(to_from_camera * intrinsics.Unproject(Eigen::Vector2d(x, y), z));
+      }
+    }
+  }
+}
+
+namespace {
+
+int CountInliers(const std::vector<Eigen::Vector3d>& points, const Plane& plane, double distance) {
+  int count = 0;
+  for (const Eigen::Vector3d& p : points) count += std::abs(SignedDistance(plane, p)) < distance;
+  return count;
+}
+
+// Least squares on the inliers of `plane`: their centroid and smallest principal axis. *spread
+// (if given) becomes the inliers' standard deviation along the plane's narrower direction.
+Plane RefinePlane(const std::vector<Eigen::Vector3d>& points, const Plane& plane, double distance,
+                  double* spread = nullptr) {
+  if (spread != nullptr) *spread = 0.0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const Eigen::Vector3d& p : points) {
+    if (std::abs(SignedDistance(plane, p)) >= distance) continue;
+    centroid += p;
+    ++n;
+  }
+  if (n < 3) return plane;
+  centroid /= n;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points) {
+    if (std::abs(SignedDistance(plane, p)) >= distance) continue;
+    scatter += (p - centroid) * (p - centroid).transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);
+  Eigen::Vector3d normal = solver.eigenvectors().col(0);
+  if (normal.dot(plane.head<3>()) < 0) normal = -normal;
+  if (spread != nullptr) *spread = std::sqrt(std::max(0.0, solver.eigenvalues()(1) / n));
+  Plane refined;
+  refined << normal, -normal.dot(centroid);
+  return refined;
+}
+
+}  // namespace
+
+Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorFitOptions& floor,
+                        int min_points, Plane* plane, int* num_inliers, double min_spread_m) {
+  CHECK(plane != nullptr);
+  std::string error;
+  if (!floor.IsValid(&error)) return Status::Error(error);
+  if (points.size() < 3) return Status::Error("floor fit: fewer than 3 up-facing points");
+  const Eigen::Vector3d up = floor.up_in_camera.normalized();
+  const double min_cos = std::cos(floor.max_tilt_deg * M_PI / 180.0);
+  std::mt19937 rng(floor.seed);
+  std::uniform_int_distribution<size_t> pick(0, points.size() - 1);
+  Plane best = Plane::Zero();
+  int best_count = 0;
+  for (int it = 0; it < floor.iterations; ++it) {
+    const Eigen::Vector3d& a = points[pick(rng)];
+    Eigen::Vector3d normal = (points[pick(rng)] - a).cross(points[pick(rng)] - a);
+    const double norm = normal.norm();
+    if (norm < 1e-9) continue;
+    normal /= norm;
+    if (normal.dot(up) < 0) normal = -normal;
+    if (normal.dot(up) < min_cos) continue;
+    Plane candidate;
+    candidate << normal, -normal.dot(a);
+    if (candidate(3) <= 0.0) continue;  // the origin (a camera) must be above its floor
+    const int count = CountInliers(points, candidate, floor.inlier_distance_m);
+    if (count > best_count) {
+      best_count = count;
+      best = candidate;
+    }
+  }
+  const int min_count = std::max({3, min_points,
+                                  static_cast<int>(std::ceil(floor.min_inlier_fraction *
+                                                             static_cast<double>(points.size())))});
+  if (best_count < min_count) {
+    return Status::Error("floor fit: no up-facing plane with enough support (best " +
+                         std::to_string(best_count) + " of " + std::to_string(points.size()) +
+                         " points, need " + std::to_string(min_count) + ")");
+  }
+  double spread = 0.0;
+  for (int round = 0; round < 2; ++round) {
+    best = RefinePlane(points, best, floor.inlier_distance_m, &spread);
+  }
+  if (spread < min_spread_m) {
+    std::ostringstream out;
+    out << "floor fit: the best up-facing plane (" << best_count << " of " << points.size()
+        << " points) spreads only " << spread << " m, need " << min_spread_m << " m";
+    return Status::Error(out.str());
+  }
+  *plane = best;
+  if (num_inliers != nullptr) *num_inliers = CountInliers(points, best, floor.inlier_distance_m);
+  return Status::Ok();
+}
+
+bool FeetFloorOptions::IsValid(std::string* error) const {
+  if (!(ankle_height_m >= 0.0 && ankle_height_m < 0.5)) {
+    *error = "ankle_height_m must be in [0, 0.5)";
+  } else if (!(person_weight > 0.0)) {
+    *error = "person_weight must be > 0";
+  } else if (min_frames < 1) {
+    *error = "min_frames must be >= 1";
+  } else {
+    return true;
+  }
+  return false;
+}
+
+Status FloorFromFeet(const JointTrack& joints, const FeetFloorOptions& options, Plane* plane) {
+  CHECK(plane != nullptr);
+  std::string error;
+  if (!options.IsValid(&error)) return Status::Error("floor from the feet: " + error);
+  // The trunk's joints (most of the body's mass) and the ankles.
+  const std::vector<std::string> trunk_names = {"neck",      "torso",         "left_hip",
+                                                "right_hip", "left_shoulder", "right_shoulder"};
+  std::vector<int> trunk;
+  for (const std::string& name : trunk_names) trunk.push_back(joints.JointIndex(name));
+  const int left_ankle = joints.JointIndex("left_ankle");
+  const int right_ankle = joints.JointIndex("right_ankle");
+  if (*std::min_element(trunk.begin(), trunk.end()) < 0 || left_ankle < 0 || right_ankle < 0) {
+    return Status::Error(
+        "floor from the feet: the joints need neck, torso, left_/right_ hip, shoulder and ankle");
+  }
+  // A person who keeps their balance holds the centre of mass above the feet, however the trunk
+  // leans (a batting stance leans ~20 degrees): up is the mean direction from the ankles'
+  // midpoint to the trunk's centroid.
+  Eigen::Vector3d up_sum = Eigen::Vector3d::Zero();
+  std::vector<int> used;
+  for (int k = 0; k < joints.num_frames(); ++k) {
+    const std::vector<Eigen::Vector3d>& p = joints.positions[k];
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const int j : trunk) centroid += p[j] / static_cast<double>(trunk.size());
+    const Eigen::Vector3d rise = centroid - 0.5 * (p[left_ankle] + p[right_ankle]);
+    if (!rise.allFinite() || !(rise.norm() > 0.3)) continue;
+    up_sum += rise.normalized();
+    used.push_back(k);
+  }
+  if (static_cast<int>(used.size()) < options.min_frames) {
+    return Status::Error("floor from the feet: " + std::to_string(used.size()) +
+                         " frames with the trunk and both ankles, need " +
+                         std::to_string(options.min_frames));
+  }
+  Eigen::Vector3d up = up_sum.normalized();
+  if (!options.level_axes.empty()) {
+    Eigen::Matrix3d normal = options.person_weight * Eigen::Matrix3d::Identity();
+    for (const Eigen::Vector3d& axis : options.level_axes) {
+      const Eigen::Vector3d a = axis.normalized();
+      normal += a * a.transpose();
+    }
+    const Eigen::Vector3d level = normal.ldlt().solve(options.person_weight * up);
+    if (level.allFinite() && level.norm() > 0) up = level.normalized();
+  }
+  std::vector<double> lower_ankle;
+  for (const int k : used) {
+    const std::vector<Eigen::Vector3d>& p = joints.positions[k];
+    lower_ankle.push_back(std::min(up.dot(p[left_ankle]), up.dot(p[right_ankle])));
+  }
+  std::nth_element(lower_ankle.begin(), lower_ankle.begin() + lower_ankle.size() / 2,
+                   lower_ankle.end());
+  const double floor_along_up = lower_ankle[lower_ankle.size() / 2] - options.ankle_height_m;
+  // up . p + d = 0 on the floor; the camera (origin) must be above it: d > 0.
+  if (!(floor_along_up < 0.0)) {
+    return Status::Error("floor from the feet: the camera would be below the feet");
+  }
+  *plane << up, -floor_along_up;
   return Status::Ok();
 }
 
