@@ -32,3 +32,9 @@ if(TEST e2e/mocap_export_test)
   set_tests_properties(e2e/mocap_view_screenshot_test PROPERTIES FIXTURES_REQUIRED export_outputs
     SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
+# bench/robustness.sh on one short gentle cell (docs/robustness.md): the whole pipeline runs and
+# the report has finite numbers and a loose error bound (skips without ../shared/data).
+add_test(NAME e2e/robustness_smoke_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_smoke_test.sh ${PROJECT_SOURCE_DIR}
+          ${PROJECT_BINARY_DIR})
+set_tests_properties(e2e/robustness_smoke_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Smoke test of bench/robustness.sh (docs/robustness.md): one gentle cell (builtin:swing, the
+# default subject, the two-Kinect-like base rig), 18 frames, the whole pipeline (true body + true
+# rig, and a short scan + mocap-calibrate + tracking with both). Asserts that the pipeline runs,
+# that the report is written with finite numbers, and a loose error bound that catches a broken
+# tracker (true body + true rig: raw < 60 mm, PCK@10 > 0.8). Exit 77 (ctest SKIP_RETURN_CODE)
+# without ../shared/data or python3.
+#
+#   tests/robustness_smoke_test.sh SOURCE_DIR BINARY_DIR
+set -euo pipefail
+source_dir=$1
+binary_dir=$2
+data=$source_dir/../shared/data
+if [ ! -d "$data/motion/cmu" ]; then
+  echo "robustness_smoke_test: $data is absent, skipped"
+  exit 77
+fi
+if ! command -v python3 >/dev/null; then
+  echo "robustness_smoke_test: no python3, skipped"
+  exit 77
+fi
+tmp=$binary_dir/tests/robustness_smoke_test
+rm -rf "$tmp"
+mkdir -p "$tmp"
+BENCH_DIR=$tmp/bench BIN=$binary_dir/bin DATA=$data CELLS=mot-swing FRAMES=18 \
+  SCAN_FRAMES=60 SCAN_ARGS="--shape-sweeps 0 --turn-step 0" RESULTS_MD=$tmp/robustness.md \
+  REPORT_ARGS="--json $tmp/report.json" bash "$source_dir/bench/robustness.sh"
+for f in robustness.md report.json; do
+  [ -s "$tmp/$f" ] || { echo "robustness_smoke_test: $tmp/$f missing" >&2; exit 1; }
+done
+python3 - "$tmp/report.json" "$tmp/robustness.md" <<'EOF'
+import json, math, sys
+report = json.load(open(sys.argv[1]))
+md = open(sys.argv[2]).read()
+cell = next(c for c in report["cells"] if c["name"] == "mot-swing")
+errors = []
+def finite(v):
+    return isinstance(v, (int, float)) and math.isfinite(v)
+if cell.get("status") != "ok":
+    errors.append(f"cell status {cell.get('status')}")
+else:
+    for which in ("true", "pipeline"):
+        r = cell[which]
+        if r.get("status") != "ok":
+            errors.append(f"{which}: {r.get('status')}")
+            continue
+        for key in ("raw_mm", "offset_corrected_mm", "pck10", "lost_limb_pct", "reinit_pct", "ms_median"):
+            if not finite(r.get(key)):
+                errors.append(f"{which}: {key} = {r.get(key)!r} is not a finite number")
+        if r.get("frames") != 18:
+            errors.append(f"{which}: {r.get('frames')} frames, expected 18")
+    t = cell["true"]
+    if t.get("status") == "ok":
+        if not t["raw_mm"] < 60:
+            errors.append(f"true body + true rig: raw error {t['raw_mm']:.1f} mm >= 60 mm")
+        if not t["pck10"] > 0.8:
+            errors.append(f"true body + true rig: PCK@10 {t['pck10']:.3f} <= 0.8")
+    cal = cell.get("calibration", {})
+    if cal.get("status") == "ok":
+        if not (finite(cal.get("rot_deg")) and finite(cal.get("trans_mm"))):
+            errors.append(f"calibration error not finite: {cal}")
+    elif cal.get("status") != "failed":  # a failure is a result (recorded, true rig used)
+        errors.append(f"calibration {cal.get('status')}")
+    if "| mot-swing |" not in md or "nan" in md.lower().replace("nanoseconds", ""):
+        errors.append("the report lacks the cell's row or holds NaN")
+if errors:
+    print("robustness_smoke_test: " + "; ".join(errors), file=sys.stderr)
+    sys.exit(1)
+t, p, cal = cell["true"], cell["pipeline"], cell["calibration"]
+print(f"true body + true rig: raw {t['raw_mm']:.1f} mm, offset-corrected {t['offset_corrected_mm']:.1f} mm, "
+      f"PCK@10 {t['pck10']:.3f}; pipeline: raw {p['raw_mm']:.1f} mm ({p.get('notes')}); calibration {cal.get('status')}")
+EOF
