@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -246,11 +247,12 @@ std::string MakeHumanImportSummary::ToString() const {
     out << ", " << targets.size() << (targets.size() == 1 ? " target" : " targets") << " moved "
         << vertices_moved << " body vertices (" << joints_carried << " joints carried by the body)";
   }
+  out << std::fixed << std::setprecision(3);
   if (scale != 1.0) {
-    out << ", height " << FormatDouble(morphed_height) << " m scaled by " << FormatDouble(scale)
-        << " to " << FormatDouble(height) << " m";
+    out << ", height " << morphed_height << " m scaled by " << std::setprecision(4) << scale
+        << std::setprecision(3) << " to " << height << " m";
   } else {
-    out << ", height " << FormatDouble(height) << " m";
+    out << ", height " << height << " m";
   }
   return out.str();
 }
