@@ -333,6 +333,8 @@ printf '%s\n' $selected | xargs -P "$jobs" -I{} "$self" --cell {}
 run_end=$(date +%s)
 log "cells done in $((run_end - run_start)) s"
 echo "$((run_end - run_start))" >"$BENCH_DIR/last_run_seconds"
+# Every invocation: start, end (UTC), wall seconds, PIPELINE, JOBS, the cells asked for.
+echo "$(date -u -d "@$run_start" +%FT%TZ) $(date -u -d "@$run_end" +%FT%TZ) $((run_end - run_start)) $PIPELINE $jobs $(echo $selected | wc -w) $(echo $selected | tr ' ' ',')" >>"$BENCH_DIR/runs.txt"
 
 {
   echo "# name|axis|subject|subject spec|rig|rig spec|motion|motion spec|start"
@@ -344,4 +346,5 @@ echo "$((run_end - run_start))" >"$BENCH_DIR/last_run_seconds"
 } >"$BENCH_DIR/cells.txt"
 # shellcheck disable=SC2086
 python3 "$report" report --bench-dir "$BENCH_DIR" --cells "$BENCH_DIR/cells.txt" --frames "$FRAMES" \
-  --pipeline "$PIPELINE" ${results_md:+--out "$results_md"} ${REPORT_ARGS:-}
+  --pipeline "$PIPELINE" ${results_md:+--out "$results_md"} \
+  --commit "$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)" ${REPORT_ARGS:-}

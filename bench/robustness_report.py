@@ -402,7 +402,17 @@ def main_report(args):
               f"- Wall time of the last invocation: {run_seconds or '?'} s; the tools' own times "
               f"summed over the cells: {tool_seconds / 60:.1f} min (synth, both tracking runs, "
               f"calibration) + {scan_seconds / 60:.1f} min of scans",
-              f"- Cells tracked: {done} of {len(cells)}; pipeline: {args.pipeline}", ""]
+              f"- Cells tracked: {done} of {len(cells)}; pipeline: {args.pipeline}"
+              + (f"; tools built from commit `{args.commit}`" if args.commit else ""), ""]
+    runs = read_text(os.path.join(args.bench_dir, "runs.txt"), "")
+    if runs:
+        lines += ["Invocations that filled the cache (each skips what an earlier one made):", "",
+                  "| start (UTC) | end (UTC) | wall s | PIPELINE | JOBS | cells |", "|---|---|---|---|---|---|"]
+        for line in runs.splitlines():
+            f = line.split()
+            if len(f) >= 6:
+                lines.append(f"| {f[0]} | {f[1]} | {f[2]} | {f[3]} | {f[4]} | {f[5]} |")
+        lines.append("")
     # Overall and per-axis means.
     lines += ["## Summary per axis", "",
               "Means over the axis's cells (the base cell counts in every axis). Left: true body + "
@@ -503,6 +513,8 @@ def main_report(args):
     if not_run:
         lines += ["Cells not run (yet): " + ", ".join(f"`{n}`" for n in not_run) + ".", ""]
     text = "\n".join(lines) + "\n"
+    if args.notes is None:
+        args.notes = os.path.join(os.path.dirname(os.path.abspath(__file__)), "robustness_notes.md")
     if args.notes and os.path.exists(args.notes):
         text += "\n" + open(args.notes).read()
     if args.out:
@@ -531,13 +543,15 @@ def main():
     ap.add_argument("--pipeline", default="full")
     ap.add_argument("--out")
     ap.add_argument("--json")
-    ap.add_argument("--notes", help="Markdown appended verbatim (measured observations)")
+    ap.add_argument("--notes", help="Markdown appended verbatim (measured observations; default "
+                    "bench/robustness_notes.md when it exists, '' for none)")
     env = " ".join(f"{k}={os.environ[k]!r}" if " " in os.environ[k] or not os.environ[k] else f"{k}={os.environ[k]}"
                    for k in ("CELLS", "FRAMES", "PIPELINE", "TRACK_ARGS", "JOBS", "SCAN_FRAMES", "SCAN_ARGS")
                    if os.environ.get(k) not in (None, "") and
                    not (k, os.environ.get(k)) in (("FRAMES", "75"), ("PIPELINE", "full"), ("SCAN_FRAMES", "0")))
     ap.add_argument("--command", default=(env + " " if env else "") + "bench/robustness.sh")
     ap.add_argument("--date")
+    ap.add_argument("--commit", default="")
     ap.add_argument("--machine-note", default="")
     main_report(ap.parse_args())
 
