@@ -303,11 +303,14 @@ def summary_row(name, cells):
     worst_p = max(ok_p, key=lambda r: r["raw_mm"], default=None)
     worst_p_name = next((c["name"] for c in cells if c.get("status") == "ok" and c["pipeline"] is worst_p), "—")
     not_ok = len(cells) - len(ok_t)
+    med = lambda xs: statistics.median(xs) if xs else None
     return (f"| {name} | {len(cells)} ({not_ok} not tracked) | {fmt(mean(r['raw_mm'] for r in ok_t))} | "
+            f"{fmt(med([r['raw_mm'] for r in ok_t]))} | "
             f"{fmt(mean(r['offset_corrected_mm'] for r in ok_t))} | {fmt(mean(r['pck10'] for r in ok_t), 3)} | "
             f"{fmt(mean(r['lost_limb_pct'] for r in ok_t))} | {fmt(mean(r['reinit_pct'] for r in ok_t))} | "
             f"{worst_name} ({fmt(worst['raw_mm']) if worst else '—'}) | "
-            f"{fmt(mean(r['raw_mm'] for r in ok_p))} | {fmt(mean(r['offset_corrected_mm'] for r in ok_p))} | "
+            f"{len(ok_p)} | {fmt(mean(r['raw_mm'] for r in ok_p))} | {fmt(med([r['raw_mm'] for r in ok_p]))} | "
+            f"{fmt(mean(r['offset_corrected_mm'] for r in ok_p))} | "
             f"{fmt(mean(r['lost_limb_pct'] for r in ok_p))} | {fmt(mean(r['reinit_pct'] for r in ok_p))} | "
             f"{worst_p_name} ({fmt(worst_p['raw_mm']) if worst_p else '—'}) | "
             f"{len(cal) - len(cal_ok)} / {len(cal)} | {fmt(mean(x['rot_deg'] for x in cal_ok), 2)} | "
@@ -416,12 +419,14 @@ def main_report(args):
     # Overall and per-axis means.
     lines += ["## Summary per axis", "",
               "Means over the axis's cells (the base cell counts in every axis). Left: true body + "
-              "true rig; right: the pipeline (scanned body, calibrated rig). \"worst\" is the "
-              "cell with the highest raw error.", "",
-              "| axis | cells | raw mm | offset-corr. mm | PCK@10 | lost limb % | re-init % | worst (raw mm) |"
-              " pipeline raw mm | pipeline offset-corr. mm | pipeline lost limb % | pipeline re-init % | pipeline worst (raw mm) |"
+              "true rig; right: the pipeline (scanned body, calibrated rig; \"pipeline cells\" is "
+              "how many of the axis's cells have a pipeline run, those tracked with the true rig "
+              "after a failed calibration included). \"worst\" is the cell with the highest raw "
+              "error. The calibration means are over the calibrations that succeeded.", "",
+              "| axis | cells | raw mm | median raw mm | offset-corr. mm | PCK@10 | lost limb % | re-init % | worst (raw mm) |"
+              " pipeline cells | pipeline raw mm | pipeline median raw mm | pipeline offset-corr. mm | pipeline lost limb % | pipeline re-init % | pipeline worst (raw mm) |"
               " calibration failures | calib. rot ° | calib. trans mm |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     axes = [("subjects", "subject"), ("rigs", "rig"), ("motions", "motion"), ("combined", None)]
     for axis, _ in axes:
         group = [c for c in cells if c["axis"] == axis]
