@@ -396,14 +396,20 @@ def main_report(args):
     scans = {s: subject_scan(args.bench_dir, s) for s in dict.fromkeys(c["subject"] for c in cells)}
     scan_seconds = sum(s.get("seconds", 0) for s in scans.values() if s.get("status") == "ok")
     done = sum(1 for c in cells if c.get("status") == "ok" and c["true"].get("status") == "ok")
+    wall_total = 0
+    for line in (read_text(os.path.join(args.bench_dir, "runs.txt"), "") or "").splitlines():
+        f = line.split()
+        if len(f) >= 3 and f[2].isdigit():
+            wall_total += int(f[2])
     lines += ["## Run", "",
               f"- Command: `{args.command}`",
               f"- Date: {args.date or datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}",
               f"- Machine: {os.uname().nodename}, {os.cpu_count()} cores "
               f"({args.machine_note})" if args.machine_note else
               f"- Machine: {os.uname().nodename}, {os.cpu_count()} cores",
-              f"- Wall time of the last invocation: {run_seconds or '?'} s; the tools' own times "
-              f"summed over the cells: {tool_seconds / 60:.1f} min (synth, both tracking runs, "
+              (f"- Wall time: {wall_total / 60:.1f} min over the invocations below" if wall_total else
+               f"- Wall time of the last invocation: {run_seconds or '?'} s") + "; the tools' own times "
+              f"summed over the cells (two jobs at a time): {tool_seconds / 60:.1f} min (synth, both tracking runs, "
               f"calibration) + {scan_seconds / 60:.1f} min of scans",
               f"- Cells tracked: {done} of {len(cells)}; pipeline: {args.pipeline}"
               + (f"; tools built from commit `{args.commit}`" if args.commit else ""), ""]
