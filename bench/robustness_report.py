@@ -343,6 +343,14 @@ Both sets are scored by `mocap-eval --result R --truth SEQ --align rigid --json`
 transform over all frames and joints first, since a calibrated rig has a world of its own; the
 same for the true rig, so the two sets compare like for like).
 
+How a cell is made: the subject's body folder (`mocap-body export builtin:default --shape ...`
+or `mocap-body import-makehuman DATA/makehuman --target ... --height H`), the rig.yaml from the
+rig table below (`robustness_report.py rig`), `mocap-synth --subject BODY --rig RIG.yaml --motion
+CLIP --center --start S --frames {frames} --noise kinect-v1 --seed 1`. The CMU windows (start S)
+come from `bench/clip_windows.py --frames 75`. It picks, among the windows of at least median
+activity, the one whose root stays closest to the centre, from the BVH's root translation scaled
+as mocap-synth scales it. The measured "root max" column agrees with its prediction.
+
 Columns:
 - **root max (m)**: largest horizontal distance of the true pelvis (mid-hips) from the rig's
   centre over the cell's frames (after `--center`), from `SEQ/truth/joints.csv`.
@@ -351,7 +359,8 @@ Columns:
 - **offset-corr. mm**: `mpjpe_offset_corrected_mm` of mocap-eval (DESIGN.md §6): each joint's
   constant mean offset, expressed in the truth pelvis frame, is removed first (what is left when
   skeleton definitions differ, e.g. a scanned body's joint centres). mocap-eval reports it, so
-  the report does not recompute it.
+  the report does not recompute it. It is not bounded by the raw error: when a joint is far off
+  in some frames only (a lost arm), removing its mean offset moves the good frames off instead.
 - **PCK@10**: `pck10`, the share of joint estimates within 10 cm.
 - **lost limb %**: frames listed in `summary.json` `lost_limb_frames` over the frames tracked.
 - **re-init %**: frames in `reinit_frames` (re-initialised by the pose detector after a failed
