@@ -3,6 +3,20 @@ add_library(mocap_app_util STATIC app_util.cc)
 target_include_directories(mocap_app_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(mocap_app_util PRIVATE ${MOCAP_WARNING_FLAGS})
 target_link_libraries(mocap_app_util PUBLIC mocap::mocap CLI11::CLI11)
+# --version: the project's version and `git describe` of the source at configure time (without
+# git: the build date, app_util.cc).
+find_package(Git QUIET)
+set(MOCAP_BUILD_ID "")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE MOCAP_BUILD_ID
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(MOCAP_BUILD_ID)
+    set(MOCAP_BUILD_ID "git ${MOCAP_BUILD_ID}")
+  endif()
+endif()
+set_property(SOURCE app_util.cc APPEND PROPERTY COMPILE_DEFINITIONS
+  MOCAP_VERSION="${PROJECT_VERSION}" MOCAP_BUILD_ID="${MOCAP_BUILD_ID}")
 # The shipped detector forest (--init auto) beside the installed tools.
 if(EXISTS ${PROJECT_SOURCE_DIR}/data/detector/parts.forest)
   install(FILES ${PROJECT_SOURCE_DIR}/data/detector/parts.forest
@@ -32,3 +46,5 @@ if(MOCAP_VENDOR_THREE AND TARGET mocap-view)
                 ${PROJECT_BINARY_DIR}/share/mocap/three.LICENSE
           DESTINATION ${CMAKE_INSTALL_DATADIR}/mocap OPTIONAL)
 endif()
+
+mocap_add_test(MODULE apps NAME app_util_test SRCS app_util_test.cc LINK mocap_app_util)

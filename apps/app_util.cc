@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -52,9 +54,43 @@ Status ParseIndexList(const std::string& text, std::vector<int>* indices) {
   return Status::Ok();
 }
 
+#ifndef MOCAP_VERSION
+#define MOCAP_VERSION "unknown"
+#endif
+#ifndef MOCAP_BUILD_ID
+#define MOCAP_BUILD_ID ""
+#endif
+
+std::string VersionText(const std::string& tool) {
+  const std::string build_id = MOCAP_BUILD_ID;
+  return tool + " " + MOCAP_VERSION + " (libmocap " + MOCAP_VERSION + ", " +
+         (build_id.empty() ? std::string("built ") + __DATE__ : build_id) + ")";
+}
+
+namespace {
+
+// The bound variables still hold their defaults before parsing: --help shows them (the same as
+// ShowDefaultsInHelp, also for options added before it or without it).
+void CaptureDefaults(CLI::App& app) {
+  for (CLI::Option* option : app.get_options()) option->capture_default_str();
+  for (CLI::App* subcommand : app.get_subcommands([](CLI::App*) { return true; }))
+    CaptureDefaults(*subcommand);
+}
+
+}  // namespace
+
+void AddQuietFlag(CLI::App& app, bool* quiet) {
+  app.add_flag("--quiet", *quiet, "no progress lines (errors and the final report still print)");
+}
+
 bool ParseCommandLine(CLI::App& app, int argc, char** argv, int* exit_code) {
+  app.set_version_flag("--version", VersionText(app.get_name()), "print the version and exit");
+  CaptureDefaults(app);
   try {
     app.parse(argc, argv);
+  } catch (const CLI::CallForVersion& e) {
+    *exit_code = app.exit(e);
+    return false;
   } catch (const CLI::CallForHelp& e) {
     *exit_code = app.exit(e);
     return false;
@@ -69,23 +105,150 @@ bool ParseCommandLine(CLI::App& app, int argc, char** argv, int* exit_code) {
   return true;
 }
 
-ProgressLine::ProgressLine(std::string tool, std::string unit, int total)
-    : tool_(std::move(tool)), unit_(std::move(unit)), total_(total), enabled_(isatty(2) != 0) {}
+ProgressLine::ProgressLine(std::string tool, std::string unit, int total, bool quiet)
+    : ProgressLine(std::move(tool), std::move(unit), total, [quiet] {
+        ProgressLineOptions options;
+        options.quiet = quiet;
+        return options;
+      }()) {}
 
-ProgressLine::~ProgressLine() {
-  if (enabled_) std::fprintf(stderr, "\n");
+ProgressLine::ProgressLine(std::string tool, std::string unit, int total,
+                           ProgressLineOptions options)
+    : tool_(std::move(tool)), unit_(std::move(unit)), total_(total), options_(std::move(options)) {
+  if (options_.out == nullptr) options_.out = stderr;
+  terminal_ = options_.terminal < 0 ? isatty(fileno(options_.out)) != 0 : options_.terminal != 0;
+  start_ = Now();
 }
 
-void ProgressLine::Finish(const std::string& text) {
-  if (enabled_) std::fprintf(stderr, "\n");
-  enabled_ = false;
-  if (!text.empty()) std::fprintf(stderr, "%s: %s\n", tool_.c_str(), text.c_str());
+ProgressLine::~ProgressLine() {
+  if (line_open_) std::fprintf(options_.out, "\n");
+}
+
+double ProgressLine::Now() const {
+  if (options_.clock) return options_.clock();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+namespace {
+
+// 75 -> "1:15", 3725 -> "1:02:05".
+std::string Duration(double seconds) {
+  const long total = std::lround(std::max(0.0, std::min(seconds, 1e8)));
+  char text[32];
+  if (total >= 3600) {
+    std::snprintf(text, sizeof(text), "%ld:%02ld:%02ld", total / 3600, total / 60 % 60, total % 60);
+  } else {
+    std::snprintf(text, sizeof(text), "%ld:%02ld", total / 60, total % 60);
+  }
+  return text;
+}
+
+}  // namespace
+
+std::string ProgressLine::Text(bool final_line) const {
+  std::string text = tool_ + ": ";
+  if (!stage_.empty()) text += stage_ + ": ";
+  text += std::to_string(done_);
+  if (total_ > 0) text += "/" + std::to_string(total_);
+  text += " " + unit_;
+  const double elapsed = Now() - start_;
+  if (done_ > 0 && elapsed > 0.0) {
+    const double rate = done_ / elapsed;
+    char number[32];
+    std::snprintf(number, sizeof(number), "%.1f", rate);
+    text += ", " + std::string(number) + (unit_ == "frames" ? " fps" : " " + unit_ + "/s");
+    if (final_line) {
+      text += ", took " + Duration(elapsed);
+    } else if (total_ > 0 && done_ < total_) {
+      text += ", ETA " + Duration((total_ - done_) / rate);
+    }
+  }
+  return text;
+}
+
+void ProgressLine::Print(bool final_line) {
+  const std::string text = Text(final_line);
+  if (terminal_) {
+    if (!note_.empty()) {
+      std::fprintf(options_.out, "%s%s: %s\n", line_open_ ? "\n" : "", tool_.c_str(),
+                   note_.c_str());
+      line_open_ = false;
+      last_width_ = 0;
+    }
+    // Spaces over the rest of a longer previous line.
+    const size_t pad = last_width_ > text.size() ? last_width_ - text.size() : 0;
+    std::fprintf(options_.out, "\r%s%*s", text.c_str(), static_cast<int>(pad), "");
+    last_width_ = text.size();
+    line_open_ = true;
+  } else {
+    if (!note_.empty()) std::fprintf(options_.out, "%s: %s\n", tool_.c_str(), note_.c_str());
+    std::fprintf(options_.out, "%s\n", text.c_str());
+  }
+  note_.clear();
+  std::fflush(options_.out);
+  last_print_ = Now();
 }
 
 void ProgressLine::Update(int done) {
-  if (!enabled_) return;
-  std::fprintf(stderr, "\r%s: %d/%d %s", tool_.c_str(), done, total_, unit_.c_str());
-  std::fflush(stderr);
+  if (options_.quiet || finished_) return;
+  stage_open_ = true;
+  done_ = done;
+  const double now = Now();
+  if (terminal_) {
+    if (now - last_print_ >= options_.redraw_s || (total_ > 0 && done >= total_)) Print(false);
+  } else if (now - std::max(last_print_, start_) >= options_.interval_s) {
+    Print(false);
+  }
+}
+
+void ProgressLine::Note(const std::string& text) {
+  if (options_.quiet || finished_) return;
+  note_ = text;
+  if (terminal_) Print(false);
+}
+
+void ProgressLine::EndStage() {
+  if (options_.quiet || finished_ || !stage_open_) return;
+  stage_open_ = false;
+  if (done_ == 0 && !line_open_) return;  // nothing to say of it
+  if (terminal_) {
+    if (line_open_) {
+      Print(true);
+      std::fprintf(options_.out, "\n");
+      std::fflush(options_.out);
+    }
+    line_open_ = false;
+    last_width_ = 0;
+  } else if (Now() - last_print_ >= options_.min_interval_s) {
+    Print(true);
+  }
+}
+
+void ProgressLine::Stage(const std::string& name, const std::string& unit, int total) {
+  if (finished_) return;
+  EndStage();
+  stage_open_ = true;
+  stage_ = name;
+  unit_ = unit;
+  total_ = total;
+  done_ = 0;
+  start_ = Now();
+}
+
+void ProgressLine::Finish(const std::string& text) {
+  if (finished_) return;
+  if (!options_.quiet && stage_open_) {
+    if (terminal_) {
+      EndStage();
+    } else {
+      Print(true);  // the run's last count and rate, whatever the interval
+    }
+  }
+  finished_ = true;
+  if (!text.empty()) {
+    std::fprintf(options_.out, "%s: %s\n", tool_.c_str(), text.c_str());
+    std::fflush(options_.out);
+  }
 }
 
 Status ParseFrameRange(const std::string& text, int* begin, int* end) {

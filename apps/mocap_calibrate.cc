@@ -125,6 +125,8 @@ int Run(int argc, char** argv) {
                  "passes of the refinement by tracking both cameras (0 skips it)")
       ->check(NonNegativeInt());
   app.add_option("--check", check_path, "write a plan view of both clouds (PNG) to this file");
+  bool quiet = false;
+  AddQuietFlag(app, &quiet);
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
 
@@ -190,6 +192,8 @@ int Run(int argc, char** argv) {
     detector = std::make_unique<PoseDetector>(&forest, &body);
   }
 
+  // One line per stage on stderr (the stage's name, frames, rate, ETA); the reports on stdout.
+  ProgressLine progress(kTool, "frames", 0, quiet);
   std::vector<JointTrack> joints(rig.cameras.size());
   if (!joints_text.empty()) {
     std::vector<std::string> files;
@@ -204,11 +208,15 @@ int Run(int argc, char** argv) {
     // world; both cameras share the template's proportions, so their joints agree up to the
     // tracking error.
     CameraJointsOptions joint_options;
+    joint_options.progress = [&](int done, int /*total*/) { progress.Update(done); };
     for (int c = 0; c < static_cast<int>(rig.cameras.size()); ++c) {
       CameraJointsSummary summary;
+      progress.Stage("tracking " + rig.cameras[c].camera.name + " alone", "frames",
+                     source.num_frames());
       status =
           TrackCameraJoints(&source, c, body, detector.get(), joint_options, &joints[c], &summary);
       if (!status.ok()) return ReportStatus(kTool, status);
+      progress.EndStage();
       std::cout << rig.cameras[c].camera.name << ": tracked alone, joints in "
                 << joints[c].num_frames() << " of " << summary.frames_tracked << " frames ("
                 << summary.reinitialised << " detections)\n";
@@ -217,8 +225,13 @@ int Run(int argc, char** argv) {
 
   CameraRig calibrated;
   RigCalibrationReport report;
+  const int num_cameras = static_cast<int>(rig.cameras.size());
+  progress.Stage("registering cameras (joints, ICP, floor)", "cameras", num_cameras);
+  progress.Update(0);
   status = CalibrateRig(reader, joints, options, &calibrated, &report);
   if (!status.ok()) return ReportStatus(kTool, status);
+  progress.Update(num_cameras);
+  progress.EndStage();
   std::cout << report.Text();
   // Last stage: both cameras tracked together with the calibrated rig; the tracker's per-frame
   // camera corrections, averaged, go into the rig (docs/calibration.md).
@@ -227,8 +240,18 @@ int Run(int argc, char** argv) {
   } else {
     RigRefinementOptions refine;
     refine.passes = refine_passes;
+    int pass_shown = -1;
+    refine.progress = [&](int pass, int done, int /*total*/) {
+      if (pass != pass_shown) {
+        progress.Stage("refining rig pass " + std::to_string(pass + 1), "frames",
+                       source.num_frames());
+        pass_shown = pass;
+      }
+      progress.Update(done);
+    };
     RigRefinementSummary refined;
     status = RefineRigByTracking(&source, body, detector.get(), refine, &calibrated, &refined);
+    progress.EndStage();
     if (status.code() == StatusCode::kNotFound) {
       // A weak stage, not a failed calibration: the rig of the stages before (and of the passes
       // that found frames) stands.
@@ -257,6 +280,7 @@ int Run(int argc, char** argv) {
   }
   status = ReplaceRigFile(out, calibrated, kTool);
   if (!status.ok()) return ReportStatus(kTool, status);
+  progress.Finish("");
   std::cout << "wrote " << out << "\n";
   return kExitOk;
 }

@@ -24,19 +24,21 @@ int main(int argc, char** argv) {
                  "rig.yaml for the cameras (default: intrinsics from the recordings, camera 0 "
                  "as the world)");
   app.add_flag("--no-color", no_color, "leave the colour streams out");
+  bool quiet = false;
+  AddQuietFlag(app, &quiet);
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
   options.color = !no_color;
 
   std::unique_ptr<ProgressLine> progress;  // made once the number of frames is known
   options.progress = [&](int done, int total) {
-    if (!progress) progress = std::make_unique<ProgressLine>(tool, "frames", total);
+    if (!progress) progress = std::make_unique<ProgressLine>(tool, "frames", total, quiet);
     progress->Update(done);
   };
   OniConvertSummary summary;
   const Status status = ConvertOniToSequence(inputs, out_dir, options, &summary);
-  progress.reset();
   if (!status.ok()) return ReportStatus(tool, status);
+  if (progress) progress->Finish("");
   for (size_t i = 0; i < summary.frames.size(); ++i) {
     const int dropped = summary.dropped_frames[i];
     std::cerr << tool << ": " << summary.rig.cameras[i].camera.name << ": " << summary.frames[i]

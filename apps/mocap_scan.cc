@@ -82,6 +82,8 @@ int Run(int argc, char** argv) {
                  "every N-th frame after the still ones (the subject turning) fills in the sides "
                  "and the back (0: the still frames alone)")
       ->check(NonNegativeInt());
+  bool quiet = false;
+  AddQuietFlag(app, &quiet);
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
   // --shape-sweeps 0 (height only) holds for the search after the turning frames too.
@@ -103,6 +105,11 @@ int Run(int argc, char** argv) {
   BodyModel body;
   ScanSummary summary;
   ScanCloud cloud;
+  ProgressLine progress(kTool, "steps", kScanSteps, quiet);
+  options.progress = [&](const std::string& stage, int step, int steps) {
+    progress.Label(step < steps ? stage : "");
+    progress.Update(step);
+  };
   status = ScanSubject(reader, options, &body, &summary, cloud_path.empty() ? nullptr : &cloud);
   if (!status.ok()) return ReportStatus(kTool, status);
   status = WriteBodyFolder(out, body);
@@ -114,6 +121,7 @@ int Run(int argc, char** argv) {
     if (status.ok()) status = WritePlyMesh(cloud_path, cloud.points, Eigen::Matrix3Xi(3, 0));
     if (!status.ok()) return ReportStatus(kTool, status);
   }
+  progress.Finish("");
   std::cout << summary.Text();
   return kExitOk;
 }

@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
   const std::string tool = "mocap-synth";
   CLI::App app{
       "Synthesises a depth (and colour) sequence with ground truth: a body following a "
-      "motion, seen by simulated Kinect v1 sensors in a room."};
+      "motion, seen by simulated Kinect v1 sensors in a room.",
+      tool};
   std::string motion_spec, out_dir, subject = "builtin:default", shape,
                                     rig_spec = "builtin:two-kinect";
   std::string noise = "kinect-v1";
@@ -65,6 +66,8 @@ int main(int argc, char** argv) {
                "(what a per-camera skeleton tracker reports; input of mocap-calibrate --joints)");
   app.add_option("--threads", options.threads, "worker threads (0 = all cores)")
       ->check(ThreadCount());
+  bool quiet = false;
+  AddQuietFlag(app, &quiet);
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
   ParseSensorNoise(noise, &options.noise);
@@ -136,11 +139,11 @@ int main(int argc, char** argv) {
 
   std::unique_ptr<ProgressLine> progress;
   options.progress = [&](int done, int total) {
-    if (!progress) progress = std::make_unique<ProgressLine>(tool, "frames", total);
+    if (!progress) progress = std::make_unique<ProgressLine>(tool, "frames", total, quiet);
     progress->Update(done);
   };
   status = SimulateSequence(body, motion, rig, options, out_dir);
-  progress.reset();
   if (!status.ok()) return ReportStatus(tool, status);
+  if (progress) progress->Finish("");
   return kExitOk;
 }

@@ -12,6 +12,7 @@
 #include "app_util.h"
 #include "mocap/body/body_io.h"
 #include "mocap/io/file_util.h"
+#include "mocap/io/motion_csv.h"
 #include "mocap/io/result_io.h"
 #include "mocap/sensor/frame_source.h"
 #include "mocap/tracking/overlay_writer.h"
@@ -64,6 +65,8 @@ int Run(int argc, char** argv) {
   app.add_option("--limb-search", limb_search,
                  "search for a lost limb alone (docs/tracking.md, \"Lost limbs\")")
       ->check(CLI::IsMember({"on", "off"}));
+  bool quiet = false;
+  AddQuietFlag(app, &quiet);
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
 
@@ -103,13 +106,26 @@ int Run(int argc, char** argv) {
 
   options.writer = kTool;
   options.body_name = body_spec;
-  ProgressLine progress(kTool, "frames", source->num_frames());
+  // joints.csv grows in the staged folder frame by frame (docs/outputs.md: following a run);
+  // WriteResultFiles rewrites it whole before the folder is committed.
+  JointsCsvAppender running_joints;
+  status =
+      running_joints.Open(JoinPath(result_folder.folder(), "joints.csv"), EvaluationJointNames());
+  if (!status.ok()) return ReportStatus(kTool, status);
+  ProgressLine progress(kTool, "frames", source->num_frames(), quiet);
+  progress.Note("writing joints.csv as it runs: " + running_joints.path());
   auto each_frame = [&](const SequenceFrameReport& report) {
     progress.Update(report.frames_done);
+    if (report.result != nullptr) {
+      MOCAP_RETURN_IF_ERROR(running_joints.Append(
+          report.frame->index, 1e-6 * static_cast<double>(report.frame->timestamp_us),
+          report.result->joints));
+    }
     return overlays.Write(report);
   };
   SequenceTrackingResult result;
   status = TrackSequence(source.get(), body, options, each_frame, &result);
+  running_joints.Close();
   if (status.ok()) {
     status = WriteResultFiles(result_folder.folder(), MakeResultFolder(body.skeleton, result));
   }

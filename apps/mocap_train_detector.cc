@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
   const std::string tool = "mocap-train-detector";
   CLI::App app{
       "Trains the body-part decision forest on synthetic depth images (random body shapes, "
-      "poses and camera placements, Kinect v1 noise) and reports the held-out accuracy."};
+      "poses and camera placements, Kinect v1 noise) and reports the held-out accuracy.",
+      tool};
   std::string out;
   int images = 2000, test_images = 0, threads = 0;
   std::string motion_dir = "auto";
@@ -67,6 +68,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", forest_options.seed, "random seed (images and forest)")
       ->capture_default_str();
   app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(ThreadCount());
+  bool quiet = false;
+  AddQuietFlag(app, &quiet);
   int exit_code = kExitOk;
   if (!ParseCommandLine(app, argc, argv, &exit_code)) return exit_code;
 
@@ -104,13 +107,15 @@ int main(int argc, char** argv) {
   LabelImage labels;
   auto generating = std::chrono::steady_clock::now();
   {
-    ProgressLine progress(tool, "images", images);
+    ProgressLine progress(tool, "images", images, quiet);
+    progress.Stage("generating", "images", images);
     for (int i = 0; i < images; ++i) {
       data->Generate(static_cast<uint64_t>(i), &depth, &labels);
       status = trainer.AddImage(depth, labels);
       if (!status.ok()) return ReportStatus(tool, status);
       progress.Update(i + 1);
     }
+    progress.Finish("");
   }
   std::printf("%d training images, %lld samples, %.1f s\n", trainer.num_images(),
               static_cast<long long>(trainer.num_samples()), Seconds(generating));
@@ -135,6 +140,8 @@ int main(int argc, char** argv) {
   PartClassifier classifier(&forest);
   double classify_seconds = 0;
   int64_t classified = 0;
+  ProgressLine testing(tool, "images", test_images, quiet);
+  testing.Stage("held-out", "images", test_images);
   for (int i = 0; i < test_images; ++i) {
     data->Generate(kTestBase + i, &depth, &labels);
     foreground.Resize(labels.width(), labels.height());
@@ -143,7 +150,9 @@ int main(int argc, char** argv) {
     classifier.ClassifyPixels(depth, foreground, 1, &predicted);
     classify_seconds += Seconds(t0);
     PartAccuracy(labels, predicted, &confusion);
+    testing.Update(i + 1);
   }
+  testing.Finish("");
   int64_t right = 0, largest = 0;
   std::printf("held-out per part (recall):");
   for (int t = 0; t < kNumParts; ++t) {

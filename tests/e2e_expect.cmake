@@ -2,7 +2,8 @@
 #   expect_exit(TOOL_PATH TOOL_NAME CODE args...)
 # runs the tool with the arguments and fails the test unless it exits with CODE; a tool that
 # exits 1 (bad input) must print exactly one line, starting "TOOL_NAME: ", on stderr (DESIGN.md
-# §7). The tool's standard output is left in `output` in the caller's scope.
+# §7; progress lines before it aside). The tool's standard output is left in `output` in the
+# caller's scope.
 function(expect_exit tool name code)
   execute_process(COMMAND ${tool} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out
                   ERROR_VARIABLE err)
@@ -10,6 +11,12 @@ function(expect_exit tool name code)
     message(FATAL_ERROR "${name} ${ARGN}: exit ${rc}, expected ${code}\n${out}${err}")
   endif()
   if(code EQUAL 1)
+    # Progress lines off a terminal ("TOOL: [stage: ]12/30 frames, 4.1 fps, ETA 0:04", "TOOL:
+    # ... as it runs: PATH") may come before the error line: the one line is counted without them.
+    string(REGEX REPLACE
+           "\n${name}: ([^\n:]*: )?[0-9]+(/[0-9]+)? [a-z]+(, [0-9.]+ [a-z/]+(, (ETA|took) [0-9:]+)?)?"
+           "" err "\n${err}")
+    string(REGEX REPLACE "\n${name}: [^\n]* as it runs: [^\n]*" "" err "${err}")
     string(STRIP "${err}" err)
     string(FIND "${err}" "\n" newline)
     if(NOT newline EQUAL -1 OR NOT err MATCHES "^${name}: ")

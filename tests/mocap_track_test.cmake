@@ -88,6 +88,26 @@ if(NOT mpjpe LESS 10)
   message(FATAL_ERROR "--init auto: mean joint error ${mpjpe} mm, expected < 10 mm")
 endif()
 
+# Progress with stderr not a terminal (docs/outputs.md): at least the last line (count, rate, time
+# taken) and the brief report; with --quiet the report alone.
+execute_process(COMMAND ${TRACK} ${TMP}/seq --out ${TMP}/rp ${BODY} --init truth --frames 0:4 --threads 1
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT err MATCHES "(^|\n)mocap-track: 4/4 frames, [0-9.]+ fps, took [0-9]+:[0-9][0-9]\n")
+  message(FATAL_ERROR "mocap-track 2>log: exit ${rc}, expected a progress line with frames and "
+                      "fps:\n${err}")
+endif()
+execute_process(COMMAND ${TRACK} ${TMP}/seq --out ${TMP}/rq ${BODY} --init truth --frames 0:4 --threads 1
+                        --quiet
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR err MATCHES "fps" OR NOT err MATCHES "^mocap-track: [^\n]+\n$")
+  message(FATAL_ERROR "mocap-track --quiet: exit ${rc}, expected the brief report alone:\n${err}")
+endif()
+file(READ ${TMP}/rq/joints.csv quiet_joints)
+file(READ ${TMP}/rp/joints.csv progress_joints)
+if(NOT quiet_joints STREQUAL progress_joints)
+  message(FATAL_ERROR "--quiet changed joints.csv")
+endif()
+
 # One camera, a sub-range and the overlay pictures: still a complete result.
 expect(0 ${TMP}/seq --out ${TMP}/r1 ${BODY} --init truth --cameras 0 --frames 5:15 --temporal linear
        --overlay ${TMP}/overlay)

@@ -56,6 +56,7 @@ Status TrackCameraJoints(FrameSource* source, int camera, const BodyModel& body,
   JointTrack track;
   track.joint_names = EvaluationJointNames();
   auto keep_joints = [&](const SequenceFrameReport& frame) {
+    if (options.progress) options.progress(frame.frames_done, frame.frames_total);
     if (frame.result == nullptr) return Status::Ok();
     ++report.frames_tracked;
     report.reinitialised += frame.result->detected;
@@ -89,7 +90,7 @@ namespace {
 // into it.
 Status RefineRigOnce(FrameSource* source, const BodyModel& body, PoseDetector* detector,
                      const RigRefinementOptions& options, SequenceTrackerOptions tracking,
-                     CameraRig* rig, RigRefinementPass* pass) {
+                     int pass_index, CameraRig* rig, RigRefinementPass* pass) {
   const int num_cameras = static_cast<int>(rig->cameras.size());
   *pass = RigRefinementPass();
   pass->correction_deg.assign(num_cameras, 0.0);
@@ -101,6 +102,7 @@ Status RefineRigOnce(FrameSource* source, const BodyModel& body, PoseDetector* d
   std::vector<Eigen::Vector3d> translation_sum(num_cameras, Eigen::Vector3d::Zero());
   int since_detection = 0;
   auto sum_corrections = [&](const SequenceFrameReport& frame) {
+    if (options.progress) options.progress(pass_index, frame.frames_done, frame.frames_total);
     const TrackerFrameResult* result = frame.result;
     if (result == nullptr) return Status::Ok();
     since_detection = result->detected ? 0 : since_detection + 1;
@@ -162,7 +164,7 @@ Status RefineRigByTracking(FrameSource* source, const BodyModel& body, PoseDetec
   for (int pass = 0; pass < options.passes; ++pass) {
     report.passes.emplace_back();
     MOCAP_RETURN_IF_ERROR(
-        RefineRigOnce(source, body, detector, options, tracking, rig, &report.passes.back()));
+        RefineRigOnce(source, body, detector, options, tracking, pass, rig, &report.passes.back()));
   }
   return Status::Ok();
 }

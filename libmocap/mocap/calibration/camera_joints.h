@@ -6,6 +6,8 @@
 // the floor fitted to the camera's learned background (up and height are all the tracker needs
 // of a world; the heading is the camera's). The joints go back into the camera's frame.
 
+#include <functional>
+
 #include "mocap/body/body_model.h"
 #include "mocap/core/status.h"
 #include "mocap/detection/pose_detector.h"
@@ -21,6 +23,8 @@ class FrameSource;
 struct CameraJointsOptions {
   FloorFitOptions floor;
   TrackerOptions tracker;
+  // Called after every frame: frames read so far and the source's total (-1: unknown).
+  std::function<void(int done, int total)> progress;
 };
 
 struct CameraJointsSummary {
@@ -56,6 +60,9 @@ struct RigRefinementOptions {
   // (docs/calibration.md).
   double camera_prior_weight = 0.01;
   TrackerOptions tracker;
+  // Called after every frame: the pass (0-based), frames read so far in it and the source's total
+  // (-1: unknown).
+  std::function<void(int pass, int done, int total)> progress;
 };
 
 struct RigRefinementPass {

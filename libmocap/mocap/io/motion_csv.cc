@@ -205,6 +205,41 @@ Status WriteJointsCsv(const std::string& path, const JointTrack& track) {
   return csv.Write(path);
 }
 
+namespace {
+
+std::vector<std::string> JointsCsvHeader() { return {"frame", "time", "joint", "x", "y", "z"}; }
+
+}  // namespace
+
+Status JointsCsvAppender::Open(const std::string& path, std::vector<std::string> joint_names) {
+  path_ = path;
+  joint_names_ = std::move(joint_names);
+  file_.close();
+  file_.open(path, std::ios::binary | std::ios::trunc);
+  CsvWriter header(JointsCsvHeader());
+  file_ << header.contents();
+  file_.flush();
+  if (!file_) return Status::Error(path + ": cannot write");
+  return Status::Ok();
+}
+
+Status JointsCsvAppender::Append(int frame, double time,
+                                 const std::vector<Eigen::Vector3d>& positions) {
+  CHECK_EQ(positions.size(), joint_names_.size());
+  CsvWriter csv(JointsCsvHeader());
+  const size_t header_size = csv.contents().size();
+  for (size_t j = 0; j < joint_names_.size(); ++j) {
+    csv.Add(frame).Add(time).Add(joint_names_[j]);
+    csv.Add(positions[j].x()).Add(positions[j].y()).Add(positions[j].z());
+    csv.EndRow();
+  }
+  file_.write(csv.contents().data() + header_size,
+              static_cast<std::streamsize>(csv.contents().size() - header_size));
+  file_.flush();
+  if (!file_) return Status::Error(path_ + ": cannot write");
+  return Status::Ok();
+}
+
 void PoseTrack::AddFrame(int frame, double time, const Eigen::VectorXd& row) {
   CHECK_EQ(static_cast<size_t>(row.size()), column_names.size());
   frames.push_back(frame);
@@ -272,9 +307,7 @@ Status WritePosesCsv(const std::string& path, const PoseTrack& track) {
   return csv.Write(path);
 }
 
-OutputKind JointsCsvKind() {
-  return FileKindByPrefix("joints CSV file", "frame,time,joint,x,y,z");
-}
+OutputKind JointsCsvKind() { return FileKindByPrefix("joints CSV file", "frame,time,joint,x,y,z"); }
 
 OutputKind PosesCsvKind() { return FileKindByPrefix("poses CSV file", "frame,time,"); }
 

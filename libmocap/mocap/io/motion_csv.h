@@ -4,6 +4,7 @@
 // DESIGN.md §5. (Issue 3, ready for the simulator.) io does not know the body model: poses are
 // named columns of numbers, and the body module maps the names to its DoFs.
 
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,23 @@ OutputKind PosesCsvKind();
 // track's shape, returns an error for non-finite numbers or joint
 // names that are not evaluation joints.
 Status WriteJointsCsv(const std::string& path, const JointTrack& track);
+
+// joints.csv written as a run goes, so that it can be followed (mocap-track writes it into the
+// staged result folder): the header at Open, each frame's rows appended and flushed. The rows
+// are WriteJointsCsv's (no confidence column). Errors name the file.
+class JointsCsvAppender {
+ public:
+  Status Open(const std::string& path, std::vector<std::string> joint_names);
+  // One position per joint name; frame numbers increasing.
+  Status Append(int frame, double time, const std::vector<Eigen::Vector3d>& positions);
+  void Close() { file_.close(); }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  std::vector<std::string> joint_names_;
+  std::ofstream file_;
+};
 
 // poses.csv: header frame,time,<name>,...; one row per frame.
 struct PoseTrack {

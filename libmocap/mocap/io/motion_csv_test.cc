@@ -56,6 +56,27 @@ TEST(MotionCsv, JointsRoundTripIsExact) {
   EXPECT_EQ(back.FindFrame(6), -1);
 }
 
+// The appended file reads back after every frame, and matches WriteJointsCsv's byte for byte.
+TEST(MotionCsv, AppendedJointsAreReadableAsTheyGoAndMatchTheWrittenFile) {
+  const std::string dir = testing::MakeTempDir("motion_csv");
+  const JointTrack track = MakeTrack(3);
+  JointsCsvAppender appender;
+  ASSERT_TRUE(appender.Open(JoinPath(dir, "running.csv"), track.joint_names).ok());
+  for (int f = 0; f < track.num_frames(); ++f) {
+    ASSERT_TRUE(appender.Append(track.frames[f], track.times[f], track.positions[f]).ok());
+    JointTrack so_far;
+    ASSERT_TRUE(ReadJointsCsv(JoinPath(dir, "running.csv"), &so_far).ok());
+    EXPECT_EQ(so_far.num_frames(), f + 1);
+  }
+  appender.Close();
+  ASSERT_TRUE(WriteJointsCsv(JoinPath(dir, "written.csv"), track).ok());
+  std::string running, written;
+  ASSERT_TRUE(ReadFile(JoinPath(dir, "running.csv"), &running).ok());
+  ASSERT_TRUE(ReadFile(JoinPath(dir, "written.csv"), &written).ok());
+  EXPECT_EQ(running, written);
+  EXPECT_FALSE(appender.Open(JoinPath(JoinPath(dir, "no_folder"), "x.csv"), {}).ok());
+}
+
 TEST(MotionCsv, JointsInAnyOrderWithinAFrameAreMatchedByName) {
   const std::string text =
       "frame,time,joint,x,y,z\n"

@@ -150,11 +150,16 @@ bool SeenByEveryCamera(const SequenceReader& reader, int frame_index) {
 Status ScanWithTurningFrames(const SequenceReader& reader, const std::vector<int>& turning,
                              const ScanOptions& options, ScanCloud* cloud, BodyModel* body,
                              ScanSummary* summary) {
+  auto stage = [&](const char* name, int step) {
+    if (options.progress) options.progress(name, step, kScanSteps);
+  };
   summary->cloud_points = cloud->size();
   BodyModel fitted;
   BodyPose pose;
+  stage("fitting the shape and pose", 2);
   MOCAP_RETURN_IF_ERROR(
       FitTemplate(*cloud, options, BodyShape(), options.shape, nullptr, &fitted, &pose, summary));
+  stage("adding the turning frames", 3);
   if (!turning.empty()) {
     MOCAP_RETURN_IF_ERROR(AddTurnFrames(reader, turning, options.cloud, fitted, pose, options.turn,
                                         cloud, &summary->turn));
@@ -165,11 +170,15 @@ Status ScanWithTurningFrames(const SequenceReader& reader, const std::vector<int
     const BodyShape still_shape = summary->shape_fit.shape;
     const BodyPose still_pose = summary->shape_fit.pose;
     const int still_builds = summary->shape_fit.template_builds;
+    stage("fitting the shape again with them", 4);
     MOCAP_RETURN_IF_ERROR(FitTemplate(*cloud, options, still_shape, options.turn_shape, &still_pose,
                                       &fitted, &pose, summary));
     summary->shape_fit.template_builds += still_builds;
   }
-  return FinishScan(*cloud, options, fitted, pose, body, summary);
+  stage("deforming onto the cloud", 5);
+  MOCAP_RETURN_IF_ERROR(FinishScan(*cloud, options, fitted, pose, body, summary));
+  stage("done", kScanSteps);
+  return Status::Ok();
 }
 
 }  // namespace
@@ -191,6 +200,7 @@ Status ScanSubject(const SequenceReader& reader, const ScanOptions& options, Bod
   std::string error;
   if (!options.IsValid(&error)) return Status::Error("scan options: " + error);
   summary->frames.clear();
+  if (options.progress) options.progress("finding the still frames", 0, kScanSteps);
   if (options.use_range) {
     for (const SequenceFrame& frame : reader.frames(0)) {
       if (frame.index < options.begin_frame) continue;
@@ -209,6 +219,7 @@ Status ScanSubject(const SequenceReader& reader, const ScanOptions& options, Bod
     summary->detected_still = true;
   }
   ScanCloud cloud;
+  if (options.progress) options.progress("fusing the still frames", 1, kScanSteps);
   MOCAP_RETURN_IF_ERROR(FuseStillFrames(reader, summary->frames, options.cloud, &cloud));
 
   // The frames after the still ones that every camera has, every frame_step-th.

@@ -5,6 +5,7 @@
 // added to the cloud -> shape search again from there -> non-rigid deformation -> rest pose by
 // inverse skinning -> per-vertex confidence.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,8 @@
 namespace mocap {
 
 class SequenceReader;
+
+constexpr int kScanSteps = 6;
 
 struct ScanOptions {
   // Frames begin_frame <= index < end_frame (end < 0: to the end) are used as they are when
@@ -56,6 +59,9 @@ struct ScanOptions {
   double min_cos_incidence = 0.25;
   double unseen_confidence = 0.2;
   int num_threads = 0;  // template generation; 0 = TBB's default
+  // ScanSubject calls it as each of its kScanSteps stages starts (step = stages done before it,
+  // a skipped stage counted as done) and once at the end ("done", kScanSteps).
+  std::function<void(const std::string& stage, int step, int steps)> progress;
 
   ScanOptions();
   bool IsValid(std::string* error) const;
@@ -64,7 +70,7 @@ struct ScanOptions {
 struct ScanSummary {
   std::vector<int> frames;  // frame indices fused
   bool detected_still = false;
-  int cloud_points = 0;  // the still frames' fused cloud
+  int cloud_points = 0;   // the still frames' fused cloud
   TurnFrameSummary turn;  // frames added while the subject turns
   ShapeFitSummary shape_fit;
   // The scanned body's pose in the fused frames (its own skeleton).
