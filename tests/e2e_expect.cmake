@@ -13,10 +13,13 @@ function(expect_exit tool name code)
   if(code EQUAL 1)
     # Progress lines off a terminal ("TOOL: [stage: ]12/30 frames, 4.1 fps, ETA 0:04", "TOOL:
     # ... as it runs: PATH") may come before the error line: the one line is counted without them.
+    # Each line between two newlines of its own, so that a pattern can take whole lines.
+    string(REPLACE "\n" "\n\n" err "\n${err}\n")
     string(REGEX REPLACE
-           "\n${name}: ([^\n:]*: )?[0-9]+(/[0-9]+)? [a-z]+(, [0-9.]+ [a-z/]+(, (ETA|took) [0-9:]+)?)?"
-           "" err "\n${err}")
-    string(REGEX REPLACE "\n${name}: [^\n]* as it runs: [^\n]*" "" err "${err}")
+           "\n${name}: ([^\n:]*: )?[0-9]+(/[0-9]+)? [a-z]+(, [0-9.]+ [a-z/]+(, (ETA|took) [0-9:]+)?)?\n"
+           "" err "${err}")
+    string(REGEX REPLACE "\n${name}: [^\n]* as it runs: [^\n]*\n" "" err "${err}")
+    string(REPLACE "\n\n" "\n" err "${err}")
     string(STRIP "${err}" err)
     string(FIND "${err}" "\n" newline)
     if(NOT newline EQUAL -1 OR NOT err MATCHES "^${name}: ")
