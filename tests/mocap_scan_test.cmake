@@ -39,6 +39,7 @@ include(${SOURCE_DIR}/tests/e2e_expect.cmake)
 function(expect code)
   expect_exit(${SCAN} mocap-scan ${code} ${ARGN})
   set(output "${output}" PARENT_SCOPE)
+  set(error_output "${error_output}" PARENT_SCOPE)
 endfunction()
 
 expect(1 ${TMP}/missing_seq --out ${TMP}/body)
@@ -57,6 +58,9 @@ endif()
 # deformation) to keep the test short; bench/scan_results.sh runs the whole method.
 expect(0 ${TMP}/seq --out ${TMP}/body --shape-sweeps 0 --pose ${TMP}/pose.csv
        --joints ${TMP}/joints.csv)
+if(NOT error_output MATCHES "mocap-scan: 6/6 steps, [0-9.]+ steps/s, took [0-9:]+\n")
+  message(FATAL_ERROR "no final progress line 'mocap-scan: 6/6 steps ...' in:\n${error_output}")
+endif()
 foreach(f body/skeleton.yaml body/mesh.ply body/skinning.csv body/confidence.csv pose.csv
     joints.csv)
   if(NOT EXISTS ${TMP}/${f})

@@ -1,6 +1,7 @@
 #include "mocap/calibration/camera_joints.h"
 
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -123,8 +124,20 @@ TEST_F(RefineRigByTrackingTest, RecoversTheHeadingOfOppositeCameras) {
 
   RigRefinementOptions options;
   RigRefinementSummary summary;
+  // The progress callback: every frame of each pass in order, of the source's total.
+  std::vector<std::vector<int>> done_per_pass(2);
+  options.progress = [&](int pass, int done, int total) {
+    ASSERT_TRUE(pass == 0 || pass == 1);
+    EXPECT_EQ(total, 60);
+    done_per_pass[pass].push_back(done);
+  };
   Status status = RefineRigByTracking(&source, *body_, &detector, options, &rig, &summary);
   ASSERT_TRUE(status.ok()) << status.message();
+  for (const std::vector<int>& done : done_per_pass) {
+    ASSERT_EQ(done.size(), 60u);
+    for (int i = 0; i < 60; ++i) EXPECT_EQ(done[i], i + 1);
+  }
+  options.progress = nullptr;
   ASSERT_EQ(summary.passes.size(), 2u);
   EXPECT_GT(summary.passes[0].frames_used, 40);
   RelativeError(rig, &degrees, &metres);
