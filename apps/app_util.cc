@@ -151,17 +151,21 @@ std::string ProgressLine::Text(bool final_line) const {
   text += std::to_string(done_);
   if (total_ > 0) text += "/" + std::to_string(total_);
   text += " " + unit_;
-  const double elapsed = Now() - start_;
-  if (done_ > 0 && elapsed > 0.0) {
-    const double rate = done_ / elapsed;
+  // The rate from the stage's first update on (what came before it, e.g. learning the
+  // backgrounds, is not the work counted); the time taken is the whole stage's.
+  const double now = Now();
+  const double span = now - first_update_time_;
+  const bool has_rate = first_update_done_ >= 0 && done_ > first_update_done_ && span > 0.0;
+  const double rate = has_rate ? (done_ - first_update_done_) / span : 0.0;
+  if (has_rate) {
     char number[32];
     std::snprintf(number, sizeof(number), "%.1f", rate);
     text += ", " + std::string(number) + (unit_ == "frames" ? " fps" : " " + unit_ + "/s");
-    if (final_line) {
-      text += ", took " + Duration(elapsed);
-    } else if (total_ > 0 && done_ < total_) {
-      text += ", ETA " + Duration((total_ - done_) / rate);
-    }
+  }
+  if (final_line && now > start_) {
+    text += ", took " + Duration(now - start_);
+  } else if (!final_line && has_rate && total_ > 0 && done_ < total_) {
+    text += ", ETA " + Duration((total_ - done_) / rate);
   }
   return text;
 }
@@ -194,6 +198,10 @@ void ProgressLine::Update(int done) {
   stage_open_ = true;
   done_ = done;
   const double now = Now();
+  if (first_update_done_ < 0) {
+    first_update_done_ = done;
+    first_update_time_ = now;
+  }
   if (terminal_) {
     if (now - last_print_ >= options_.redraw_s || (total_ > 0 && done >= total_)) Print(false);
   } else if (now - std::max(last_print_, start_) >= options_.interval_s) {
@@ -232,11 +240,13 @@ void ProgressLine::Stage(const std::string& name, const std::string& unit, int t
   unit_ = unit;
   total_ = total;
   done_ = 0;
+  first_update_done_ = -1;
   start_ = Now();
 }
 
 void ProgressLine::Finish(const std::string& text) {
   if (finished_) return;
+  note_.clear();  // of the running run (e.g. a staged folder that is gone by now)
   if (!options_.quiet && stage_open_) {
     if (terminal_) {
       EndStage();

@@ -90,7 +90,7 @@ class ProgressLine {
   // off a terminal: its last count unless a line was printed less than min_interval_s ago).
   void EndStage();
   // A line of its own (e.g. where a running result can be followed), printed with the next
-  // progress line; nothing when quiet.
+  // progress line (not at Finish); nothing when quiet.
   void Note(const std::string& text);
   // Ends the line (off a terminal: the final count and rate); then prints `text` (a run's brief
   // report, also when quiet) on its own line.
@@ -112,6 +112,8 @@ class ProgressLine {
   bool line_open_ = false;  // a \r line is on the terminal
   int done_ = 0;
   double start_ = 0.0;
+  int first_update_done_ = -1;  // the stage's first update: -1 = none yet
+  double first_update_time_ = 0.0;
   double last_print_ = -1e300;  // -inf: nothing printed yet
   size_t last_width_ = 0;
   std::string note_;

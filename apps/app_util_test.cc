@@ -56,6 +56,7 @@ TEST_F(ProgressLineTest, OffTerminalALineEveryIntervalAndAtFinish) {
 
 TEST_F(ProgressLineTest, OffTerminalAShortRunGetsItsFinalLine) {
   ProgressLine progress("mocap-synth", "frames", 4, Options(false));
+  progress.Note("not said at the end: it was of the running run");
   for (int done = 1; done <= 4; ++done) {
     now_ += 0.25;
     progress.Update(done);
@@ -89,9 +90,9 @@ TEST_F(ProgressLineTest, StagesNameTheirLinesAndNeverTwoInASecond) {
   progress.Update(40);
   progress.Finish("");
   EXPECT_EQ(Output(),
-            "mocap-calibrate: tracking cam0 alone: 60/60 frames, 10.0 fps\n"
-            "mocap-calibrate: refining rig pass 1: 40/120 frames, 20.0 fps, took 0:02\n"
-            "mocap-calibrate: refining rig pass 2: 40/120 frames, 10.0 fps, took 0:04\n");
+            "mocap-calibrate: tracking cam0 alone: 60/60 frames\n"
+            "mocap-calibrate: refining rig pass 1: 40/120 frames, took 0:02\n"
+            "mocap-calibrate: refining rig pass 2: 40/120 frames, took 0:04\n");
 }
 
 TEST_F(ProgressLineTest, OnATerminalOneLineRewrittenAtMostTenTimesASecond) {
@@ -106,9 +107,9 @@ TEST_F(ProgressLineTest, OnATerminalOneLineRewrittenAtMostTenTimesASecond) {
     progress.Finish("accuracy 0.7");
   }
   EXPECT_EQ(Output(),
-            "\rmocap-train-detector: 1/3 images, 1.0 images/s, ETA 0:02"
-            "\rmocap-train-detector: 3/3 images, 1.5 images/s          "
-            "\rmocap-train-detector: 3/3 images, 1.5 images/s, took 0:02\n"
+            "\rmocap-train-detector: 1/3 images"
+            "\rmocap-train-detector: 3/3 images, 2.0 images/s"
+            "\rmocap-train-detector: 3/3 images, 2.0 images/s, took 0:02\n"
             "mocap-train-detector: accuracy 0.7\n");
 }
 
@@ -119,7 +120,7 @@ TEST_F(ProgressLineTest, ANoteComesWithTheNextLine) {
   progress.Update(10);
   EXPECT_EQ(Output(),
             "mocap-track: joints.csv as it is tracked: /tmp/.r.mocap-tmp.1.0/joints.csv\n"
-            "mocap-track: 10/100 frames, 2.0 fps, ETA 0:45\n");
+            "mocap-track: 10/100 frames\n");
 }
 
 TEST(VersionTest, NamesTheToolAndTheLibrary) {

@@ -17,7 +17,7 @@ function(expect_exit tool name code)
     # Each line between two newlines of its own, so that a pattern can take whole lines.
     string(REPLACE "\n" "\n\n" err "\n${err}\n")
     string(REGEX REPLACE
-           "\n${name}: ([^\n:]*: )?[0-9]+(/[0-9]+)? [a-z]+(, [0-9.]+ [a-z/]+(, (ETA|took) [0-9:]+)?)?\n"
+           "\n${name}: ([^\n:]*: )?[0-9]+(/[0-9]+)? [a-z]+(, [0-9.]+ [a-z/]+)?(, (ETA|took) [0-9:]+)?\n"
            "" err "${err}")
     string(REGEX REPLACE "\n${name}: [^\n]* as it runs: [^\n]*\n" "" err "${err}")
     string(REPLACE "\n\n" "\n" err "${err}")
