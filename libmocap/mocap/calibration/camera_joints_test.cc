@@ -1,6 +1,7 @@
 #include "mocap/calibration/camera_joints.h"
 
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -124,6 +125,13 @@ TEST_F(RefineRigByTrackingTest, RecoversTheHeadingOfOppositeCameras) {
 
   RigRefinementOptions options;
   RigRefinementSummary summary;
+  // The progress callback: every frame of each pass in order, of the source's total.
+  std::vector<std::vector<int>> done_per_pass(options.passes);
+  options.progress = [&](int pass, int done, int total) {
+    ASSERT_TRUE(pass >= 0 && pass < options.passes);
+    EXPECT_EQ(total, 60);
+    done_per_pass[pass].push_back(done);
+  };
   Status status = RefineRigByTracking(&source, *body_, &detector, options, &rig, &summary);
   ASSERT_TRUE(status.ok()) << status.message();
   // Passes until one moves cam1 by less than the convergence threshold.
@@ -132,6 +140,12 @@ TEST_F(RefineRigByTrackingTest, RecoversTheHeadingOfOppositeCameras) {
   EXPECT_TRUE(summary.converged);
   EXPECT_LT(summary.passes.back().correction_deg[1], options.converged_deg);
   EXPECT_LT(summary.passes.back().correction_m[1], options.converged_m);
+  for (size_t pass = 0; pass < summary.passes.size(); ++pass) {
+    const std::vector<int>& done = done_per_pass[pass];
+    ASSERT_EQ(done.size(), 60u);
+    for (int i = 0; i < 60; ++i) EXPECT_EQ(done[i], i + 1);
+  }
+  options.progress = nullptr;
   EXPECT_GT(summary.passes[0].frames_used, 40);
   RelativeError(rig, &degrees, &metres);
   EXPECT_LT(degrees, 0.2);
