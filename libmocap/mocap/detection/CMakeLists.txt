@@ -1,5 +1,5 @@
 mocap_add_module(NAME detection
-  SRCS part_forest.cc joint_proposals.cc pose_initializer.cc pose_detector.cc shipped_forest.cc
+  SRCS part_forest.cc part_forest_io.cc part_forest_training.cc joint_proposals.cc pose_initializer.cc pose_detector.cc shipped_forest.cc
   PUBLIC_LINK mocap_core mocap_io mocap_body
   PRIVATE_LINK mocap_render TBB::tbb Ceres::ceres)
 # FindShippedForest: the installed copy (apps/CMakeLists.txt installs it) and the source tree's.
