@@ -13,6 +13,7 @@
 #include "app_util.h"
 #include "mocap/body/body_io.h"
 #include "mocap/io/motion_csv.h"
+#include "mocap/io/ply.h"
 #include "mocap/io/sequence.h"
 #include "mocap/shape/scan.h"
 

@@ -19,6 +19,8 @@
 #include "mocap/body/body_model.h"
 #include "mocap/core/status.h"
 #include "mocap/io/atomic_output.h"
+// mesh.ply is read and written by io/ply.h (ReadPlyMesh, WritePlyMesh, PlyFileKind).
+#include "mocap/io/ply.h"
 
 namespace mocap {
 
@@ -54,17 +56,5 @@ Status ReadBodyFolder(const std::string& dir, BodyModel* body);
 // empty for the defaults); anything else is a body folder, and then `shape_text` must be empty
 // (a folder's shape is fixed).
 Status LoadBody(const std::string& spec, const std::string& shape_text, BodyModel* body);
-
-// The two halves of mesh.ply on their own (used by the folder functions, and handy for
-// exporting a posed mesh). The writer writes atomically. The reader accepts any PLY 1.0 (ASCII,
-// binary little- or big-endian) whose vertex element has x, y, z and whose face element holds
-// triangles in a vertex_indices (or vertex_index) list; other elements and properties are
-// skipped. Vertices and triangles come back in file order (nothing is merged or reordered).
-// PLY files of ours (WritePlyMesh's header): what a tool may replace.
-OutputKind PlyFileKind();
-Status WritePlyMesh(const std::string& path, const Eigen::Matrix3Xd& vertices,
-                    const Eigen::Matrix3Xi& triangles);
-Status ReadPlyMesh(const std::string& path, Eigen::Matrix3Xd* vertices,
-                   Eigen::Matrix3Xi* triangles);
 
 }  // namespace mocap
