@@ -1,5 +1,5 @@
 mocap_add_module(NAME body
-  SRCS skeleton.cc body_model.cc skinning.cc body_shape.cc mesh_check.cc template_body.cc motion.cc builtin_motions.cc retarget.cc body_io.cc makehuman_import.cc
+  SRCS skeleton.cc body_model.cc skinning.cc body_shape.cc mesh_check.cc mesh_tools.cc template_body.cc motion.cc builtin_motions.cc retarget.cc body_io.cc makehuman_import.cc
   PUBLIC_LINK mocap_core mocap_io
   PRIVATE_LINK OpenMeshCore TBB::tbb yaml-cpp nlohmann_json::nlohmann_json)
 
@@ -13,6 +13,7 @@ mocap_add_test(MODULE body NAME retarget_test SRCS retarget_test.cc LINK mocap_b
 mocap_add_test(MODULE body NAME body_shape_test SRCS body_shape_test.cc LINK mocap_body)
 mocap_add_test(MODULE body NAME mesh_check_test SRCS mesh_check_test.cc LINK mocap_body)
 mocap_add_test(MODULE body NAME template_body_test SRCS template_body_test.cc LINK mocap_body)
+mocap_add_test(MODULE body NAME mesh_tools_test SRCS mesh_tools_test.cc LINK mocap_body)
 # Our motion BVH files load in three.js's BVHLoader (see io/bvh_threejs_test; skips without node).
 if(MOCAP_BUILD_TESTS)
   add_executable(motion_bvh_threejs_writer motion_bvh_threejs_writer.cc)
