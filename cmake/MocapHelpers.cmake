@@ -4,7 +4,7 @@
 set(MOCAP_WARNING_FLAGS -Wall -Wextra -Wno-unknown-pragmas)
 set_property(GLOBAL PROPERTY MOCAP_MODULE_TARGETS "")
 
-# mocap_add_module(NAME body SRCS a.cc b.cc PUBLIC_LINK mocap_core PRIVATE_LINK OpenMeshCore)
+# mocap_add_module(NAME body SRCS a.cc b.cc PUBLIC_LINK mocap_core PRIVATE_LINK TBB::tbb)
 function(mocap_add_module)
   cmake_parse_arguments(ARG "" "NAME" "SRCS;PUBLIC_LINK;PRIVATE_LINK" ${ARGN})
   set(target mocap_${ARG_NAME})

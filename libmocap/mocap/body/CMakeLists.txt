@@ -1,7 +1,7 @@
 mocap_add_module(NAME body
   SRCS skeleton.cc body_model.cc skinning.cc body_shape.cc mesh_check.cc mesh_tools.cc template_body.cc motion.cc builtin_motions.cc retarget.cc body_io.cc makehuman_import.cc
   PUBLIC_LINK mocap_core mocap_io
-  PRIVATE_LINK OpenMeshCore TBB::tbb yaml-cpp nlohmann_json::nlohmann_json)
+  PRIVATE_LINK TBB::tbb yaml-cpp nlohmann_json::nlohmann_json)
 
 mocap_add_test(MODULE body NAME skeleton_test SRCS skeleton_test.cc LINK mocap_body)
 mocap_add_test(MODULE body NAME skinning_test SRCS skinning_test.cc LINK mocap_body)
