@@ -27,7 +27,7 @@ int Run(int argc, char** argv) {
   CLI::App app("Tracks the body through a depth sequence.", kTool);
   std::vector<std::string> inputs;
   std::string out, rig_path, body_spec = "builtin:default", cameras_text, frames_text;
-  std::string temporal_name = "quadratic", init_name = "auto", weights_text, overlay_dir;
+  std::string temporal_name = "linear", init_name = "auto", weights_text, overlay_dir;
   std::string overlay_video, limb_search = "on";
   SequenceTrackerOptions options;
   ShowDefaultsInHelp(app);

@@ -35,13 +35,13 @@ clips=(
 )
 # name | mocap-track arguments
 all_configs=(
-  "two-quadratic|"
-  "one-quadratic|--cameras 0"
+  "two-quadratic|--temporal quadratic"
+  "one-quadratic|--cameras 0 --temporal quadratic"
   "two-linear|--temporal linear"
   "two-none|--temporal none"
-  "two-quadratic-rgb-silhouette|--weights rgb=0.0001,silhouette=0.00001"
-  "two-quadratic-threads2|--threads 2"
-  "two-quadratic-temporal-term|--weights temporal=1"
+  "two-quadratic-rgb-silhouette|--weights rgb=0.0001,silhouette=0.00001 --temporal quadratic"
+  "two-quadratic-threads2|--threads 2 --temporal quadratic"
+  "two-quadratic-temporal-term|--weights temporal=1 --temporal quadratic"
   "two-auto|--init auto"
 )
 # The rgb+silhouette configuration is not in the default list: the CPD adds ~400 ms per frame.

@@ -23,5 +23,6 @@ if(MOCAP_BUILD_TESTS)
   add_test(NAME body/motion_bvh_threejs_test
     COMMAND sh ${PROJECT_SOURCE_DIR}/libmocap/mocap/io/bvh_threejs_test.sh ${PROJECT_BINARY_DIR}/npm
             ${PROJECT_BINARY_DIR}/tests/motion_bvh_threejs_body $<TARGET_FILE:motion_bvh_threejs_writer>)
-  set_tests_properties(body/motion_bvh_threejs_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
+  set_tests_properties(body/motion_bvh_threejs_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400
+                       RESOURCE_LOCK npm_three_bvh)  # shares <build>/npm with io/bvh_threejs_test
 endif()

@@ -22,7 +22,10 @@ if(MOCAP_BUILD_TESTS)
   add_test(NAME io/bvh_threejs_test
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bvh_threejs_test.sh ${PROJECT_BINARY_DIR}/npm
             ${PROJECT_BINARY_DIR}/tests/bvh_threejs_io $<TARGET_FILE:bvh_threejs_writer> ${cmu_inputs})
-  set_tests_properties(io/bvh_threejs_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
+  # Both three.js BVH tests install into <build>/npm: never at the same time (a half-installed
+  # three under ctest -j).
+  set_tests_properties(io/bvh_threejs_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400
+                       RESOURCE_LOCK npm_three_bvh)
 endif()
 
 mocap_add_test(MODULE io NAME csv_test SRCS csv_test.cc LINK mocap_io)

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
 #include <utility>
 
@@ -194,7 +193,6 @@ Status Tracker::Init() {
   predictor_options.order = std::max(0, TemporalModelOrder(options_.temporal));
   predictor_options.window = options_.prediction_window;
   predictor_options.states_per_order = options_.prediction_states_per_order;
-  if (std::getenv("MOCAP_SPO")) predictor_options.states_per_order = std::atoi(std::getenv("MOCAP_SPO"));
   predictor_options.rotation_vector_offsets = {3};
   for (int c = 1; c < num_cameras(); ++c) {
     predictor_options.rotation_vector_offsets.push_back(layout_.CameraOffset(c));

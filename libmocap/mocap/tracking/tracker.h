@@ -52,9 +52,11 @@ struct TrackerOptions {
   PreprocessOptions preprocess;
   // Background learning (LearnBackgrounds): frames sampled evenly over the sequence.
   BackgroundModelOptions background;
-  // Prediction of the frame's starting state: quadratic over the last 5 states (the paper's);
-  // kNone starts from the previous state and drops the temporal term.
-  TemporalModel temporal = TemporalModel::kQuadratic;
+  // Prediction of the frame's starting state: a least-squares polynomial over the last 5 states;
+  // kNone starts from the previous state and drops the temporal term. Linear by default (the paper's quadratic extrapolates a still limb's jitter 2-4-fold and
+  // carried arms off on the robustness bench: 42.0 -> 29.2 mm mean there, 2.9 -> 3.5 mm on the
+  // gentle clips; docs/tracking.md "Prediction").
+  TemporalModel temporal = TemporalModel::kLinear;
   int prediction_window = 5;
   // PolynomialPredictorOptions::states_per_order of the prediction.
   int prediction_states_per_order = 1;
