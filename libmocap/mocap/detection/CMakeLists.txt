@@ -1,5 +1,5 @@
 mocap_add_module(NAME detection
-  SRCS part_forest.cc part_forest_io.cc part_forest_training.cc joint_proposals.cc pose_initializer.cc pose_detector.cc shipped_forest.cc
+  SRCS part_forest.cc part_forest_io.cc part_forest_training.cc joint_proposals.cc pose_initialiser.cc pose_detector.cc shipped_forest.cc
   PUBLIC_LINK mocap_core mocap_io mocap_body
   PRIVATE_LINK mocap_render TBB::tbb Ceres::ceres)
 # FindShippedForest: the installed copy (apps/CMakeLists.txt installs it) and the source tree's.
@@ -12,6 +12,6 @@ mocap_add_test(MODULE detection NAME part_forest_test SRCS part_forest_test.cc
 mocap_add_test(MODULE detection NAME joint_proposals_test
                SRCS joint_proposals_test.cc testing/detection_test_scene.cc
                LINK mocap_detection mocap_render mocap_io)
-mocap_add_test(MODULE detection NAME pose_initializer_test
-               SRCS pose_initializer_test.cc testing/detection_test_scene.cc
+mocap_add_test(MODULE detection NAME pose_initialiser_test
+               SRCS pose_initialiser_test.cc testing/detection_test_scene.cc
                LINK mocap_detection mocap_render mocap_io)

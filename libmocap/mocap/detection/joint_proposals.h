@@ -10,7 +10,7 @@
 // (upper arm, forearm, ...), so the densest surface region of a part lies around the middle of the
 // bone, not at a joint; a part's own joint centre (shoulder for the upper arm) sits at its end and
 // could only be reached from the mode by an offset that depends on the limb's unknown direction.
-// The skeleton fit (pose_initializer.h) matches the posed part centres to these proposals and the
+// The skeleton fit (pose_initialiser.h) matches the posed part centres to these proposals and the
 // 15 evaluation joints then follow from the fitted pose.
 
 #include <array>

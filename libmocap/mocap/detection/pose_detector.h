@@ -16,7 +16,7 @@
 #include "mocap/core/status.h"
 #include "mocap/detection/joint_proposals.h"
 #include "mocap/detection/part_forest.h"
-#include "mocap/detection/pose_initializer.h"
+#include "mocap/detection/pose_initialiser.h"
 
 namespace mocap {
 

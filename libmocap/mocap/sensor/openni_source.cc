@@ -20,7 +20,7 @@ namespace mocap {
 namespace {
 
 // OpenNI2 is initialised once per process and never shut down (other sources may still use it).
-Status InitializeOpenNi() {
+Status InitialiseOpenNi() {
   static std::once_flag once;
   static Status status;
   std::call_once(once, [] {
@@ -59,7 +59,7 @@ bool IntrinsicsFromFov(int width, int height, double hfov, double vfov, CameraIn
 }  // namespace
 
 bool OpenNiAvailable(std::string* error) {
-  const Status status = InitializeOpenNi();
+  const Status status = InitialiseOpenNi();
   if (!status.ok() && error) *error = status.message();
   return status.ok();
 }
@@ -265,7 +265,7 @@ Status OpenNiFrameSource::Open(const std::string& spec, const OpenNiSourceOption
     for (const OniStreamInfo& stream : info.streams) has_depth |= stream.node_type == 2;
     if (!has_depth) return Status::Error(spec + ": the recording has no depth stream");
   }
-  MOCAP_RETURN_IF_ERROR(InitializeOpenNi());
+  MOCAP_RETURN_IF_ERROR(InitialiseOpenNi());
   const char* uri = spec == "device" ? openni::ANY_DEVICE : spec.c_str();
   if (impl->device.open(uri) != openni::STATUS_OK) {
     return Status::Error(spec + (live ? ": cannot open the device (" : ": cannot open (") +

@@ -1,4 +1,4 @@
-#include "mocap/detection/pose_initializer.h"
+#include "mocap/detection/pose_initialiser.h"
 
 #include <chrono>
 #include <cmath>
@@ -94,7 +94,7 @@ FitStats FitRandomPoses(int poses, unsigned seed, double corrupt, bool mirror = 
   return stats;
 }
 
-TEST(PoseInitializerTest, FitsRandomPosesFromTrueLabels) {
+TEST(PoseInitialiserTest, FitsRandomPosesFromTrueLabels) {
   const FitStats stats = FitRandomPoses(20, 3, 0.0);
   std::printf(
       "true labels, 20 poses: proposals %.1f mm, fitted joints mean %.1f mm (worst pose "
@@ -106,7 +106,7 @@ TEST(PoseInitializerTest, FitsRandomPosesFromTrueLabels) {
   EXPECT_TRUE(stats.all_within_limits);
 }
 
-TEST(PoseInitializerTest, ToleratesWrongLabels) {
+TEST(PoseInitialiserTest, ToleratesWrongLabels) {
   const FitStats stats = FitRandomPoses(20, 5, 0.25);
   std::printf(
       "25%% wrong labels, 20 poses: proposals %.1f mm, fitted joints mean %.1f mm (worst "
@@ -117,7 +117,7 @@ TEST(PoseInitializerTest, ToleratesWrongLabels) {
   EXPECT_TRUE(stats.all_within_limits);
 }
 
-TEST(PoseInitializerTest, MirroredArmsInOneCamera) {
+TEST(PoseInitialiserTest, MirroredArmsInOneCamera) {
   PoseInitOptions init_options;
   const FitStats stats = FitRandomPoses(20, 9, 0.0, /*mirror=*/true, 0.5, init_options);
   std::printf(
@@ -132,7 +132,7 @@ TEST(PoseInitializerTest, MirroredArmsInOneCamera) {
   EXPECT_TRUE(stats.all_within_limits);
 }
 
-TEST(PoseInitializerTest, WiderPoses) {
+TEST(PoseInitialiserTest, WiderPoses) {
   const FitStats stats = FitRandomPoses(20, 13, 0.0, false, /*amplitude=*/0.9);
   std::printf(
       "amplitude 0.9 rad, 20 poses: proposals %.1f mm, fitted joints mean %.1f mm (worst "
@@ -143,7 +143,7 @@ TEST(PoseInitializerTest, WiderPoses) {
   EXPECT_TRUE(stats.all_within_limits);
 }
 
-TEST(PoseInitializerTest, ExactProposalsRecoverThePose) {
+TEST(PoseInitialiserTest, ExactProposalsRecoverThePose) {
   const BodyModel& body = SharedBody();
   const PartCentres rest = RestPartCentres(body);
   std::mt19937 rng(17);
@@ -171,7 +171,7 @@ TEST(PoseInitializerTest, ExactProposalsRecoverThePose) {
   }
 }
 
-TEST(PoseInitializerTest, TooFewProposalsIsAnError) {
+TEST(PoseInitialiserTest, TooFewProposalsIsAnError) {
   const BodyModel& body = SharedBody();
   const PartCentres rest = RestPartCentres(body);
   const PartCentres centres = PosedPartCentres(body.skeleton, rest, body.skeleton.RestPose());
@@ -196,7 +196,7 @@ TEST(PoseInitializerTest, TooFewProposalsIsAnError) {
 // --gtest_filter=*WithATrainedForest*, about a minute): trains a small forest on noise-free
 // renders of random poses from all around, then classifies two-camera views of other random
 // poses and fits the skeleton to proposals from the classifier's labels and probabilities.
-TEST(PoseInitializerTest, DISABLED_WithATrainedForest) {
+TEST(PoseInitialiserTest, DISABLED_WithATrainedForest) {
   const BodyModel& body = SharedBody();
   const PartCentres rest = RestPartCentres(body);
   Scene scene(body);

@@ -1,4 +1,4 @@
-#include "mocap/detection/pose_initializer.h"
+#include "mocap/detection/pose_initialiser.h"
 
 #include <algorithm>
 #include <cmath>
