@@ -1,7 +1,22 @@
+# The built-in retarget maps are data files (data/retarget/<name>.yaml, the form a user writes),
+# compiled in as raw strings so that no install path is needed at run time. Detection tries them
+# in this order. Editing a file re-runs CMake.
+set(MOCAP_RETARGET_MAPS mocap cc max mb makehuman)
+set(retarget_inc "")
+foreach(map IN LISTS MOCAP_RETARGET_MAPS)
+  set(map_file ${PROJECT_SOURCE_DIR}/data/retarget/${map}.yaml)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${map_file})
+  file(READ ${map_file} map_text)
+  string(APPEND retarget_inc "    {\"${map}\", R\"mocap_map(${map_text})mocap_map\"},\n")
+endforeach()
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/retarget_builtin_maps.inc
+     CONTENT "${retarget_inc}" @ONLY)
+
 mocap_add_module(NAME body
   SRCS skeleton.cc body_model.cc skinning.cc body_shape.cc mesh_check.cc mesh_tools.cc template_body.cc motion.cc builtin_motions.cc retarget.cc body_io.cc makehuman_import.cc
   PUBLIC_LINK mocap_core mocap_io
   PRIVATE_LINK TBB::tbb yaml-cpp nlohmann_json::nlohmann_json)
+target_include_directories(mocap_body PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 
 mocap_add_test(MODULE body NAME skeleton_test SRCS skeleton_test.cc LINK mocap_body)
 mocap_add_test(MODULE body NAME skinning_test SRCS skinning_test.cc LINK mocap_body)
