@@ -61,7 +61,8 @@ void RestExplained(const PreprocessedFrame& observation, const RenderMaps& rest_
 }
 
 void JointConfidence(const std::vector<PartCounts>& cameras, const std::vector<Part>& site_parts,
-                     int image_width, std::vector<double>* confidence, double prior_pixels) {
+                     int image_width, double frame_ratio, std::vector<double>* confidence,
+                     double prior_pixels, double good_ratio) {
   const double scale = image_width / 640.0;
   const double prior = prior_pixels * scale * scale;
   std::array<double, kNumParts> part_confidence{};
@@ -73,6 +74,7 @@ void JointConfidence(const std::vector<PartCounts>& cameras, const std::vector<P
     }
     part_confidence[p] = std::clamp((support + 0.5 * prior) / (rendered + prior), 0.0, 1.0);
   }
+  const double frame_factor = std::clamp(frame_ratio / good_ratio, 0.0, 1.0);
   confidence->resize(site_parts.size());
   for (size_t j = 0; j < site_parts.size(); ++j) {
     double value = part_confidence[PartIndex(site_parts[j])];
@@ -80,7 +82,7 @@ void JointConfidence(const std::vector<PartCounts>& cameras, const std::vector<P
     if (ParentPart(site_parts[j], &parent)) {
       value = std::min(value, part_confidence[PartIndex(parent)]);
     }
-    (*confidence)[j] = value;
+    (*confidence)[j] = value * frame_factor;
   }
 }
 

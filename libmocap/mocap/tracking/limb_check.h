@@ -75,10 +75,13 @@ std::vector<Limb> LostLimbs(const std::vector<PartCounts>& cameras, const LimbCh
 // docs/tracking.md "Joint confidence"): per part, over the cameras, its supported pixels less
 // those seen through, over its rendered pixels, with a prior of 0.5 worth `prior_pixels` (at
 // 640 x 480) so that a part no camera sees is neither sure nor lost; a joint takes the lower of
-// its site's part and that part's parent (the two parts the joint connects).
-// `site_parts[j]` is joint j's site part.
+// its site's part and that part's parent (the two parts the joint connects); all of a frame's
+// joints are scaled by how well the whole fit explains the views, min(1, frame_ratio /
+// good_ratio) with frame_ratio the mean effective ratio over the cameras (a good fit under
+// Kinect v1 noise reaches about 0.9, docs/results.md). `site_parts[j]` is joint j's site part.
 void JointConfidence(const std::vector<PartCounts>& cameras, const std::vector<Part>& site_parts,
-                     int image_width, std::vector<double>* confidence, double prior_pixels = 400.0);
+                     int image_width, double frame_ratio, std::vector<double>* confidence,
+                     double prior_pixels = 400.0, double good_ratio = 0.9);
 
 // Area (m^2, at the observed depth) of the observed person the model does not explain (no
 // rendered pixel, or the observed surface nearer than rendered by more than the tolerance)

@@ -411,7 +411,9 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
     result->joints.push_back(context_.posed.SitePosition(body_.skeleton.sites()[site]));
     site_parts.push_back(body_.skeleton.sites()[site].part);
   }
-  JointConfidence(part_counts_, site_parts, cameras_[0].intrinsics.width,
+  double frame_ratio = 0.0;
+  for (double ratio : result->effective_ratio) frame_ratio += ratio / num_cameras();
+  JointConfidence(part_counts_, site_parts, cameras_[0].intrinsics.width, frame_ratio,
                   &result->joint_confidence);
 
   // The next frame's rgb term tracks features from this colour image on final_maps_.
