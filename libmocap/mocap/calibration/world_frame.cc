@@ -2,10 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <sstream>
 
-#include <Eigen/Eigenvalues>
 
 #include <glog/logging.h>
 
@@ -136,96 +134,6 @@ void AppendUpFacingPoints(const FloatImage& depth_m, const CameraIntrinsics& int
       }
     }
   }
-}
-
-namespace {
-
-int CountInliers(const std::vector<Eigen::Vector3d>& points, const Plane& plane, double distance) {
-  int count = 0;
-  for (const Eigen::Vector3d& p : points) count += std::abs(SignedDistance(plane, p)) < distance;
-  return count;
-}
-
-// Least squares on the inliers of `plane`: their centroid and smallest principal axis. *spread
-// (if given) becomes the inliers' standard deviation along the plane's narrower direction.
-Plane RefinePlane(const std::vector<Eigen::Vector3d>& points, const Plane& plane, double distance,
-                  double* spread = nullptr) {
-  if (spread != nullptr) *spread = 0.0;
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  int n = 0;
-  for (const Eigen::Vector3d& p : points) {
-    if (std::abs(SignedDistance(plane, p)) >= distance) continue;
-    centroid += p;
-    ++n;
-  }
-  if (n < 3) return plane;
-  centroid /= n;
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const Eigen::Vector3d& p : points) {
-    if (std::abs(SignedDistance(plane, p)) >= distance) continue;
-    scatter += (p - centroid) * (p - centroid).transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);
-  Eigen::Vector3d normal = solver.eigenvectors().col(0);
-  if (normal.dot(plane.head<3>()) < 0) normal = -normal;
-  if (spread != nullptr) *spread = std::sqrt(std::max(0.0, solver.eigenvalues()(1) / n));
-  Plane refined;
-  refined << normal, -normal.dot(centroid);
-  return refined;
-}
-
-}  // namespace
-
-Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorFitOptions& floor,
-                        int min_points, Plane* plane, int* num_inliers, double min_spread_m) {
-  CHECK(plane != nullptr);
-  std::string error;
-  if (!floor.IsValid(&error)) return Status::Error(error);
-  if (points.size() < 3) return Status::Error("floor fit: fewer than 3 up-facing points");
-  const Eigen::Vector3d up = floor.up_in_camera.normalized();
-  const double min_cos = std::cos(floor.max_tilt_deg * M_PI / 180.0);
-  std::mt19937 rng(floor.seed);
-  std::uniform_int_distribution<size_t> pick(0, points.size() - 1);
-  Plane best = Plane::Zero();
-  int best_count = 0;
-  for (int it = 0; it < floor.iterations; ++it) {
-    const Eigen::Vector3d& a = points[pick(rng)];
-    Eigen::Vector3d normal = (points[pick(rng)] - a).cross(points[pick(rng)] - a);
-    const double norm = normal.norm();
-    if (norm < 1e-9) continue;
-    normal /= norm;
-    if (normal.dot(up) < 0) normal = -normal;
-    if (normal.dot(up) < min_cos) continue;
-    Plane candidate;
-    candidate << normal, -normal.dot(a);
-    if (candidate(3) <= 0.0) continue;  // the origin (a camera) must be above its floor
-    const int count = CountInliers(points, candidate, floor.inlier_distance_m);
-    if (count > best_count) {
-      best_count = count;
-      best = candidate;
-    }
-  }
-  const int min_count = std::max({3, min_points,
-                                  static_cast<int>(std::ceil(floor.min_inlier_fraction *
-                                                             static_cast<double>(points.size())))});
-  if (best_count < min_count) {
-    return Status::Error("floor fit: no up-facing plane with enough support (best " +
-                         std::to_string(best_count) + " of " + std::to_string(points.size()) +
-                         " points, need " + std::to_string(min_count) + ")");
-  }
-  double spread = 0.0;
-  for (int round = 0; round < 2; ++round) {
-    best = RefinePlane(points, best, floor.inlier_distance_m, &spread);
-  }
-  if (spread < min_spread_m) {
-    std::ostringstream out;
-    out << "floor fit: the best up-facing plane (" << best_count << " of " << points.size()
-        << " points) spreads only " << spread << " m, need " << min_spread_m << " m";
-    return Status::Error(out.str());
-  }
-  *plane = best;
-  if (num_inliers != nullptr) *num_inliers = CountInliers(points, best, floor.inlier_distance_m);
-  return Status::Ok();
 }
 
 bool FeetFloorOptions::IsValid(std::string* error) const {

@@ -69,16 +69,7 @@ void AppendUpFacingPoints(const FloatImage& depth_m, const CameraIntrinsics& int
                           const FloorFitOptions& floor, const Eigen::Isometry3d& to_from_camera,
                           std::vector<Eigen::Vector3d>* points);
 
-// RANSAC floor (as FitFloorPlane: floor.iterations three-point planes within floor.max_tilt_deg
-// of floor.up_in_camera, inliers within floor.inlier_distance_m, the origin above it, refined by
-// least squares) fitted to points of any number of views in one frame. The floor needs
-// floor.min_inlier_fraction of the points and at least min_points, and its inliers must spread
-// at least min_spread_m (standard deviation) along both directions of the plane: a plane through
-// a small patch (the person's shoulders, one tile) is not determined well enough to be the floor.
-// Errors say the best support.
-Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorFitOptions& floor,
-                        int min_points, Plane* plane, int* num_inliers = nullptr,
-                        double min_spread_m = 0.0);
+// FitFloorToPoints (preprocess/floor_plane.h) fits the floor to points of several views.
 
 struct FeetFloorOptions {
   // Height of the ankle joint above the sole when standing (the template body's is ~8 cm).

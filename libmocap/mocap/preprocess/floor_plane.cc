@@ -1,7 +1,9 @@
 #include "mocap/preprocess/floor_plane.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <sstream>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -44,9 +46,11 @@ int CountInliers(const std::vector<Eigen::Vector3d>& points, const Plane& plane,
   return count;
 }
 
-// Least-squares plane through points: the centroid and the smallest principal axis.
-Plane FitPlane(const std::vector<Eigen::Vector3d>& points, const Plane& reference,
-               double distance) {
+// Least squares on the inliers of `reference`: their centroid and smallest principal axis.
+// *spread (if given) becomes the inliers' standard deviation along the plane's narrower direction.
+Plane FitPlane(const std::vector<Eigen::Vector3d>& points, const Plane& reference, double distance,
+               double* spread = nullptr) {
+  if (spread != nullptr) *spread = 0.0;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   int n = 0;
   for (const Eigen::Vector3d& p : points) {
@@ -67,6 +71,7 @@ Plane FitPlane(const std::vector<Eigen::Vector3d>& points, const Plane& referenc
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);
   Eigen::Vector3d normal = solver.eigenvectors().col(0);
   if (normal.dot(reference.head<3>()) < 0) normal = -normal;
+  if (spread != nullptr) *spread = std::sqrt(std::max(0.0, solver.eigenvalues()(1) / n));
   Plane plane;
   plane << normal, -normal.dot(centroid);
   return plane;
@@ -93,14 +98,21 @@ Status FitFloorPlane(const FloatImage& depth_m, const CameraIntrinsics& intrinsi
     }
   }
   if (points.size() < 3) return Status::Error("floor fit: fewer than 3 depth points");
+  return FitFloorToPoints(points, options, 0, plane, num_inliers);
+}
 
-  const Eigen::Vector3d up = options.up_in_camera.normalized();
-  const double min_cos = std::cos(options.max_tilt_deg * M_PI / 180.0);
-  std::mt19937 rng(options.seed);
+Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorFitOptions& floor,
+                        int min_points, Plane* plane, int* num_inliers, double min_spread_m) {
+  std::string error;
+  if (!floor.IsValid(&error)) return Status::Error(error);
+  if (points.size() < 3) return Status::Error("floor fit: fewer than 3 up-facing points");
+  const Eigen::Vector3d up = floor.up_in_camera.normalized();
+  const double min_cos = std::cos(floor.max_tilt_deg * M_PI / 180.0);
+  std::mt19937 rng(floor.seed);
   std::uniform_int_distribution<size_t> pick(0, points.size() - 1);
   Plane best = Plane::Zero();
   int best_count = 0;
-  for (int it = 0; it < options.iterations; ++it) {
+  for (int it = 0; it < floor.iterations; ++it) {
     const Eigen::Vector3d& a = points[pick(rng)];
     const Eigen::Vector3d& b = points[pick(rng)];
     const Eigen::Vector3d& c = points[pick(rng)];
@@ -113,25 +125,33 @@ Status FitFloorPlane(const FloatImage& depth_m, const CameraIntrinsics& intrinsi
     Plane candidate;
     candidate << normal, -normal.dot(a);
     if (candidate(3) <= 0.0) continue;  // the camera must be above its floor (not a ceiling)
-    const int count = CountInliers(points, candidate, options.inlier_distance_m);
+    const int count = CountInliers(points, candidate, floor.inlier_distance_m);
     if (count > best_count) {
       best_count = count;
       best = candidate;
     }
   }
-  const int min_count =
-      std::max(3, static_cast<int>(std::ceil(options.min_inlier_fraction * points.size())));
+  const int min_count = std::max({3, min_points,
+                                  static_cast<int>(std::ceil(floor.min_inlier_fraction *
+                                                             static_cast<double>(points.size())))});
   if (best_count < min_count) {
     return Status::Error("floor fit: no up-facing plane with enough support (best " +
                          std::to_string(best_count) + " of " + std::to_string(points.size()) +
-                         " points)");
+                         " points, need " + std::to_string(min_count) + ")");
   }
   // Two refinement rounds: the inliers of the refined plane are a little different.
+  double spread = 0.0;
   for (int round = 0; round < 2; ++round) {
-    best = FitPlane(points, best, options.inlier_distance_m);
+    best = FitPlane(points, best, floor.inlier_distance_m, &spread);
+  }
+  if (spread < min_spread_m) {
+    std::ostringstream out;
+    out << "floor fit: the best up-facing plane (" << best_count << " of " << points.size()
+        << " points) spreads only " << spread << " m, need " << min_spread_m << " m";
+    return Status::Error(out.str());
   }
   *plane = best;
-  if (num_inliers) *num_inliers = CountInliers(points, best, options.inlier_distance_m);
+  if (num_inliers != nullptr) *num_inliers = CountInliers(points, best, floor.inlier_distance_m);
   return Status::Ok();
 }
 

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -50,5 +51,16 @@ struct FloorFitOptions {
 // camera does not see the floor).
 Status FitFloorPlane(const FloatImage& depth_m, const CameraIntrinsics& intrinsics,
                      const FloorFitOptions& options, Plane* plane, int* num_inliers = nullptr);
+
+// The RANSAC floor of FitFloorPlane (floor.iterations three-point planes within floor.max_tilt_deg
+// of floor.up_in_camera, inliers within floor.inlier_distance_m, the origin above it, refined by
+// least squares) fitted to points (camera-frame metres; of any number of views in one frame). The
+// floor needs floor.min_inlier_fraction of the points and at least min_points, and its inliers must
+// spread at least min_spread_m (standard deviation) along both directions of the plane: a plane
+// through a small patch (the person's shoulders, one tile) is not determined well enough to be the
+// floor. Errors say the best support.
+Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorFitOptions& floor,
+                        int min_points, Plane* plane, int* num_inliers = nullptr,
+                        double min_spread_m = 0.0);
 
 }  // namespace mocap
