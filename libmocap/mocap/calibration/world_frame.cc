@@ -4,7 +4,6 @@
 #include <cmath>
 #include <sstream>
 
-
 #include <glog/logging.h>
 
 namespace mocap {
