@@ -1,7 +1,7 @@
 // mocap-track SEQ|REC.oni... --out RESULT [--rig RIG.yaml] [--body builtin:default|BODY_DIR]
 //             [--cameras 0,1] [--temporal none|linear|quadratic] [--init auto|truth]
 //             [--frames A:B] [--threads N] [--overlay DIR] [--overlay-video FILE.mp4]
-//             [--weights NAME=W,...] [--limb-search on|off]
+//             [--weights NAME=W,...] [--limb-search on|off] [--heading-check N]
 // Tracks the body through a sequence folder or OpenNI2 recordings (DESIGN.md §5, §7;
 // docs/tracking.md) with the library's sequence driver, and writes the result folder atomically.
 #include <iostream>
@@ -65,6 +65,9 @@ int Run(int argc, char** argv) {
   app.add_option("--limb-search", limb_search,
                  "search for a lost limb alone (docs/tracking.md, \"Lost limbs\")")
       ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--heading-check", options.tracker.heading_check_frames,
+                 "frames a near-tied rival heading is tracked alongside (0 = off)")
+      ->check(CLI::Range(0, 100));
   bool quiet = false;
   AddQuietFlag(app, &quiet);
   int exit_code = kExitOk;

@@ -134,6 +134,10 @@ std::string TrackingSummary::BriefReport() const {
       << skipped_frames.size() << " skipped, " << failed_frames.size() << " flagged as failed, "
       << lost_limb_frames.size() << " with a lost limb (" << limb_recovery_frames.size()
       << " limb recoveries)";
+  if (!heading_switch_frames.empty()) {
+    out << ", " << heading_switch_frames.size() << " heading switch"
+        << (heading_switch_frames.size() == 1 ? "" : "es");
+  }
   if (effective_ratio && !effective_ratio->empty()) {
     out << "; effective ratio";
     for (size_t c = 0; c < effective_ratio->size(); ++c) {
@@ -164,6 +168,7 @@ std::string TrackingSummary::ToJson() const {
   json["failed_frames"] = failed_frames;
   json["lost_limb_frames"] = lost_limb_frames;
   json["limb_recovery_frames"] = limb_recovery_frames;
+  json["heading_switch_frames"] = heading_switch_frames;
   Json ratios = Json::array();
   for (double ratio : effective_ratio.value_or(std::vector<double>()))
     ratios.push_back(Finite(ratio));
@@ -226,6 +231,7 @@ Status ParseTrackingSummary(const std::string& text, const std::string& name,
   MOCAP_RETURN_IF_ERROR(parse.Frames("failed_frames", &out.failed_frames));
   MOCAP_RETURN_IF_ERROR(parse.Frames("lost_limb_frames", &out.lost_limb_frames));
   MOCAP_RETURN_IF_ERROR(parse.Frames("limb_recovery_frames", &out.limb_recovery_frames));
+  MOCAP_RETURN_IF_ERROR(parse.Frames("heading_switch_frames", &out.heading_switch_frames));
   MOCAP_RETURN_IF_ERROR(parse.Names("cameras", &out.cameras));
   if (parse.Has("effective_ratio")) {
     std::vector<double> ratios;

@@ -46,6 +46,8 @@ struct TrackingSummary {
   // which the limb search recovered one (docs/tracking.md, "Lost limbs").
   std::vector<int> lost_limb_frames;
   std::vector<int> limb_recovery_frames;
+  // Frames at which the heading check switched to a rival heading (docs/tracking.md, "Heading").
+  std::vector<int> heading_switch_frames;
   std::vector<std::string> cameras;
   std::optional<std::vector<double>> effective_ratio;  // per camera, mean over frames
   std::string temporal;

@@ -321,6 +321,7 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
         if (!frame_result.recovered_limbs.empty()) {
           summary.limb_recovery_frames.push_back(frame.index);
         }
+        if (frame_result.heading_switched) summary.heading_switch_frames.push_back(frame.index);
         if (frame_result.detected && had_state) summary.reinit_frames->push_back(frame.index);
         statistics.Add(frame_result);
       }

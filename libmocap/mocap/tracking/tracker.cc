@@ -22,6 +22,17 @@ double MeanRatio(const std::vector<double>& ratios) {
   return ratios.empty() ? 0.0 : sum / static_cast<double>(ratios.size());
 }
 
+// The body's heading (radians about +Y) in a state: where its left (+X at rest) points.
+double HeadingOfState(const Eigen::VectorXd& state) {
+  const Eigen::Vector3d rotation_vector = state.segment<3>(3);
+  const double angle = rotation_vector.norm();
+  const Eigen::Matrix3d rotation =
+      angle > 1e-12 ? Eigen::AngleAxisd(angle, rotation_vector / angle).toRotationMatrix()
+                    : Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d left = rotation * Eigen::Vector3d::UnitX();
+  return std::atan2(-left.z(), left.x());
+}
+
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
@@ -74,6 +85,15 @@ Status TrackerOptions::Validate() const {
   if (threads < 1) return Status::Error("threads must be at least 1");
   if (!(min_detected_ratio >= 0.0 && min_detected_ratio <= 1.0) || redetect_frames < 0) {
     return Status::Error("min_detected_ratio must be in [0, 1] and redetect_frames >= 0");
+  }
+  if (heading_check_frames < 0 || heading_early_frames < 1 || detection_polish_solves < 0 ||
+      !(heading_tie_margin >= 0.0 && heading_tie_margin <= 1.0) ||
+      !(heading_switch_margin >= 0.0 && heading_switch_margin <= 1.0) ||
+      !(heading_clear_margin >= heading_switch_margin && heading_clear_margin <= 1.0)) {
+    return Status::Error(
+        "heading_check_frames and detection_polish_solves must be >= 0, heading_early_frames "
+        ">= 1 and the heading margins "
+        "in [0, 1], the clear margin at least the switch margin");
   }
   if (terms.empty()) return Status::Error("no energy terms");
   std::vector<std::unique_ptr<Term>> created;
@@ -289,6 +309,16 @@ void Tracker::Initialise(const BodyPose& pose) {
   std::fill(have_previous_color_.begin(), have_previous_color_.end(), false);
   if (!backgrounds_.empty()) backgrounds_pending_ = true;
   initialised_ = true;
+  rival_ = HeadingRival();
+}
+
+void Tracker::Initialise(const BodyPose& pose, const BodyPose& rival) {
+  Initialise(pose);
+  if (options_.heading_check_frames == 0) return;
+  BodyPose clamped = rival;
+  body_.skeleton.ClampToLimits(&clamped);
+  rival_.active = true;
+  rival_.state = StateFromBodyPose(layout_, clamped);
 }
 
 Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
@@ -363,8 +393,27 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   }
   result->times.preprocess = MillisecondsSince(preprocess_start);
 
+  // The heading check's rival, solved on this frame before the tracked body; on a switch the
+  // frame goes on from the rival's solution, with the history restarted there.
+  if (rival_.active && !result->detected) {
+    const auto heading_start = std::chrono::steady_clock::now();
+    bool switch_to = false;
+    MOCAP_RETURN_IF_ERROR(
+        CheckHeadingRival(time, options_.failure_check_stride, result, &switch_to));
+    if (switch_to) {
+      start = rival_.state;
+      rival_ = HeadingRival();
+      predictor_.Reset();
+      context_.history.Clear();
+      result->heading_switched = true;
+    }
+    context_.SetState(start);
+    result->heading_ms = MillisecondsSince(heading_start);
+  }
+  const Eigen::Vector3d pivot = start.head<3>();
+
   // The corrections pivot about the body's predicted position (nearly decoupled r_c and t_c).
-  context_.SetCorrectionPivot(pelvis);
+  context_.SetCorrectionPivot(pivot);
   context_.time = time;
   context_.SetState(context_.state);
   context_.predicted_state = context_.state;
@@ -433,6 +482,14 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   if (result->failure.failed || !result->recovered_limbs.empty()) {
     predictor_.Reset();
     context_.history.Clear();
+  }
+  if (rival_.active && !result->detected) {
+    if (result->failure.failed) {
+      rival_ = HeadingRival();  // the re-initialisation decides afresh
+    } else {
+      rival_.tracked_ratio_sum += MeanRatio(result->effective_ratio);
+      ++rival_.tracked_frames;
+    }
   }
   if (result->detected) frames_since_detection_ = 0;
   ++frames_since_detection_;
@@ -624,6 +681,62 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
   return Status::Ok();
 }
 
+Status Tracker::CheckHeadingRival(double time, int stride, TrackerFrameResult* result,
+                                  bool* switch_to) {
+  *switch_to = false;
+  result->heading_checked = true;
+  // From the rival's last solution, without the tracked body's history, whose priors would pull
+  // it back to the tracked heading. Not extrapolated: its first solves still converge (a jump
+  // that a linear prediction carried on and lost the body with, on the robustness bench's
+  // cc_005_12 cell).
+  Eigen::VectorXd start = rival_.state;
+  {
+    BodyPose pose = BodyPoseOfState(start);
+    body_.skeleton.ClampToLimits(&pose);
+    start.head<kNumBodyDofs>() = pose;
+  }
+  const PoseHistory history = context_.history;
+  context_.history.Clear();
+  context_.SetCorrectionPivot(start.head<3>());
+  context_.time = time;
+  context_.SetState(start);
+  context_.predicted_state = context_.state;
+  SolverSummary summary;
+  const Status solved =
+      SolvePose(options_.solver, term_pointers_, body_renderer_.get(), &context_, &summary);
+  context_.history = history;
+  MOCAP_RETURN_IF_ERROR(solved);
+  body_renderer_->UpdateBody(context_.vertices);
+  rival_maps_.resize(cameras_.size());
+  double ratio = 0.0;
+  for (int c = 0; c < num_cameras(); ++c) {
+    RegionCounts counts;
+    body_renderer_->Render(context_.cameras[c].render_camera, stride, &rival_maps_[c]);
+    MOCAP_RETURN_IF_ERROR(CountRegions(observations_[c].foreground, observations_[c].depth,
+                                       rival_maps_[c].depth, rival_maps_[c].silhouette,
+                                       options_.failure.depth_tolerance_m, &counts, stride));
+    ratio += counts.effective_ratio() / num_cameras();
+  }
+  rival_.state = context_.state;
+  rival_.ratio_sum += ratio;
+  ++rival_.frames;
+  // The rival's mean over its frames against the tracked body's over the frames before: decided
+  // early when one is clearly better, else after heading_check_frames.
+  if (rival_.frames < std::min(options_.heading_early_frames, options_.heading_check_frames) ||
+      rival_.tracked_frames == 0) {
+    return Status::Ok();
+  }
+  const double gain = rival_.ratio_sum / rival_.frames -
+                      rival_.tracked_ratio_sum / rival_.tracked_frames;
+  const bool last = rival_.frames >= options_.heading_check_frames;
+  if (gain > options_.heading_clear_margin || (last && gain > options_.heading_switch_margin)) {
+    *switch_to = true;
+  } else if (last || gain < -options_.heading_clear_margin) {
+    rival_ = HeadingRival();
+  }
+  return Status::Ok();
+}
+
 Status Tracker::PreprocessForDetection(const std::vector<const DepthImage*>& depths,
                                        bool learned_background) {
   for (int c = 0; c < num_cameras(); ++c) {
@@ -699,12 +812,9 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
   // Solve from each candidate (no history: the prediction terms are off) against the reference
   // foreground and keep the one that explains the most of every camera's view.
   observations_ = reference_observations_;
-  double best_ratio = -1.0;
-  Eigen::VectorXd best_state;
   context_.history.Clear();
-  for (BodyPose pose : candidates) {
-    body_.skeleton.ClampToLimits(&pose);
-    const Eigen::VectorXd state = StateFromBodyPose(layout_, pose);
+  // Solves from `state` and scores the solution: the mean effective ratio over the cameras.
+  auto solve_and_score = [&](const Eigen::VectorXd& state, double* ratio) -> Status {
     context_.SetCorrectionPivot(state.head<3>());
     context_.SetState(state);
     context_.predicted_state = context_.state;
@@ -712,23 +822,75 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
     MOCAP_RETURN_IF_ERROR(
         SolvePose(options_.solver, term_pointers_, body_renderer_.get(), &context_, &summary));
     body_renderer_->UpdateBody(context_.vertices);
-    double ratio = 0.0;
+    *ratio = 0.0;
     for (int c = 0; c < num_cameras(); ++c) {
       RegionCounts counts;
       body_renderer_->Render(context_.cameras[c].render_camera, 1, &final_maps_[c]);
       MOCAP_RETURN_IF_ERROR(CountRegions(observations_[c].foreground, observations_[c].depth,
                                          final_maps_[c].depth, final_maps_[c].silhouette,
                                          options_.failure.depth_tolerance_m, &counts));
-      ratio += counts.effective_ratio() / num_cameras();
+      *ratio += counts.effective_ratio() / num_cameras();
     }
+    return Status::Ok();
+  };
+  std::vector<std::pair<double, Eigen::VectorXd>> solved;  // (ratio, state) of every candidate
+  double best_ratio = -1.0;
+  for (BodyPose pose : candidates) {
+    body_.skeleton.ClampToLimits(&pose);
+    double ratio = 0.0;
+    MOCAP_RETURN_IF_ERROR(solve_and_score(StateFromBodyPose(layout_, pose), &ratio));
     ++result->detection_candidates;
-    if (ratio > best_ratio) {
-      best_ratio = ratio;
-      best_state = context_.state;
+    solved.emplace_back(ratio, context_.state);
+    best_ratio = std::max(best_ratio, ratio);
+  }
+  // A near tie between headings: the best and the candidates facing more than 90 degrees another
+  // way within heading_tie_margin of it are solved further before one is chosen. From a
+  // detection one solve is often short of converged, and at such a tie that decides. (Without a
+  // tie nothing is polished: polishing every detection changed which cells of the robustness
+  // bench lost a limb later, for better and worse, at no gain on the mean.)
+  auto facing_away = [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return std::abs(std::remainder(HeadingOfState(a) - HeadingOfState(b), 2 * M_PI)) > M_PI / 2;
+  };
+  auto best_of = [](const std::vector<std::pair<double, Eigen::VectorXd>>& all) {
+    size_t best = 0;
+    for (size_t k = 1; k < all.size(); ++k) {
+      if (all[k].first > all[best].first) best = k;
+    }
+    return best;
+  };
+  const size_t first_best = best_of(solved);
+  std::vector<size_t> tied;
+  for (size_t k = 0; k < solved.size(); ++k) {
+    if (k != first_best && solved[k].first >= best_ratio - options_.heading_tie_margin &&
+        facing_away(solved[k].second, solved[first_best].second)) {
+      tied.push_back(k);
     }
   }
+  if (!tied.empty()) tied.push_back(first_best);
+  for (size_t k : tied) {
+    for (int pass = 0; pass < options_.detection_polish_solves; ++pass) {
+      MOCAP_RETURN_IF_ERROR(solve_and_score(solved[k].second, &solved[k].first));
+      solved[k].second = context_.state;
+    }
+  }
+  const size_t chosen = best_of(solved);
+  best_ratio = solved[chosen].first;
+  const Eigen::VectorXd best_state = solved[chosen].second;
   Initialise(BodyPoseOfState(best_state));
   start_state_ = best_state;  // with the camera corrections the solve found
+  // A near tie with a candidate facing another way is decided by the frames that follow.
+  rival_ = HeadingRival();
+  if (options_.heading_check_frames > 0) {
+    double rival_ratio = -1.0;
+    for (const auto& [ratio, state] : solved) {
+      if (facing_away(state, best_state) && ratio >= best_ratio - options_.heading_tie_margin &&
+          ratio > rival_ratio) {
+        rival_ratio = ratio;
+        rival_.state = state;
+      }
+    }
+    rival_.active = rival_ratio >= 0.0;
+  }
   result->detected = true;
   result->detection_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

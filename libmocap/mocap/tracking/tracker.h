@@ -88,6 +88,22 @@ struct TrackerOptions {
   // radius of the point the cameras look at.
   int detection_candidates = 2;
   double detection_region_radius_m = 1.2;
+  // The candidates within heading_tie_margin of the best are solved this many times more (from
+  // their solutions) before the best is chosen.
+  int detection_polish_solves = 2;
+  // Heading check (docs/tracking.md, "Heading"): seen in depth alone, a body facing away fits
+  // a person nearly as well as the true one. When the detection's best candidate beats one that
+  // faces more than 90 degrees another way by less than heading_tie_margin of mean effective
+  // ratio, that rival is solved alongside the tracked body (from its own last solution, without
+  // the tracked history) for up to heading_check_frames frames. The tracker switches to it when
+  // its mean effective ratio over them is higher by heading_switch_margin, or, from
+  // heading_early_frames frames on, by heading_clear_margin (and drops it as soon as it is lower
+  // by that much). 0 frames turns the check off.
+  int heading_check_frames = 10;
+  int heading_early_frames = 3;
+  double heading_tie_margin = 0.03;
+  double heading_switch_margin = 0.01;
+  double heading_clear_margin = 0.05;
   // Threads of the body renders (over image rows) and of the depth and extra terms'
   // normal equations (fixed chunks summed in order: results do not depend on scheduling);
   // 1 = single-threaded.
@@ -130,6 +146,11 @@ struct TrackerFrameResult {
   bool detected = false;
   int detection_candidates = 0;
   double detection_ms = 0.0;  // detection and the candidates' solves
+  // The heading check (TrackerOptions::heading_check_frames): a rival heading was solved this
+  // frame (taking heading_ms), and the tracker switched to it at this frame.
+  bool heading_checked = false;
+  bool heading_switched = false;
+  double heading_ms = 0.0;
 };
 
 // The terms `options` configures for a tracker of `num_cameras` cameras (built-in and
@@ -165,6 +186,10 @@ class Tracker {
   // Starts (or restarts) tracking from `pose`: the next frame's solve starts there, the history
   // is cleared.
   void Initialise(const BodyPose& pose);
+  // The same, with `rival` (e.g. the same person facing another way: a detector's runner-up)
+  // solved alongside over the next frames and switched to when it explains the views better
+  // (the heading check, TrackerOptions::heading_check_frames; with 0 frames it is ignored).
+  void Initialise(const BodyPose& pose, const BodyPose& rival);
 
   // With a detector (not owned; it must outlive the tracker and use the same body), Track()
   // initialises itself on its first frame and re-initialises on the frame after a failed one
@@ -270,6 +295,21 @@ class Tracker {
   std::vector<RenderMaps> rest_maps_;
   SupportMaps rest_support_;
   std::array<int, kNumLimbs> limb_retry_wait_{};
+  // The heading check's rival hypothesis: its last solved state and the effective ratios summed
+  // over the frames it was solved, the tracked body's beside.
+  struct HeadingRival {
+    bool active = false;
+    Eigen::VectorXd state;
+    int frames = 0;
+    double ratio_sum = 0.0;
+    int tracked_frames = 0;
+    double tracked_ratio_sum = 0.0;
+  };
+  HeadingRival rival_;
+  std::vector<RenderMaps> rival_maps_;
+  // Solves the rival on this frame's observations; true when the tracker should switch to it
+  // (its solved state is then in rival_.state).
+  Status CheckHeadingRival(double time, int stride, TrackerFrameResult* result, bool* switch_to);
   PolynomialPredictor predictor_;
   FailureDetector detector_;
   EnergyContext context_;

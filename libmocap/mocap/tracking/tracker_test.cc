@@ -105,6 +105,17 @@ TEST(TrackerOptionsTest, Validates) {
   TrackerOptions no_terms;
   no_terms.terms.clear();
   EXPECT_FALSE(no_terms.Validate().ok());
+  TrackerOptions heading;
+  heading.heading_check_frames = -1;
+  EXPECT_FALSE(heading.Validate().ok());
+  heading = TrackerOptions();
+  heading.heading_clear_margin = heading.heading_switch_margin / 2;  // below the switch margin
+  const Status margins = heading.Validate();
+  ASSERT_FALSE(margins.ok());
+  EXPECT_NE(margins.message().find("heading"), std::string::npos) << margins.message();
+  heading = TrackerOptions();
+  heading.detection_polish_solves = -1;
+  EXPECT_FALSE(heading.Validate().ok());
 }
 
 TEST(TrackerTest, RejectsBadCalls) {
@@ -286,6 +297,76 @@ TEST(TrackerTest, FindsALostArmAlone) {
         EXPECT_LT(MeanError(result.joints, true_sites), 0.01);
         EXPECT_FALSE(result.failure.failed) << result.failure.reason;
       }
+    }
+  }
+}
+
+// The heading check: a body started facing away, with the true heading as its rival, is
+// switched to the rival within heading_check_frames; started right with the facing-away rival,
+// it stays; without the check, the facing-away start is kept (and is wrong).
+TEST(TrackerTest, HeadingCheckSwitchesToTheRivalThatExplainsTheViews) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  const Skeleton& skeleton = body.skeleton;
+  // An asymmetric pose (one elbow bent, the other arm out, one knee bent), its elbow moving.
+  const int num_frames = 8;
+  std::vector<BodyPose> truths;
+  std::vector<std::vector<DepthImage>> depths;
+  for (int i = 0; i < num_frames; ++i) {
+    BodyPose truth = skeleton.RestPose();
+    truth[skeleton.DofIndex("left_elbow_flexion")] = 1.0 + 0.03 * i;
+    truth[skeleton.DofIndex("right_shoulder_abduction")] = 0.9;
+    truth[skeleton.DofIndex("left_knee_flexion")] = 0.5;
+    skeleton.ClampToLimits(&truth);
+    truths.push_back(truth);
+    depths.push_back(RenderDepths(body, truth, cameras));
+  }
+  BodyPose near = truths[0];
+  near[0] += 0.02;
+  near[skeleton.DofIndex("left_elbow_flexion")] -= 0.1;
+  // The same pose turned half round about the vertical through the pelvis.
+  BodyPose away = near;
+  const double angle = near.segment<3>(3).norm();
+  const Eigen::Matrix3d root =
+      angle > 0.0 ? Eigen::AngleAxisd(angle, near.segment<3>(3) / angle).toRotationMatrix()
+                  : Eigen::Matrix3d::Identity();
+  const Eigen::AngleAxisd turned(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()) * root);
+  away.segment<3>(3) = turned.angle() * turned.axis();
+
+  struct Case {
+    const char* name;
+    int check_frames;
+    const BodyPose* start;
+    const BodyPose* rival;
+    bool switches;
+  };
+  const Case cases[] = {{"away, rival right", 5, &away, &near, true},
+                        {"right, rival away", 5, &near, &away, false},
+                        {"away, no check", 0, &away, &near, false}};
+  for (const Case& test : cases) {
+    SCOPED_TRACE(test.name);
+    TrackerOptions options;
+    options.heading_check_frames = test.check_frames;
+    std::unique_ptr<Tracker> tracker;
+    ASSERT_TRUE(Tracker::Create(body, cameras, options, &tracker).ok());
+    tracker->Initialise(*test.start, *test.rival);
+    int switches = 0, checked = 0;
+    double last_error = 0.0;
+    for (int i = 0; i < num_frames; ++i) {
+      TrackerFrameResult result;
+      ASSERT_TRUE(tracker->Track(i / 30.0, {&depths[i][0], &depths[i][1]}, &result).ok());
+      switches += result.heading_switched;
+      checked += result.heading_checked;
+      last_error = MeanError(result.joints, Sites(body, truths[i]));
+    }
+    EXPECT_EQ(switches, test.switches ? 1 : 0);
+    if (test.check_frames == 0) {
+      EXPECT_EQ(checked, 0);
+      EXPECT_GT(last_error, 0.1);  // facing away: left and right swapped
+    } else {
+      EXPECT_GE(checked, std::min(options.heading_early_frames, test.check_frames));
+      EXPECT_LE(checked, test.check_frames);
+      EXPECT_LT(last_error, 0.02);
     }
   }
 }
