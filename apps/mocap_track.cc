@@ -66,7 +66,7 @@ int Run(int argc, char** argv) {
                  "search for a lost limb alone (docs/tracking.md, \"Lost limbs\")")
       ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--heading-check", options.tracker.heading_check_frames,
-                 "frames a near-tied rival heading is tracked alongside (0 = off)")
+                 "frames a near-tied rival heading is solved alongside (0 = no heading check)")
       ->check(CLI::Range(0, 100));
   bool quiet = false;
   AddQuietFlag(app, &quiet);

@@ -867,6 +867,7 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
     }
   }
   if (!tied.empty()) tied.push_back(first_best);
+  if (options_.heading_check_frames == 0) tied.clear();  // heading ties left to the first solve
   for (size_t k : tied) {
     for (int pass = 0; pass < options_.detection_polish_solves; ++pass) {
       MOCAP_RETURN_IF_ERROR(solve_and_score(solved[k].second, &solved[k].first));

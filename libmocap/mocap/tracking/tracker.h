@@ -88,8 +88,8 @@ struct TrackerOptions {
   // radius of the point the cameras look at.
   int detection_candidates = 2;
   double detection_region_radius_m = 1.2;
-  // The candidates within heading_tie_margin of the best are solved this many times more (from
-  // their solutions) before the best is chosen.
+  // At a heading tie (below), the best candidate and its rivals are solved this many times more
+  // (from their solutions) before the best is chosen; not with heading_check_frames = 0.
   int detection_polish_solves = 2;
   // Heading check (docs/tracking.md, "Heading"): seen in depth alone, a body facing away fits
   // a person nearly as well as the true one. When the detection's best candidate beats one that
@@ -98,7 +98,7 @@ struct TrackerOptions {
   // the tracked history) for up to heading_check_frames frames. The tracker switches to it when
   // its mean effective ratio over them is higher by heading_switch_margin, or, from
   // heading_early_frames frames on, by heading_clear_margin (and drops it as soon as it is lower
-  // by that much). 0 frames turns the check off.
+  // by that much). 0 frames turns the check and the polish (detection_polish_solves) off.
   int heading_check_frames = 10;
   int heading_early_frames = 3;
   double heading_tie_margin = 0.03;
