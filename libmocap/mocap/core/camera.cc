@@ -12,7 +12,7 @@ namespace {
 constexpr int kMaxImageSide = 16384;
 }  // namespace
 
-bool CameraIntrinsics::IsValid(std::string* error) const {
+Status CameraIntrinsics::Validate() const {
   std::ostringstream message;
   if (width <= 0 || height <= 0) {
     message << "image size " << width << "x" << height << " is not positive";
@@ -31,9 +31,8 @@ bool CameraIntrinsics::IsValid(std::string* error) const {
       }
     }
   }
-  if (message.str().empty()) return true;
-  if (error) *error = message.str();
-  return false;
+  if (message.str().empty()) return Status::Ok();
+  return Status::Error(message.str());
 }
 
 bool CameraIntrinsics::HasDistortion() const {

@@ -6,6 +6,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "mocap/core/status.h"
+
 namespace mocap {
 
 // Pinhole intrinsics with OpenCV's Brown–Conrady distortion (k1, k2, p1, p2, k3). Pixel centres
@@ -22,7 +24,9 @@ struct CameraIntrinsics {
   // The Kinect v1 depth camera of DESIGN.md §8: 640x480, f = 580 px, no distortion.
   static CameraIntrinsics KinectV1();
 
-  bool IsValid(std::string* error) const;
+  // Positive size of at most 16384 pixels a side, finite positive focal lengths, finite principal
+  // point and distortion; the message names the first problem.
+  Status Validate() const;
   bool HasDistortion() const;
 
   // Projects a point in the camera frame (OpenCV axes) to a pixel. False when the point is not in

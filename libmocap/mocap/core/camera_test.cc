@@ -29,18 +29,19 @@ TEST(CameraIntrinsics, PrincipalPointIsImageCentre) {
 
 TEST(CameraIntrinsics, ValidationNamesTheProblem) {
   CameraIntrinsics intrinsics;
-  std::string error;
-  EXPECT_TRUE(intrinsics.IsValid(&error));
+  EXPECT_TRUE(intrinsics.Validate().ok());
   intrinsics.fx = std::nan("");
-  EXPECT_FALSE(intrinsics.IsValid(&error));
-  EXPECT_NE(error.find("focal"), std::string::npos);
+  Status status = intrinsics.Validate();
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("focal"), std::string::npos);
   // Issue 15: every image of a camera is allocated from its size, which comes from a file.
   intrinsics = CameraIntrinsics();
   intrinsics.width = 100000;
-  EXPECT_FALSE(intrinsics.IsValid(&error));
-  EXPECT_EQ(error, "image size 100000x480 is larger than 16384 pixels a side");
+  status = intrinsics.Validate();
+  EXPECT_FALSE(status.ok());
+  EXPECT_EQ(status.message(), "image size 100000x480 is larger than 16384 pixels a side");
   intrinsics.width = 16384;
-  EXPECT_TRUE(intrinsics.IsValid(&error));
+  EXPECT_TRUE(intrinsics.Validate().ok()) << intrinsics.Validate().message();
 }
 
 TEST(CameraIntrinsics, ScaledKeepsRays) {

@@ -111,10 +111,8 @@ Status CheckView(const LabelledView& view, size_t index) {
   if (view.camera == nullptr || view.depth == nullptr || view.labels == nullptr) {
     return Status::Error(name + ": camera, depth and labels must be given");
   }
-  std::string error;
-  if (!view.camera->intrinsics.IsValid(&error)) {
-    return Status::Error(name + " (camera '" + view.camera->name + "'): " + error);
-  }
+  MOCAP_RETURN_IF_ERROR(view.camera->intrinsics.Validate().WithContext(name + " (camera '" +
+                                                                       view.camera->name + "')"));
   const int width = view.camera->intrinsics.width, height = view.camera->intrinsics.height;
   auto sized = [&](int w, int h) { return w == width && h == height; };
   if (!sized(view.depth->width(), view.depth->height()) ||

@@ -180,8 +180,7 @@ Status EnergyContext::Validate() const {
     const CameraData& camera = cameras[c];
     const std::string name = "energy context: camera " + std::to_string(c) +
                              (camera.camera.name.empty() ? "" : " (" + camera.camera.name + ")");
-    std::string error;
-    if (!camera.camera.intrinsics.IsValid(&error)) return Status::Error(name + ": " + error);
+    MOCAP_RETURN_IF_ERROR(camera.camera.intrinsics.Validate().WithContext(name));
     if (!IsRigidTransform(camera.camera.world_from_camera.matrix(), 1e-6)) {
       return Status::Error(name + ": world_from_camera is not a rigid transform");
     }

@@ -196,8 +196,9 @@ class Parser {
                                      &intrinsics->distortion[i]));
       }
     }
-    std::string error;
-    if (!intrinsics->IsValid(&error)) return Error(map, path, "bad intrinsics: " + error);
+    if (const Status status = intrinsics->Validate(); !status.ok()) {
+      return Error(map, path, "bad intrinsics: " + status.message());
+    }
     return Status::Ok();
   }
 
@@ -396,15 +397,16 @@ Status ValidateRig(const CameraRig& rig, const std::string& context) {
     if (name == "truth") return error(key + ".name: 'truth' is reserved for the ground truth");
     if (!names.insert(name).second)
       return error(key + ".name: duplicate camera name " + Excerpt(name));
-    std::string message;
-    if (!camera.camera.intrinsics.IsValid(&message)) {
-      return error(key + ".depth: bad intrinsics: " + message);
+    if (const Status status = camera.camera.intrinsics.Validate(); !status.ok()) {
+      return error(key + ".depth: bad intrinsics: " + status.message());
     }
     if (!(std::isfinite(camera.depth_scale) && camera.depth_scale > 0)) {
       return error(key + ".depth.scale: must be positive");
     }
     if (camera.has_color && !camera.color_registered) {
-      if (!camera.color.IsValid(&message)) return error(key + ".color: bad intrinsics: " + message);
+      if (const Status status = camera.color.Validate(); !status.ok()) {
+        return error(key + ".color: bad intrinsics: " + status.message());
+      }
       if (!IsRigidTransform(camera.depth_from_color.matrix(), kRigidTolerance)) {
         return error(key + ".color.depth_from_color: not a rigid transform");
       }

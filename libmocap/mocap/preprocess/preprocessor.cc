@@ -79,7 +79,8 @@ Preprocessor::Preprocessor(const Camera& camera, PreprocessOptions options)
     : camera_(camera), options_(std::move(options)), temporal_filter_(options_.temporal) {
   std::string error;
   CHECK(options_.IsValid(&error)) << error;
-  CHECK(camera_.intrinsics.IsValid(&error)) << error;
+  const Status camera_status = camera_.intrinsics.Validate();
+  CHECK(camera_status.ok()) << camera_status.message();
   const int width = camera_.intrinsics.width;
   const int height = camera_.intrinsics.height;
   rays_.Resize(width, height, Eigen::Vector2f::Zero());

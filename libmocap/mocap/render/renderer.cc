@@ -717,7 +717,8 @@ void Renderer::Render(const Camera& camera, const RenderOptions& options, Render
   CHECK(maps != nullptr);
   std::string error;
   CHECK(options.IsValid(&error)) << error;
-  CHECK(camera.intrinsics.IsValid(&error)) << "camera " << camera.name << ": " << error;
+  const Status camera_status = camera.intrinsics.Validate();
+  CHECK(camera_status.ok()) << "camera " << camera.name << ": " << camera_status.message();
   CHECK(impl_->committed) << "Renderer::Commit() must follow AddMesh / UpdateVertices";
 
   const CameraIntrinsics& intrinsics = camera.intrinsics;

@@ -145,11 +145,10 @@ Status OniWriter::Open(const std::string& path, const CameraIntrinsics& depth,
   CHECK(file_ == nullptr) << "OniWriter::Open on an open writer";
   path_ = path;
   options_ = options;
-  std::string error;
-  if (!depth.IsValid(&error)) return Status::Error(path + ": depth intrinsics: " + error);
+  MOCAP_RETURN_IF_ERROR(depth.Validate().WithContext(path + ": depth intrinsics"));
   if (options.with_color) {
     CHECK(color != nullptr) << "OniWriter: with_color needs the colour intrinsics";
-    if (!color->IsValid(&error)) return Status::Error(path + ": colour intrinsics: " + error);
+    MOCAP_RETURN_IF_ERROR(color->Validate().WithContext(path + ": colour intrinsics"));
   }
   if (!(options.fps > 0 && options.fps < 1000)) return Status::Error(path + ": bad fps");
 

@@ -60,8 +60,10 @@ Status PartTrainingDataOptions::Validate() const {
   if (!(min_camera_height >= 0 && min_camera_height <= max_camera_height && max_camera_height < 10))
     return bad("need 0 <= min_camera_height <= max_camera_height < 10");
   if (!(aim_jitter >= 0 && aim_jitter < 2)) return bad("aim_jitter must be in [0, 2)");
+  if (const Status status = intrinsics.Validate(); !status.ok()) {
+    return bad("intrinsics: " + status.message());
+  }
   std::string error;
-  if (!intrinsics.IsValid(&error)) return bad("intrinsics: " + error);
   if (kinect_noise && !kinect.IsValid(&error)) return bad("kinect: " + error);
   if (!motion_dir.empty() && !std::filesystem::is_directory(motion_dir))
     return Status::Error(motion_dir + ": no such folder");
