@@ -208,7 +208,7 @@ struct Packet<16> {
 
 }  // namespace
 
-bool RenderOptions::IsValid(std::string* error) const {
+Status RenderOptions::Validate() const {
   std::ostringstream message;
   if (stride < 1) {
     message << "stride " << stride << " must be at least 1";
@@ -217,9 +217,8 @@ bool RenderOptions::IsValid(std::string* error) const {
   } else if (threads < 0) {
     message << "threads " << threads << " must be >= 0 (0 = all)";
   }
-  if (message.str().empty()) return true;
-  if (error) *error = message.str();
-  return false;
+  if (message.str().empty()) return Status::Ok();
+  return Status::Error(message.str());
 }
 
 struct MeshData {
@@ -715,8 +714,8 @@ MeshKind Renderer::mesh_kind(int mesh_id) const {
 
 void Renderer::Render(const Camera& camera, const RenderOptions& options, RenderMaps* maps) const {
   CHECK(maps != nullptr);
-  std::string error;
-  CHECK(options.IsValid(&error)) << error;
+  const Status options_status = options.Validate();
+  CHECK(options_status.ok()) << options_status.message();
   const Status camera_status = camera.intrinsics.Validate();
   CHECK(camera_status.ok()) << "camera " << camera.name << ": " << camera_status.message();
   CHECK(impl_->committed) << "Renderer::Commit() must follow AddMesh / UpdateVertices";

@@ -10,6 +10,7 @@
 
 #include "mocap/core/camera.h"
 #include "mocap/core/image.h"
+#include "mocap/core/status.h"
 
 namespace mocap {
 
@@ -44,7 +45,7 @@ struct RenderOptions {
   // Threads over image rows (TBB). One by default: the tracker already renders cameras in parallel.
   int threads = 1;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // The per-pixel results of Render(), all sized to the camera image. Reuse one RenderMaps across

@@ -713,15 +713,16 @@ TEST(Renderer, EmptySceneRendersBackground) {
 
 TEST(RenderOptions, ValidationNamesTheProblem) {
   RenderOptions options;
-  std::string error;
-  EXPECT_TRUE(options.IsValid(&error));
+  EXPECT_TRUE(options.Validate().ok());
   options.stride = 0;
-  EXPECT_FALSE(options.IsValid(&error));
-  EXPECT_NE(error.find("stride"), std::string::npos);
+  Status status = options.Validate();
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("stride"), std::string::npos) << status.message();
   options.stride = 1;
   options.packet_size = 4;
-  EXPECT_FALSE(options.IsValid(&error));
-  EXPECT_NE(error.find("packet_size"), std::string::npos);
+  status = options.Validate();
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("packet_size"), std::string::npos) << status.message();
 }
 
 }  // namespace
