@@ -67,7 +67,11 @@ bool RigCalibrationOptions::IsValid(std::string* error) const {
     *error = "floor_frames must be >= 1, min_floor_points >= 3, min_floor_spread_m >= 0";
     return false;
   }
-  return joints.IsValid(error) && feet.IsValid(error) && floor.IsValid(error) &&
+  const auto check = [error](const Status& status) {
+    if (!status.ok()) *error = status.message();
+    return status.ok();
+  };
+  return joints.IsValid(error) && feet.IsValid(error) && check(floor.Validate()) &&
          source_cloud.IsValid(error) && target_cloud.IsValid(error) && icp.IsValid(error) &&
          world.IsValid(error);
 }

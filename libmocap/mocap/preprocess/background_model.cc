@@ -7,25 +7,18 @@
 
 namespace mocap {
 
-bool BackgroundModelOptions::IsValid(std::string* error) const {
-  if (max_frames < 1) {
-    *error = "background max_frames must be >= 1";
-    return false;
-  }
-  if (min_support < 1) {
-    *error = "background min_support must be >= 1";
-    return false;
-  }
+Status BackgroundModelOptions::Validate() const {
+  if (max_frames < 1) return Status::Error("background max_frames must be >= 1");
+  if (min_support < 1) return Status::Error("background min_support must be >= 1");
   if (!(tolerance_m >= 0.0) || !(relative_tolerance >= 0.0)) {
-    *error = "background tolerances must be >= 0";
-    return false;
+    return Status::Error("background tolerances must be >= 0");
   }
-  return true;
+  return Status::Ok();
 }
 
 BackgroundModel::BackgroundModel(BackgroundModelOptions options) : options_(options) {
-  std::string error;
-  CHECK(options_.IsValid(&error)) << error;
+  const Status status = options_.Validate();
+  CHECK(status.ok()) << status.message();
 }
 
 Status BackgroundModel::AddFrame(const DepthImage& depth_mm) {

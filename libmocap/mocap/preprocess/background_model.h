@@ -23,7 +23,7 @@ struct BackgroundModelOptions {
   double tolerance_m = 0.02;
   double relative_tolerance = 0.01;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // "Background = the farthest stable depth seen at a pixel": while the person moves through the

@@ -18,24 +18,18 @@ Plane FloorPlaneFromExtrinsics(const Eigen::Isometry3d& world_from_camera) {
   return plane;
 }
 
-bool FloorFitOptions::IsValid(std::string* error) const {
+Status FloorFitOptions::Validate() const {
   if (iterations < 1 || stride < 1) {
-    *error = "floor fit: iterations and stride must be >= 1";
-    return false;
+    return Status::Error("floor fit: iterations and stride must be >= 1");
   }
-  if (!(inlier_distance_m > 0.0)) {
-    *error = "floor fit: inlier_distance_m must be > 0";
-    return false;
-  }
+  if (!(inlier_distance_m > 0.0)) return Status::Error("floor fit: inlier_distance_m must be > 0");
   if (!(max_tilt_deg >= 0.0 && max_tilt_deg <= 90.0)) {
-    *error = "floor fit: max_tilt_deg must be in [0, 90]";
-    return false;
+    return Status::Error("floor fit: max_tilt_deg must be in [0, 90]");
   }
   if (!(up_in_camera.norm() > 0.0) || !up_in_camera.allFinite()) {
-    *error = "floor fit: up_in_camera must be a non-zero vector";
-    return false;
+    return Status::Error("floor fit: up_in_camera must be a non-zero vector");
   }
-  return true;
+  return Status::Ok();
 }
 
 namespace {
@@ -81,8 +75,7 @@ Plane FitPlane(const std::vector<Eigen::Vector3d>& points, const Plane& referenc
 
 Status FitFloorPlane(const FloatImage& depth_m, const CameraIntrinsics& intrinsics,
                      const FloorFitOptions& options, Plane* plane, int* num_inliers) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error(error);
+  MOCAP_RETURN_IF_ERROR(options.Validate());
   if (depth_m.width() != intrinsics.width || depth_m.height() != intrinsics.height) {
     return Status::Error("floor fit: depth image is " + std::to_string(depth_m.width()) + "x" +
                          std::to_string(depth_m.height()) + ", the camera " +
@@ -103,8 +96,7 @@ Status FitFloorPlane(const FloatImage& depth_m, const CameraIntrinsics& intrinsi
 
 Status FitFloorToPoints(const std::vector<Eigen::Vector3d>& points, const FloorFitOptions& floor,
                         int min_points, Plane* plane, int* num_inliers, double min_spread_m) {
-  std::string error;
-  if (!floor.IsValid(&error)) return Status::Error(error);
+  MOCAP_RETURN_IF_ERROR(floor.Validate());
   if (points.size() < 3) return Status::Error("floor fit: fewer than 3 up-facing points");
   const Eigen::Vector3d up = floor.up_in_camera.normalized();
   const double min_cos = std::cos(floor.max_tilt_deg * M_PI / 180.0);

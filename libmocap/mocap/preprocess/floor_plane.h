@@ -43,7 +43,7 @@ struct FloorFitOptions {
   // Seed of the hypothesis sampler: the same input gives the same plane.
   uint32_t seed = 1;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // RANSAC fit of the dominant up-facing plane to a depth image (metres, 0 = none), refined by

@@ -10,44 +10,35 @@
 
 namespace mocap {
 
-bool PreprocessOptions::IsValid(std::string* error) const {
+Status PreprocessOptions::Validate() const {
   if (!(min_depth_m >= 0.0 && max_depth_m > min_depth_m)) {
-    *error = "preprocess: need 0 <= min_depth_m < max_depth_m";
-    return false;
+    return Status::Error("preprocess: need 0 <= min_depth_m < max_depth_m");
   }
-  if (!temporal.IsValid(error)) return false;
+  MOCAP_RETURN_IF_ERROR(temporal.Validate());
   if (!(background_margin_m >= 0.0) || !(background_margin_sigmas >= 0.0)) {
-    *error = "preprocess: background margins must be >= 0";
-    return false;
+    return Status::Error("preprocess: background margins must be >= 0");
   }
-  if (!(floor_margin_m >= 0.0)) {
-    *error = "preprocess: floor_margin_m must be >= 0";
-    return false;
+  if (!(floor_margin_m >= 0.0)) return Status::Error("preprocess: floor_margin_m must be >= 0");
+  if (floor == FloorSource::kFit) {
+    MOCAP_RETURN_IF_ERROR(floor_fit.Validate());
   }
-  if (floor == FloorSource::kFit && !floor_fit.IsValid(error)) return false;
   if (!(max_depth_jump_m > 0.0) || !(max_depth_jump_relative >= 0.0)) {
-    *error = "preprocess: max_depth_jump_m must be > 0";
-    return false;
+    return Status::Error("preprocess: max_depth_jump_m must be > 0");
   }
   if (min_component_pixels < 1 ||
       !(min_component_fraction >= 0.0 && min_component_fraction <= 1.0) ||
       !(max_component_distance_m >= 0.0)) {
-    *error = "preprocess: bad component options";
-    return false;
+    return Status::Error("preprocess: bad component options");
   }
   if (normal_smoothing_radius < 0 || normal_radius < 1 || !(normal_max_depth_jump_m > 0.0)) {
-    *error = "preprocess: need normal_smoothing_radius >= 0, normal_radius >= 1, jump > 0";
-    return false;
+    return Status::Error(
+        "preprocess: need normal_smoothing_radius >= 0, normal_radius >= 1, jump > 0");
   }
   if (!(max_normal_angle_deg >= 0.0 && max_normal_angle_deg <= 180.0)) {
-    *error = "preprocess: max_normal_angle_deg must be in [0, 180]";
-    return false;
+    return Status::Error("preprocess: max_normal_angle_deg must be in [0, 180]");
   }
-  if (point_stride < 1) {
-    *error = "preprocess: point_stride must be >= 1";
-    return false;
-  }
-  return true;
+  if (point_stride < 1) return Status::Error("preprocess: point_stride must be >= 1");
+  return Status::Ok();
 }
 
 int DropFacingAway(double max_angle_deg, std::vector<Eigen::Vector3f>* points,
@@ -77,8 +68,8 @@ int DropFacingAway(double max_angle_deg, std::vector<Eigen::Vector3f>* points,
 
 Preprocessor::Preprocessor(const Camera& camera, PreprocessOptions options)
     : camera_(camera), options_(std::move(options)), temporal_filter_(options_.temporal) {
-  std::string error;
-  CHECK(options_.IsValid(&error)) << error;
+  const Status options_status = options_.Validate();
+  CHECK(options_status.ok()) << options_status.message();
   const Status camera_status = camera_.intrinsics.Validate();
   CHECK(camera_status.ok()) << camera_status.message();
   const int width = camera_.intrinsics.width;

@@ -74,7 +74,7 @@ struct PreprocessOptions {
   // every second pixel needs no others, and normals are the costliest step.
   int point_stride = 1;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // The output of one frame. Reuse one object across frames: Process() only clears its vectors,

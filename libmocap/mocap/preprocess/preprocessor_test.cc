@@ -557,10 +557,9 @@ TEST(PreprocessorTest, RejectsImagesOfTheWrongSize) {
   EXPECT_FALSE(status.ok());
   EXPECT_NE(status.message().find("10x10"), std::string::npos) << status.message();
   EXPECT_FALSE(preprocessor.SetBackground(FloatImage(10, 10, 1.0f)).ok());
-  std::string error;
   PreprocessOptions bad;
   bad.max_depth_m = 0.1;
-  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_FALSE(bad.Validate().ok());
 }
 
 }  // namespace

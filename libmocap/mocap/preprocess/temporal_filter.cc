@@ -6,21 +6,20 @@
 
 namespace mocap {
 
-bool TemporalFilterOptions::IsValid(std::string* error) const {
+Status TemporalFilterOptions::Validate() const {
   if (!(min_threshold_m >= 0.0) || !(sigma_factor >= 0.0)) {
-    *error = "temporal filter thresholds must be >= 0";
-    return false;
+    return Status::Error("temporal filter thresholds must be >= 0");
   }
   if (max_frames < 1 || max_frames > 65535) {
-    *error = "temporal filter max_frames must be in 1..65535, got " + std::to_string(max_frames);
-    return false;
+    return Status::Error("temporal filter max_frames must be in 1..65535, got " +
+                         std::to_string(max_frames));
   }
-  return true;
+  return Status::Ok();
 }
 
 TemporalFilter::TemporalFilter(TemporalFilterOptions options) : options_(options) {
-  std::string error;
-  CHECK(options_.IsValid(&error)) << error;
+  const Status status = options_.Validate();
+  CHECK(status.ok()) << status.message();
   inverse_count_.resize(options_.max_frames + 1, 0.0f);
   for (int c = 1; c <= options_.max_frames; ++c) inverse_count_[c] = 1.0f / static_cast<float>(c);
 }

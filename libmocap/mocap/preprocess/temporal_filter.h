@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "mocap/core/image.h"
+#include "mocap/core/status.h"
 
 namespace mocap {
 
@@ -26,7 +27,7 @@ struct TemporalFilterOptions {
   // 1 / max_frames (so a surface that creeps slowly lags by at most ~ a threshold).
   int max_frames = 8;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // Per-pixel running mean over the frames in which the pixel's depth stayed put. A pixel with no

@@ -38,7 +38,10 @@ ScanCloudOptions::ScanCloudOptions() {
 }
 
 bool ScanCloudOptions::IsValid(std::string* error) const {
-  if (!preprocess.IsValid(error)) return false;
+  if (const Status status = preprocess.Validate(); !status.ok()) {
+    *error = status.message();
+    return false;
+  }
   if (!(capture_radius_m > 0)) return *error = "capture_radius_m must be positive", false;
   if (!(outlier_m > 0)) return *error = "outlier_m must be positive", false;
   if (!(min_valid_fraction > 0 && min_valid_fraction <= 1)) {

@@ -59,8 +59,8 @@ Status TrackerOptions::Validate() const {
   std::string error;
   if (!term_options.IsValid(&error)) return Status::Error("term options: " + error);
   if (!solver.IsValid(&error)) return Status::Error("solver options: " + error);
-  if (!preprocess.IsValid(&error)) return Status::Error("preprocess options: " + error);
-  if (!background.IsValid(&error)) return Status::Error("background options: " + error);
+  MOCAP_RETURN_IF_ERROR(preprocess.Validate().WithContext("preprocess options"));
+  MOCAP_RETURN_IF_ERROR(background.Validate().WithContext("background options"));
   if (!failure.IsValid(&error)) return Status::Error("failure options: " + error);
   if (failure_check_stride < 1) return Status::Error("failure_check_stride must be >= 1");
   if (!limb_check.IsValid(&error) || !limb_search.IsValid(&error)) return Status::Error(error);
