@@ -71,8 +71,8 @@ bool RigCalibrationOptions::IsValid(std::string* error) const {
     if (!status.ok()) *error = status.message();
     return status.ok();
   };
-  return joints.IsValid(error) && feet.IsValid(error) && check(floor.Validate()) &&
-         source_cloud.IsValid(error) && target_cloud.IsValid(error) && icp.IsValid(error) &&
+  return check(joints.Validate()) && feet.IsValid(error) && check(floor.Validate()) &&
+         check(source_cloud.Validate()) && check(target_cloud.Validate()) && icp.IsValid(error) &&
          world.IsValid(error);
 }
 

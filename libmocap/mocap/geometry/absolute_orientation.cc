@@ -113,12 +113,9 @@ Status CheckInput(const Eigen::Matrix3Xd& source, const Eigen::Matrix3Xd& target
 
 }  // namespace
 
-bool AbsoluteOrientationOptions::IsValid(std::string* error) const {
-  if (!(min_spread_m >= 0.0)) {
-    *error = "min_spread_m must be >= 0";
-    return false;
-  }
-  return true;
+Status AbsoluteOrientationOptions::Validate() const {
+  if (!(min_spread_m >= 0.0)) return Status::Error("min_spread_m must be >= 0");
+  return Status::Ok();
 }
 
 Status FitAbsoluteOrientation(const Eigen::Matrix3Xd& source, const Eigen::Matrix3Xd& target,
@@ -126,8 +123,7 @@ Status FitAbsoluteOrientation(const Eigen::Matrix3Xd& source, const Eigen::Matri
                               const AbsoluteOrientationOptions& options,
                               Eigen::Isometry3d* target_from_source, double* scale) {
   CHECK(target_from_source != nullptr);
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("absolute orientation options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("absolute orientation options"));
   MOCAP_RETURN_IF_ERROR(CheckInput(source, target, weights));
   Moments moments;
   int count = 0;
@@ -141,34 +137,26 @@ Status FitAbsoluteOrientation(const Eigen::Matrix3Xd& source, const Eigen::Matri
     return Status::Error("absolute orientation: " + std::to_string(count) +
                          " correspondences with positive weight, at least 3 needed");
   }
+  std::string error;
   if (!FitFromMoments(moments, options, target_from_source, scale, &error)) {
     return Status::Error("absolute orientation: " + error);
   }
   return Status::Ok();
 }
 
-bool RansacOrientationOptions::IsValid(std::string* error) const {
-  if (!fit.IsValid(error)) return false;
-  if (max_iterations < 1) {
-    *error = "max_iterations must be >= 1";
-  } else if (!(confidence > 0.0 && confidence < 1.0)) {
-    *error = "confidence must be in (0, 1)";
-  } else if (!(inlier_threshold_m > 0.0)) {
-    *error = "inlier_threshold_m must be > 0";
-  } else if (!(min_sample_height_m >= 0.0)) {
-    *error = "min_sample_height_m must be >= 0";
-  } else if (min_inliers < 3) {
-    *error = "min_inliers must be >= 3";
-  } else if (!(min_inlier_fraction >= 0.0 && min_inlier_fraction <= 1.0)) {
-    *error = "min_inlier_fraction must be in [0, 1]";
-  } else if (refit_rounds < 1) {
-    *error = "refit_rounds must be >= 1";
-  } else if (!(min_weight > 0.0)) {
-    *error = "min_weight must be > 0";
-  } else {
-    return true;
+Status RansacOrientationOptions::Validate() const {
+  MOCAP_RETURN_IF_ERROR(fit.Validate());
+  if (max_iterations < 1) return Status::Error("max_iterations must be >= 1");
+  if (!(confidence > 0.0 && confidence < 1.0)) return Status::Error("confidence must be in (0, 1)");
+  if (!(inlier_threshold_m > 0.0)) return Status::Error("inlier_threshold_m must be > 0");
+  if (!(min_sample_height_m >= 0.0)) return Status::Error("min_sample_height_m must be >= 0");
+  if (min_inliers < 3) return Status::Error("min_inliers must be >= 3");
+  if (!(min_inlier_fraction >= 0.0 && min_inlier_fraction <= 1.0)) {
+    return Status::Error("min_inlier_fraction must be in [0, 1]");
   }
-  return false;
+  if (refit_rounds < 1) return Status::Error("refit_rounds must be >= 1");
+  if (!(min_weight > 0.0)) return Status::Error("min_weight must be > 0");
+  return Status::Ok();
 }
 
 std::string RansacOrientationSummary::BriefReport() const {
@@ -186,9 +174,9 @@ Status RansacAbsoluteOrientation(const Eigen::Matrix3Xd& source, const Eigen::Ma
                                  Eigen::Isometry3d* target_from_source,
                                  RansacOrientationSummary* summary) {
   CHECK(target_from_source != nullptr);
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("RANSAC orientation options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("RANSAC orientation options"));
   MOCAP_RETURN_IF_ERROR(CheckInput(source, target, weights));
+  std::string error;  // of FitFromMoments
   auto weight = [&](int i) { return weights.size() == 0 ? 1.0 : weights(i); };
 
   std::vector<int> used;
@@ -324,13 +312,10 @@ Status RansacAbsoluteOrientation(const Eigen::Matrix3Xd& source, const Eigen::Ma
   return Status::Ok();
 }
 
-bool JointOrientationOptions::IsValid(std::string* error) const {
-  if (!ransac.IsValid(error)) return false;
-  if (!(min_motion_m >= 0.0)) {
-    *error = "min_motion_m must be >= 0";
-    return false;
-  }
-  return true;
+Status JointOrientationOptions::Validate() const {
+  MOCAP_RETURN_IF_ERROR(ransac.Validate());
+  if (!(min_motion_m >= 0.0)) return Status::Error("min_motion_m must be >= 0");
+  return Status::Ok();
 }
 
 Status AbsoluteOrientationFromJoints(const std::vector<std::vector<Eigen::Vector3d>>& source,
@@ -339,8 +324,7 @@ Status AbsoluteOrientationFromJoints(const std::vector<std::vector<Eigen::Vector
                                      const JointOrientationOptions& options,
                                      Eigen::Isometry3d* target_from_source,
                                      RansacOrientationSummary* summary) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("joint orientation options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("joint orientation options"));
   const size_t num_frames = source.size();
   if (target.size() != num_frames || (!confidence.empty() && confidence.size() != num_frames)) {
     return Status::Error("joint correspondences: frame counts differ (" +

@@ -24,7 +24,7 @@ struct AbsoluteOrientationOptions {
   // person's shoulder width, far above joint noise.
   double min_spread_m = 0.03;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // Weighted least squares: minimises sum_i w_i |target_i - (s R source_i + t)|^2 with R a rotation
@@ -60,7 +60,7 @@ struct RansacOrientationOptions {
   // Seed of the sampler: the same input gives the same answer.
   uint32_t seed = 1;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 struct RansacOrientationSummary {
@@ -93,7 +93,7 @@ struct JointOrientationOptions {
   // per camera and never average out; walking about gives a well spread, well averaged set.
   double min_motion_m = 0.15;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // Joints x frames: source[f][j] and target[f][j] are joint j at frame f in the two cameras,

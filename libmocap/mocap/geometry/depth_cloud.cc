@@ -8,31 +8,22 @@
 
 namespace mocap {
 
-bool DepthCloudOptions::IsValid(std::string* error) const {
-  if (stride < 1) {
-    *error = "depth cloud: stride must be >= 1";
-    return false;
-  }
+Status DepthCloudOptions::Validate() const {
+  if (stride < 1) return Status::Error("depth cloud: stride must be >= 1");
   if (!(min_depth_m >= 0 && max_depth_m > min_depth_m)) {
-    *error = "depth cloud: need 0 <= min_depth_m < max_depth_m";
-    return false;
+    return Status::Error("depth cloud: need 0 <= min_depth_m < max_depth_m");
   }
-  if (normal_radius < 1) {
-    *error = "depth cloud: normal_radius must be >= 1";
-    return false;
-  }
+  if (normal_radius < 1) return Status::Error("depth cloud: normal_radius must be >= 1");
   if (!(max_depth_jump_m > 0)) {
-    *error = "depth cloud: max_depth_jump_m must be positive";
-    return false;
+    return Status::Error("depth cloud: max_depth_jump_m must be positive");
   }
-  return true;
+  return Status::Ok();
 }
 
 Status DepthCloud(const FloatImage& depth_m, const CameraIntrinsics& intrinsics,
                   const DepthCloudOptions& options, Eigen::Matrix3Xd* points,
                   Eigen::Matrix3Xd* normals) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error(error);
+  MOCAP_RETURN_IF_ERROR(options.Validate());
   const int width = intrinsics.width, height = intrinsics.height;
   if (depth_m.width() != width || depth_m.height() != height) {
     return Status::Error("depth cloud: depth image is " + std::to_string(depth_m.width()) + "x" +

@@ -22,7 +22,7 @@ struct DepthCloudOptions {
   int normal_radius = 2;
   double max_depth_jump_m = 0.02;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // Camera-frame points and unit normals (oriented towards the camera) of the valid pixels on the
