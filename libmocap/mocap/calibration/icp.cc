@@ -62,25 +62,21 @@ Status CheckFrames(const std::vector<IcpFrame>& frames, int* num_source) {
 
 }  // namespace
 
-bool IcpOptions::IsValid(std::string* error) const {
-  if (max_iterations < 1) {
-    *error = "max_iterations must be >= 1";
-  } else if (!(max_distance_m > 0.0)) {
-    *error = "max_distance_m must be > 0";
-  } else if (!(trim_fraction > 0.0 && trim_fraction <= 1.0)) {
-    *error = "trim_fraction must be in (0, 1]";
-  } else if (!(max_normal_angle_deg >= 0.0 && max_normal_angle_deg <= 180.0)) {
-    *error = "max_normal_angle_deg must be in [0, 180]";
-  } else if (!(min_rotation_step_rad >= 0.0) || !(min_translation_step_m >= 0.0)) {
-    *error = "step thresholds must be >= 0";
-  } else if (min_correspondences < 6) {
-    *error = "min_correspondences must be >= 6";
-  } else if (!(min_conditioning >= 0.0)) {
-    *error = "min_conditioning must be >= 0";
-  } else {
-    return true;
+Status IcpOptions::Validate() const {
+  if (max_iterations < 1) return Status::Error("max_iterations must be >= 1");
+  if (!(max_distance_m > 0.0)) return Status::Error("max_distance_m must be > 0");
+  if (!(trim_fraction > 0.0 && trim_fraction <= 1.0)) {
+    return Status::Error("trim_fraction must be in (0, 1]");
   }
-  return false;
+  if (!(max_normal_angle_deg >= 0.0 && max_normal_angle_deg <= 180.0)) {
+    return Status::Error("max_normal_angle_deg must be in [0, 180]");
+  }
+  if (!(min_rotation_step_rad >= 0.0) || !(min_translation_step_m >= 0.0)) {
+    return Status::Error("step thresholds must be >= 0");
+  }
+  if (min_correspondences < 6) return Status::Error("min_correspondences must be >= 6");
+  if (!(min_conditioning >= 0.0)) return Status::Error("min_conditioning must be >= 0");
+  return Status::Ok();
 }
 
 std::string IcpSummary::BriefReport() const {
@@ -94,8 +90,7 @@ std::string IcpSummary::BriefReport() const {
 Status AlignPointToPlane(const std::vector<IcpFrame>& frames, const IcpOptions& options,
                          Eigen::Isometry3d* target_from_source, IcpSummary* summary) {
   CHECK(target_from_source != nullptr);
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("ICP options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("ICP options"));
   int num_source = 0;
   MOCAP_RETURN_IF_ERROR(CheckFrames(frames, &num_source));
 

@@ -56,7 +56,7 @@ struct IcpOptions {
   // let the clouds slide and the result would be arbitrary.
   double min_conditioning = 1e-6;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 struct IcpSummary {

@@ -46,34 +46,26 @@ RigCalibrationOptions::RigCalibrationOptions() {
   floor.iterations = 1000;
 }
 
-bool RigCalibrationOptions::IsValid(std::string* error) const {
-  if (reference < 0) {
-    *error = "reference camera index must be >= 0";
-    return false;
-  }
+Status RigCalibrationOptions::Validate() const {
+  if (reference < 0) return Status::Error("reference camera index must be >= 0");
   if (begin_frame < 0 || (end_frame >= 0 && end_frame <= begin_frame)) {
-    *error = "frame range must have 0 <= begin < end";
-    return false;
+    return Status::Error("frame range must have 0 <= begin < end");
   }
   if (!(max_icp_change_deg > 0) || !(max_icp_change_m > 0)) {
-    *error = "max_icp_change_deg and max_icp_change_m must be positive";
-    return false;
+    return Status::Error("max_icp_change_deg and max_icp_change_m must be positive");
   }
-  if (icp_frames < 0) {
-    *error = "icp_frames must be >= 0";
-    return false;
-  }
+  if (icp_frames < 0) return Status::Error("icp_frames must be >= 0");
   if (floor_frames < 1 || min_floor_points < 3 || !(min_floor_spread_m >= 0.0)) {
-    *error = "floor_frames must be >= 1, min_floor_points >= 3, min_floor_spread_m >= 0";
-    return false;
+    return Status::Error(
+        "floor_frames must be >= 1, min_floor_points >= 3, min_floor_spread_m >= 0");
   }
-  const auto check = [error](const Status& status) {
-    if (!status.ok()) *error = status.message();
-    return status.ok();
-  };
-  return check(joints.Validate()) && feet.IsValid(error) && check(floor.Validate()) &&
-         check(source_cloud.Validate()) && check(target_cloud.Validate()) && icp.IsValid(error) &&
-         world.IsValid(error);
+  MOCAP_RETURN_IF_ERROR(joints.Validate());
+  MOCAP_RETURN_IF_ERROR(feet.Validate());
+  MOCAP_RETURN_IF_ERROR(floor.Validate());
+  MOCAP_RETURN_IF_ERROR(source_cloud.Validate());
+  MOCAP_RETURN_IF_ERROR(target_cloud.Validate());
+  MOCAP_RETURN_IF_ERROR(icp.Validate());
+  return world.Validate();
 }
 
 std::string RigCalibrationReport::Text() const {
@@ -124,8 +116,7 @@ std::string RigCalibrationReport::Text() const {
 Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>& joints,
                     const RigCalibrationOptions& options, CameraRig* rig,
                     RigCalibrationReport* report) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("calibration options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("calibration options"));
   const CameraRig& input = reader.rig();
   const int num_cameras = reader.num_cameras();
   if (num_cameras < 2) return Status::Error(reader.dir() + ": the rig has only one camera");

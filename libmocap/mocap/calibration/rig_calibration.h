@@ -67,7 +67,7 @@ struct RigCalibrationOptions {
   WorldFrameOptions world;
 
   RigCalibrationOptions();
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 struct CameraCalibrationReport {

@@ -8,15 +8,12 @@
 
 namespace mocap {
 
-bool WorldFrameOptions::IsValid(std::string* error) const {
-  if (!(min_side_length_m > 0.0)) {
-    *error = "min_side_length_m must be > 0";
-  } else if (!(max_side_tilt_deg > 0.0 && max_side_tilt_deg < 90.0)) {
-    *error = "max_side_tilt_deg must be in (0, 90)";
-  } else {
-    return true;
+Status WorldFrameOptions::Validate() const {
+  if (!(min_side_length_m > 0.0)) return Status::Error("min_side_length_m must be > 0");
+  if (!(max_side_tilt_deg > 0.0 && max_side_tilt_deg < 90.0)) {
+    return Status::Error("max_side_tilt_deg must be in (0, 90)");
   }
-  return false;
+  return Status::Ok();
 }
 
 Status WorldFromReference(const Plane& floor_in_reference, const Eigen::Vector3d& left_in_reference,
@@ -24,8 +21,7 @@ Status WorldFromReference(const Plane& floor_in_reference, const Eigen::Vector3d
                           const WorldFrameOptions& options,
                           Eigen::Isometry3d* world_from_reference) {
   CHECK(world_from_reference != nullptr);
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("world frame options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("world frame options"));
   if (!floor_in_reference.allFinite() ||
       std::abs(floor_in_reference.head<3>().norm() - 1.0) > 1e-6) {
     return Status::Error("world frame: the floor plane is not finite with a unit normal");
@@ -135,23 +131,18 @@ void AppendUpFacingPoints(const FloatImage& depth_m, const CameraIntrinsics& int
   }
 }
 
-bool FeetFloorOptions::IsValid(std::string* error) const {
+Status FeetFloorOptions::Validate() const {
   if (!(ankle_height_m >= 0.0 && ankle_height_m < 0.5)) {
-    *error = "ankle_height_m must be in [0, 0.5)";
-  } else if (!(person_weight > 0.0)) {
-    *error = "person_weight must be > 0";
-  } else if (min_frames < 1) {
-    *error = "min_frames must be >= 1";
-  } else {
-    return true;
+    return Status::Error("ankle_height_m must be in [0, 0.5)");
   }
-  return false;
+  if (!(person_weight > 0.0)) return Status::Error("person_weight must be > 0");
+  if (min_frames < 1) return Status::Error("min_frames must be >= 1");
+  return Status::Ok();
 }
 
 Status FloorFromFeet(const JointTrack& joints, const FeetFloorOptions& options, Plane* plane) {
   CHECK(plane != nullptr);
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("floor from the feet: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("floor from the feet"));
   // The trunk's joints (most of the body's mass) and the ankles.
   const std::vector<std::string> trunk_names = {"neck",      "torso",         "left_hip",
                                                 "right_hip", "left_shoulder", "right_shoulder"};

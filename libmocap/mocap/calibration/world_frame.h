@@ -31,7 +31,7 @@ struct WorldFrameOptions {
   // ... and tilted from the floor by at most this, else the joints or the floor are wrong.
   double max_side_tilt_deg = 40.0;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // world_from_reference from the floor in the reference camera (normal up, as FitFloorPlane gives
@@ -84,7 +84,7 @@ struct FeetFloorOptions {
   std::vector<Eigen::Vector3d> level_axes;
   double person_weight = 0.05;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // A gravity-free floor from the person alone, for a rig whose cameras see too little floor: up is
