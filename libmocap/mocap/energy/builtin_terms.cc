@@ -4,15 +4,17 @@
 
 namespace mocap {
 
-bool BuiltinTermOptions::IsValid(std::string* error) const {
-  return depth.IsValid(error) && extra.IsValid(error) && temporal.IsValid(error) &&
-         camera_prior.IsValid(error) && rgb.IsValid(error) &&
-         silhouette.IsValid(error);
+Status BuiltinTermOptions::Validate() const {
+  MOCAP_RETURN_IF_ERROR(depth.Validate());
+  MOCAP_RETURN_IF_ERROR(extra.Validate());
+  MOCAP_RETURN_IF_ERROR(temporal.Validate());
+  MOCAP_RETURN_IF_ERROR(camera_prior.Validate());
+  MOCAP_RETURN_IF_ERROR(rgb.Validate());
+  return silhouette.Validate();
 }
 
 Status RegisterBuiltinTerms(const BuiltinTermOptions& options, TermRegistry* registry) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error(error);
+  MOCAP_RETURN_IF_ERROR(options.Validate());
   MOCAP_RETURN_IF_ERROR(registry->Register("depth", [options](const TermConfig& config) {
     return std::make_unique<DepthTerm>(options.depth, config.weight, config.name);
   }));

@@ -24,7 +24,7 @@ struct BuiltinTermOptions {
   RgbTermOptions rgb;
   SilhouetteTermOptions silhouette;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // Registers "depth", "extra", "previous", "temporal", "camera_prior", "rgb" and "silhouette"

@@ -24,26 +24,21 @@ inline void TriangleInCamera(const Eigen::Matrix3Xi& triangles, const Eigen::Mat
 
 }  // namespace
 
-bool DepthTermOptions::IsValid(std::string* error) const {
+Status DepthTermOptions::Validate() const {
   if (!(max_difference_m > 0) || !std::isfinite(max_difference_m)) {
-    *error = "depth term: max_difference_m must be positive";
-    return false;
+    return Status::Error("depth term: max_difference_m must be positive");
   }
-  if (stride < 0) {
-    *error = "depth term: stride must be >= 0";
-    return false;
-  }
+  if (stride < 0) return Status::Error("depth term: stride must be >= 0");
   if (!(min_cos_incidence >= 0 && min_cos_incidence < 1)) {
-    *error = "depth term: min_cos_incidence must be in [0, 1)";
-    return false;
+    return Status::Error("depth term: min_cos_incidence must be in [0, 1)");
   }
-  return true;
+  return Status::Ok();
 }
 
 DepthTerm::DepthTerm(DepthTermOptions options, double weight, std::string name)
     : Term(std::move(name), weight), options_(options) {
-  std::string error;
-  CHECK(options_.IsValid(&error)) << error;
+  const Status status = options_.Validate();
+  CHECK(status.ok()) << status.message();
 }
 
 int DepthTerm::Stride(const CameraData& camera) const {

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "mocap/core/status.h"
 #include "mocap/energy/term.h"
 
 namespace mocap {
@@ -20,7 +21,7 @@ struct DepthTermOptions {
   // ray and the triangle normal below this): the depth derivative grows as 1 / cos there.
   double min_cos_incidence = 0.1;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // Rendered versus observed depth, per camera (docs/energy.md): for every used pixel p,

@@ -9,38 +9,30 @@
 
 namespace mocap {
 
-bool ExtraTermOptions::IsValid(std::string* error) const {
+Status ExtraTermOptions::Validate() const {
   if (!(min_difference_m > 0) || !std::isfinite(min_difference_m)) {
-    *error = "extra term: min_difference_m must be positive";
-    return false;
+    return Status::Error("extra term: min_difference_m must be positive");
   }
-  if (stride < 0) {
-    *error = "extra term: stride must be >= 0";
-    return false;
-  }
+  if (stride < 0) return Status::Error("extra term: stride must be >= 0");
   if (neighbours < 1 || neighbours > 64) {
-    *error = "extra term: neighbours must be in [1, 64]";
-    return false;
+    return Status::Error("extra term: neighbours must be in [1, 64]");
   }
   if (!(max_normal_angle_deg >= 0 && max_normal_angle_deg <= 180)) {
-    *error = "extra term: max_normal_angle_deg must be in [0, 180]";
-    return false;
+    return Status::Error("extra term: max_normal_angle_deg must be in [0, 180]");
   }
   if (!(max_distance_m > 0) || !std::isfinite(max_distance_m)) {
-    *error = "extra term: max_distance_m must be positive";
-    return false;
+    return Status::Error("extra term: max_distance_m must be positive");
   }
   if (!(tree_rebuild_distance_m >= 0) || !std::isfinite(tree_rebuild_distance_m)) {
-    *error = "extra term: tree_rebuild_distance_m must be finite and >= 0";
-    return false;
+    return Status::Error("extra term: tree_rebuild_distance_m must be finite and >= 0");
   }
-  return true;
+  return Status::Ok();
 }
 
 ExtraTerm::ExtraTerm(ExtraTermOptions options, double weight, std::string name)
     : Term(std::move(name), weight), options_(options) {
-  std::string error;
-  CHECK(options_.IsValid(&error)) << error;
+  const Status status = options_.Validate();
+  CHECK(status.ok()) << status.message();
 }
 
 ExtraTerm::~ExtraTerm() = default;

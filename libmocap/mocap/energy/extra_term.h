@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "mocap/core/status.h"
 #include "mocap/energy/term.h"
 #include "mocap/geometry/point_index.h"
 
@@ -32,7 +33,7 @@ struct ExtraTermOptions {
   // Points farther than this from their vertex are not associated (clutter the foreground kept).
   double max_distance_m = 0.5;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // Point-to-plane distance of the observed points the depth term does not explain to the model

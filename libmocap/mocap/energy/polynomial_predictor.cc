@@ -43,26 +43,18 @@ int TemporalModelOrder(TemporalModel model) {
   return -1;
 }
 
-bool PolynomialPredictorOptions::IsValid(std::string* error) const {
-  if (order < 0) {
-    *error = "order must be >= 0, got " + std::to_string(order);
-    return false;
-  }
-  if (window < 1) {
-    *error = "window must be >= 1, got " + std::to_string(window);
-    return false;
-  }
+Status PolynomialPredictorOptions::Validate() const {
+  if (order < 0) return Status::Error("order must be >= 0, got " + std::to_string(order));
+  if (window < 1) return Status::Error("window must be >= 1, got " + std::to_string(window));
   if (states_per_order < 1) {
-    *error = "states_per_order must be >= 1, got " + std::to_string(states_per_order);
-    return false;
+    return Status::Error("states_per_order must be >= 1, got " + std::to_string(states_per_order));
   }
   for (int offset : rotation_vector_offsets) {
     if (offset < 0) {
-      *error = "rotation vector offset must be >= 0, got " + std::to_string(offset);
-      return false;
+      return Status::Error("rotation vector offset must be >= 0, got " + std::to_string(offset));
     }
   }
-  return true;
+  return Status::Ok();
 }
 
 Eigen::Vector3d NearestEquivalentRotationVector(const Eigen::Vector3d& rotation_vector,
@@ -89,8 +81,8 @@ Eigen::Vector3d NearestEquivalentRotationVector(const Eigen::Vector3d& rotation_
 
 PolynomialPredictor::PolynomialPredictor(PolynomialPredictorOptions options)
     : options_(std::move(options)) {
-  std::string error;
-  CHECK(options_.IsValid(&error)) << error;
+  const Status status = options_.Validate();
+  CHECK(status.ok()) << status.message();
 }
 
 void PolynomialPredictor::Reset() {

@@ -43,7 +43,7 @@ struct PolynomialPredictorOptions {
   // (DoFs 3-5); the tracker adds the rotation blocks of the extra cameras' roots.
   std::vector<int> rotation_vector_offsets = {3};
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // Fits, per state component, a polynomial of degree n in time to the last m states (times

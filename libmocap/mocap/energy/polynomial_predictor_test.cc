@@ -161,8 +161,7 @@ TEST(PolynomialPredictorTest, StatesPerOrderDelaysTheHigherOrders) {
   ASSERT_TRUE(three.Predict(3.0, &prediction));
   EXPECT_NEAR(prediction(0), 5.0 / 3.0 + 4.0, 1e-9);
   options.states_per_order = 0;
-  std::string error;
-  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_FALSE(options.Validate().ok());
 }
 
 TEST(PolynomialPredictorTest, RejectsBadSamples) {
@@ -180,13 +179,12 @@ TEST(PolynomialPredictorTest, RejectsBadSamples) {
   EXPECT_FALSE(status.ok());
   EXPECT_NE(status.message().find("rotation"), std::string::npos) << status.message();
 
-  std::string error;
   PolynomialPredictorOptions bad;
   bad.window = 0;
-  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_FALSE(bad.Validate().ok());
   bad = PolynomialPredictorOptions();
   bad.order = -1;
-  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_FALSE(bad.Validate().ok());
 }
 
 TEST(PolynomialPredictorTest, NearestEquivalentRotationVector) {

@@ -53,22 +53,20 @@ void PreviousTerm::Accumulate(const EnergyContext& context, NormalEquations* sys
 
 // ---------------------------------------------------------------------------------------------
 
-bool TemporalTermOptions::IsValid(std::string* error) const {
+Status TemporalTermOptions::Validate() const {
   if (order < 0 || order > 4) {
-    *error = "temporal term: order must be in [0, 4], got " + std::to_string(order);
-    return false;
+    return Status::Error("temporal term: order must be in [0, 4], got " + std::to_string(order));
   }
   if (window < 1 || window > 30) {
-    *error = "temporal term: window must be in [1, 30], got " + std::to_string(window);
-    return false;
+    return Status::Error("temporal term: window must be in [1, 30], got " + std::to_string(window));
   }
-  return true;
+  return Status::Ok();
 }
 
 TemporalTerm::TemporalTerm(TemporalTermOptions options, double weight, std::string name)
     : Term(std::move(name), weight), options_(options) {
-  std::string error;
-  CHECK(options_.IsValid(&error)) << error;
+  const Status status = options_.Validate();
+  CHECK(status.ok()) << status.message();
 }
 
 Status TemporalTerm::BeginFrame(const EnergyContext& context) {
@@ -117,19 +115,18 @@ void TemporalTerm::Accumulate(const EnergyContext& context, NormalEquations* sys
 
 // ---------------------------------------------------------------------------------------------
 
-bool CameraPriorTermOptions::IsValid(std::string* error) const {
+Status CameraPriorTermOptions::Validate() const {
   if (!(sigma_rotation_rad > 0) || !std::isfinite(sigma_rotation_rad) ||
       !(sigma_translation_m > 0) || !std::isfinite(sigma_translation_m)) {
-    *error = "camera prior term: sigmas must be positive";
-    return false;
+    return Status::Error("camera prior term: sigmas must be positive");
   }
-  return true;
+  return Status::Ok();
 }
 
 CameraPriorTerm::CameraPriorTerm(CameraPriorTermOptions options, double weight, std::string name)
     : Term(std::move(name), weight), options_(options) {
-  std::string error;
-  CHECK(options_.IsValid(&error)) << error;
+  const Status status = options_.Validate();
+  CHECK(status.ok()) << status.message();
 }
 
 void CameraPriorTerm::Accumulate(const EnergyContext& context, NormalEquations* system) {

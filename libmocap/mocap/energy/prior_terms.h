@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "mocap/core/status.h"
 #include "mocap/energy/polynomial_predictor.h"
 #include "mocap/energy/term.h"
 
@@ -42,7 +43,7 @@ struct TemporalTermOptions {
   // two frames ahead from the history alone, a constant, and dr/dq_i = -2 I.
   bool fit_current = true;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // r = q_{i+1} - 2 q_i + q_{i-1} over the 36 body DoFs, with q_{i+1} predicted at the next frame's
@@ -79,7 +80,7 @@ struct CameraPriorTermOptions {
   double sigma_rotation_rad = 0.02;
   double sigma_translation_m = 0.02;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // Keeps the camera corrections (r_c, t_c), c > 0, small: six residuals per extra camera.

@@ -47,36 +47,23 @@ Eigen::Matrix<double, 2, 3> ProjectionJacobian(const CameraIntrinsics& intrinsic
 
 }  // namespace
 
-bool RgbTermOptions::IsValid(std::string* error) const {
-  if (max_features <= 0) {
-    *error = "rgb term: max_features must be positive";
-    return false;
-  }
+Status RgbTermOptions::Validate() const {
+  if (max_features <= 0) return Status::Error("rgb term: max_features must be positive");
   if (!(quality_level > 0 && quality_level < 1)) {
-    *error = "rgb term: quality_level must be in (0, 1)";
-    return false;
+    return Status::Error("rgb term: quality_level must be in (0, 1)");
   }
   if (!(min_distance_px >= 0) || !std::isfinite(min_distance_px)) {
-    *error = "rgb term: min_distance_px must be >= 0";
-    return false;
+    return Status::Error("rgb term: min_distance_px must be >= 0");
   }
-  if (mask_erosion_px < 0) {
-    *error = "rgb term: mask_erosion_px must be >= 0";
-    return false;
-  }
+  if (mask_erosion_px < 0) return Status::Error("rgb term: mask_erosion_px must be >= 0");
   if (lk_window_px < 3 || lk_window_px % 2 == 0) {
-    *error = "rgb term: lk_window_px must be odd and >= 3";
-    return false;
+    return Status::Error("rgb term: lk_window_px must be odd and >= 3");
   }
-  if (lk_levels < 0) {
-    *error = "rgb term: lk_levels must be >= 0";
-    return false;
-  }
+  if (lk_levels < 0) return Status::Error("rgb term: lk_levels must be >= 0");
   if (!(max_forward_backward_px > 0) || !std::isfinite(max_forward_backward_px)) {
-    *error = "rgb term: max_forward_backward_px must be positive";
-    return false;
+    return Status::Error("rgb term: max_forward_backward_px must be positive");
   }
-  return true;
+  return Status::Ok();
 }
 
 void TrackFeatures(const ColorImage& previous, const ColorImage& current, const LabelImage& mask,
@@ -128,8 +115,8 @@ void TrackFeatures(const ColorImage& previous, const ColorImage& current, const 
 
 RgbTerm::RgbTerm(RgbTermOptions options, double weight, std::string name)
     : Term(std::move(name), weight), options_(options) {
-  std::string error;
-  CHECK(options_.IsValid(&error)) << error;
+  const Status status = options_.Validate();
+  CHECK(status.ok()) << status.message();
 }
 
 Status RgbTerm::BeginFrame(const EnergyContext& context) {

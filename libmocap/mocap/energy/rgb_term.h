@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "mocap/core/image.h"
+#include "mocap/core/status.h"
 #include "mocap/energy/term.h"
 
 namespace mocap {
@@ -28,7 +29,7 @@ struct RgbTermOptions {
   // pixels of where it started (forward-backward check).
   double max_forward_backward_px = 0.5;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // One feature tracked from the previous to the current colour image.

@@ -61,20 +61,15 @@ void EStep(const Eigen::Matrix2Xd& fixed, const Eigen::Matrix2Xd& moved, double 
 
 }  // namespace
 
-bool CpdOptions::IsValid(std::string* error) const {
+Status CpdOptions::Validate() const {
   if (!(outlier_weight >= 0 && outlier_weight < 1)) {
-    *error = "cpd: outlier_weight must be in [0, 1)";
-    return false;
+    return Status::Error("cpd: outlier_weight must be in [0, 1)");
   }
-  if (iterations < 1) {
-    *error = "cpd: iterations must be >= 1";
-    return false;
-  }
+  if (iterations < 1) return Status::Error("cpd: iterations must be >= 1");
   if (!(min_sigma2 > 0) || !std::isfinite(min_sigma2)) {
-    *error = "cpd: min_sigma2 must be positive";
-    return false;
+    return Status::Error("cpd: min_sigma2 must be positive");
   }
-  return true;
+  return Status::Ok();
 }
 
 void RigidCpd(const Eigen::Matrix2Xd& fixed, const Eigen::Matrix2Xd& moving,
@@ -133,27 +128,22 @@ void RigidCpd(const Eigen::Matrix2Xd& fixed, const Eigen::Matrix2Xd& moving,
   }
 }
 
-bool SilhouetteTermOptions::IsValid(std::string* error) const {
-  if (!cpd.IsValid(error)) return false;
-  if (max_points < 3) {
-    *error = "silhouette term: max_points must be >= 3";
-    return false;
-  }
+Status SilhouetteTermOptions::Validate() const {
+  MOCAP_RETURN_IF_ERROR(cpd.Validate());
+  if (max_points < 3) return Status::Error("silhouette term: max_points must be >= 3");
   if (!(min_posterior >= 0 && min_posterior <= 1)) {
-    *error = "silhouette term: min_posterior must be in [0, 1]";
-    return false;
+    return Status::Error("silhouette term: min_posterior must be in [0, 1]");
   }
   if (!(max_distance_px > 0)) {
-    *error = "silhouette term: max_distance_px must be positive";
-    return false;
+    return Status::Error("silhouette term: max_distance_px must be positive");
   }
-  return true;
+  return Status::Ok();
 }
 
 SilhouetteTerm::SilhouetteTerm(SilhouetteTermOptions options, double weight, std::string name)
     : Term(std::move(name), weight), options_(options) {
-  std::string error;
-  CHECK(options_.IsValid(&error)) << error;
+  const Status status = options_.Validate();
+  CHECK(status.ok()) << status.message();
 }
 
 int SilhouetteTerm::num_points(int camera) const {

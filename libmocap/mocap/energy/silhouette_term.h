@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "mocap/core/status.h"
 #include "mocap/energy/term.h"
 
 namespace mocap {
@@ -23,7 +24,7 @@ struct CpdOptions {
   // underflow every posterior.
   double min_sigma2 = 0.05;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 struct CpdResult {
@@ -53,7 +54,7 @@ struct SilhouetteTermOptions {
   double min_posterior = 0.2;
   double max_distance_px = 30.0;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // Rendered versus observed foreground contour, per camera (docs/energy.md). At each render the

@@ -171,14 +171,14 @@ TEST(SilhouetteTermTest, ResidualsVanishAtTheObservedPose) {
 
 TEST(SilhouetteTermTest, OptionsAreChecked) {
   SilhouetteTermOptions options;
-  std::string error;
-  EXPECT_TRUE(options.IsValid(&error));
+  EXPECT_TRUE(options.Validate().ok());
   options.cpd.outlier_weight = 1.0;
-  EXPECT_FALSE(options.IsValid(&error));
-  EXPECT_NE(error.find("outlier_weight"), std::string::npos);
+  const Status status = options.Validate();
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("outlier_weight"), std::string::npos) << status.message();
   options = SilhouetteTermOptions();
   options.max_points = 0;
-  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_FALSE(options.Validate().ok());
 }
 
 }  // namespace

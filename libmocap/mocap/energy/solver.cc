@@ -40,11 +40,8 @@ void MeshBodyRenderer::Render(const Camera& camera, int stride, RenderMaps* maps
   renderer_->Render(camera, options_, maps);
 }
 
-bool SolverOptions::IsValid(std::string* error) const {
-  const auto fail = [error](const std::string& message) {
-    *error = "solver: " + message;
-    return false;
-  };
+Status SolverOptions::Validate() const {
+  const auto fail = [](const std::string& message) { return Status::Error("solver: " + message); };
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (!(lambda >= 0) || !std::isfinite(lambda)) return fail("lambda must be finite and >= 0");
   if (!(lambda_increase > 1) || !std::isfinite(lambda_increase))
@@ -56,7 +53,7 @@ bool SolverOptions::IsValid(std::string* error) const {
   if (!(min_diagonal > 0) || !std::isfinite(min_diagonal)) return fail("min_diagonal must be > 0");
   if (!(step_tolerance >= 0) || !(cost_tolerance >= 0)) return fail("tolerances must be >= 0");
   if (render_stride < 1) return fail("render_stride must be >= 1");
-  return true;
+  return Status::Ok();
 }
 
 const char* SolverTerminationName(SolverTermination termination) {
@@ -91,8 +88,7 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
   CHECK(summary != nullptr);
   const Clock::time_point solve_start = Clock::now();
   *summary = SolverSummary();
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error(error);
+  MOCAP_RETURN_IF_ERROR(options.Validate());
   MOCAP_RETURN_IF_ERROR(context->Validate());
   for (const Term* term : terms) {
     CHECK(term != nullptr);

@@ -66,7 +66,7 @@ struct SolverOptions {
   // Render stride for the maps (DepthTermOptions::stride and the like must be multiples of it).
   int render_stride = 2;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 enum class SolverTermination { kConverged, kMaxIterations, kNoProgress, kNoResiduals };

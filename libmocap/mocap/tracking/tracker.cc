@@ -57,8 +57,8 @@ TrackerOptions::TrackerOptions() : terms(DefaultTermConfigs()) {
 
 Status TrackerOptions::Validate() const {
   std::string error;
-  if (!term_options.IsValid(&error)) return Status::Error("term options: " + error);
-  if (!solver.IsValid(&error)) return Status::Error("solver options: " + error);
+  MOCAP_RETURN_IF_ERROR(term_options.Validate().WithContext("term options"));
+  MOCAP_RETURN_IF_ERROR(solver.Validate().WithContext("solver options"));
   MOCAP_RETURN_IF_ERROR(preprocess.Validate().WithContext("preprocess options"));
   MOCAP_RETURN_IF_ERROR(background.Validate().WithContext("background options"));
   if (!failure.IsValid(&error)) return Status::Error("failure options: " + error);
