@@ -35,7 +35,7 @@ double MeanDiscArea(int max_radius) {
 
 }  // namespace
 
-bool KinectNoiseOptions::IsValid(std::string* error) const {
+Status KinectNoiseOptions::Validate() const {
   std::ostringstream m;
   auto finite_nonneg = [](double v) { return std::isfinite(v) && v >= 0; };
   if (!(std::isfinite(baseline) && baseline > 0)) {
@@ -64,9 +64,8 @@ bool KinectNoiseOptions::IsValid(std::string* error) const {
     m << "interference_fraction " << interference_fraction
       << " must be in [0, 1], interference_max_radius_px >= 0";
   }
-  if (m.str().empty()) return true;
-  if (error) *error = m.str();
-  return false;
+  if (m.str().empty()) return Status::Ok();
+  return Status::Error(m.str());
 }
 
 double KinectAxialSigma(const KinectNoiseOptions& o, double z, double incidence) {
@@ -208,8 +207,8 @@ void ExactDepthMm(const FloatImage& depth, DepthImage* depth_mm) {
 }
 
 KinectNoise::KinectNoise(const KinectNoiseOptions& options) : options_(options) {
-  std::string error;
-  CHECK(options_.IsValid(&error)) << "KinectNoiseOptions: " << error;
+  const Status status = options_.Validate();
+  CHECK(status.ok()) << "KinectNoiseOptions: " << status.message();
   const double max_theta = options_.max_noise_angle_deg * kDegToRad;
   const int n = static_cast<int>(angular_table_.size()) - 1;
   for (int i = 0; i <= n; ++i) {

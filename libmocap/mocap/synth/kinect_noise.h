@@ -27,6 +27,7 @@
 
 #include "mocap/core/camera.h"
 #include "mocap/core/image.h"
+#include "mocap/core/status.h"
 #include "mocap/geometry/morphology.h"
 
 namespace mocap {
@@ -86,7 +87,7 @@ struct KinectNoiseOptions {
   double interference_fraction = 0.0;
   int interference_max_radius_px = 1;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // The noise standard deviation sigma_z(z, theta) of the model (metres); theta in radians.

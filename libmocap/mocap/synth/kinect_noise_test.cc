@@ -54,19 +54,19 @@ Stats CentralStats(const DepthImage& d) {
 }
 
 TEST(KinectNoiseTest, OptionsValidate) {
-  std::string error;
-  EXPECT_TRUE(KinectNoiseOptions().IsValid(&error)) << error;
+  EXPECT_TRUE(KinectNoiseOptions().Validate().ok()) << KinectNoiseOptions().Validate().message();
   KinectNoiseOptions o;
   o.min_depth = 5;
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("depth range"), std::string::npos);
+  const Status status = o.Validate();
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("depth range"), std::string::npos) << status.message();
   o = KinectNoiseOptions();
   o.hole_fraction = -0.1;
-  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_FALSE(o.Validate().ok());
   o = KinectNoiseOptions();
   o.grazing_start_deg = 85;
   o.grazing_end_deg = 80;
-  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_FALSE(o.Validate().ok());
 }
 
 TEST(KinectNoiseTest, AxialSigmaFollowsNguyen) {

@@ -63,8 +63,11 @@ Status PartTrainingDataOptions::Validate() const {
   if (const Status status = intrinsics.Validate(); !status.ok()) {
     return bad("intrinsics: " + status.message());
   }
-  std::string error;
-  if (kinect_noise && !kinect.IsValid(&error)) return bad("kinect: " + error);
+  if (kinect_noise) {
+    if (const Status status = kinect.Validate(); !status.ok()) {
+      return bad("kinect: " + status.message());
+    }
+  }
   if (!motion_dir.empty() && !std::filesystem::is_directory(motion_dir))
     return Status::Error(motion_dir + ": no such folder");
   return Status::Ok();

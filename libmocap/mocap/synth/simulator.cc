@@ -45,8 +45,7 @@ const char* SensorNoiseName(SensorNoise noise) {
 }
 
 Status SimulatorOptions::Validate() const {
-  std::string error;
-  if (!kinect.IsValid(&error)) return Status::Error("kinect noise options: " + error);
+  MOCAP_RETURN_IF_ERROR(kinect.Validate().WithContext("kinect noise options"));
   MOCAP_RETURN_IF_ERROR(scene.Validate());
   if (start < 0) return Status::Error("start frame " + std::to_string(start) + " is negative");
   if (frames < 0) return Status::Error("frame count " + std::to_string(frames) + " is negative");
