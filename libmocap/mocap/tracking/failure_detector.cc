@@ -7,24 +7,18 @@
 
 namespace mocap {
 
-bool FailureDetectorOptions::IsValid(std::string* error) const {
+Status FailureDetectorOptions::Validate() const {
   if (!(depth_tolerance_m > 0.0)) {
-    *error = "failure detector: depth_tolerance_m must be > 0";
-    return false;
+    return Status::Error("failure detector: depth_tolerance_m must be > 0");
   }
   if (!(min_effective_ratio >= 0.0 && min_effective_ratio <= 1.0)) {
-    *error = "failure detector: min_effective_ratio must be in [0, 1]";
-    return false;
+    return Status::Error("failure detector: min_effective_ratio must be in [0, 1]");
   }
-  if (min_pixels < 0) {
-    *error = "failure detector: min_pixels must be >= 0";
-    return false;
-  }
+  if (min_pixels < 0) return Status::Error("failure detector: min_pixels must be >= 0");
   if (!(joint_limit_tolerance >= 0.0)) {
-    *error = "failure detector: joint_limit_tolerance must be >= 0";
-    return false;
+    return Status::Error("failure detector: joint_limit_tolerance must be >= 0");
   }
-  return true;
+  return Status::Ok();
 }
 
 namespace {
@@ -107,8 +101,8 @@ Status CountRegions(const LabelImage& observed_mask, const DepthImage& observed_
 }
 
 FailureDetector::FailureDetector(FailureDetectorOptions options) : options_(options) {
-  std::string error;
-  CHECK(options_.IsValid(&error)) << error;
+  const Status status = options_.Validate();
+  CHECK(status.ok()) << status.message();
 }
 
 FailureReport FailureDetector::Decide(const std::vector<RegionCounts>& cameras) const {

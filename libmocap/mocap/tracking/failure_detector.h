@@ -50,7 +50,7 @@ struct FailureDetectorOptions {
   bool check_joint_limits = true;
   double joint_limit_tolerance = 1e-6;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 struct FailureReport {

@@ -194,25 +194,24 @@ void LimbDofs(Limb limb, int* first, int* count) {
   *count = 6;
 }
 
-bool LimbCheckOptions::IsValid(std::string* error) const {
+Status LimbCheckOptions::Validate() const {
   if (!(max_free_fraction > 0.0 && max_free_fraction <= 1.0) || min_rendered_pixels < 0) {
-    *error = "limb check: max_free_fraction must be in (0, 1] and min_rendered_pixels >= 0";
-    return false;
+    return Status::Error(
+        "limb check: max_free_fraction must be in (0, 1] and min_rendered_pixels >= 0");
   }
-  return true;
+  return Status::Ok();
 }
 
-bool LimbSearchOptions::IsValid(std::string* error) const {
+Status LimbSearchOptions::Validate() const {
   for (const LimbGrid* grid : {&local, &global}) {
     for (int k = 0; k < 4; ++k) {
       if (grid->samples[k] < 1 || grid->samples[k] > 32 || !(grid->half_width[k] >= 0.0)) {
-        *error = "limb search: grid samples per DoF must be in 1..32, half widths >= 0";
-        return false;
+        return Status::Error(
+            "limb search: grid samples per DoF must be in 1..32, half widths >= 0");
       }
     }
     if (grid->refine_passes < 0 || grid->refine_passes > 8 || grid->refine_seeds < 1) {
-      *error = "limb search: refine passes must be in 0..8, refine seeds >= 1";
-      return false;
+      return Status::Error("limb search: refine passes must be in 0..8, refine seeds >= 1");
     }
   }
   if (points_per_part < 1 || local_candidates < 0 || global_candidates < 0 ||
@@ -220,10 +219,10 @@ bool LimbSearchOptions::IsValid(std::string* error) const {
       !(trigger_unexplained_m2 >= 0.0) || !(min_gain >= 0.0) || !(max_ratio_loss >= 0.0) ||
       !(min_gain_with_ratio >= 0.0) || !(min_ratio_gain >= 0.0) || !(coarse_radius_m >= 0.0) ||
       !(coarse_tolerance_m > 0.0)) {
-    *error = "limb search: need points_per_part, candidates, iterations >= 1, retry_frames >= 0";
-    return false;
+    return Status::Error(
+        "limb search: need points_per_part, candidates, iterations >= 1, retry_frames >= 0");
   }
-  return true;
+  return Status::Ok();
 }
 
 std::vector<Limb> LostLimbs(const std::vector<PartCounts>& cameras, const LimbCheckOptions& options,
@@ -251,8 +250,8 @@ std::vector<Limb> LostLimbs(const std::vector<PartCounts>& cameras, const LimbCh
 
 LimbSearch::LimbSearch(const BodyModel& body, LimbSearchOptions options)
     : body_(body), options_(options) {
-  std::string error;
-  CHECK(options_.IsValid(&error)) << error;
+  const Status status = options_.Validate();
+  CHECK(status.ok()) << status.message();
   std::array<int, kNumParts> count{};
   for (uint8_t label : body.labels) {
     if (label < kNumParts) ++count[label];

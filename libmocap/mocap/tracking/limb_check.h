@@ -16,6 +16,7 @@
 
 #include "mocap/body/body_model.h"
 #include "mocap/body/skeleton.h"
+#include "mocap/core/status.h"
 #include "mocap/energy/term.h"
 #include "mocap/preprocess/preprocessor.h"
 #include "mocap/render/renderer.h"
@@ -64,7 +65,7 @@ struct LimbCheckOptions {
   double max_free_fraction = 0.5;
   int64_t min_rendered_pixels = 200;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // The limbs lost by the rule above, from every camera's counts.
@@ -151,7 +152,7 @@ struct LimbSearchOptions {
   // After a search found nothing better, the limb is searched again only this many frames later.
   int retry_frames = 5;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // Per camera where the rest of the body explains the observed person (RestExplained), at the

@@ -56,14 +56,14 @@ TrackerOptions::TrackerOptions() : terms(DefaultTermConfigs()) {
 }
 
 Status TrackerOptions::Validate() const {
-  std::string error;
   MOCAP_RETURN_IF_ERROR(term_options.Validate().WithContext("term options"));
   MOCAP_RETURN_IF_ERROR(solver.Validate().WithContext("solver options"));
   MOCAP_RETURN_IF_ERROR(preprocess.Validate().WithContext("preprocess options"));
   MOCAP_RETURN_IF_ERROR(background.Validate().WithContext("background options"));
-  if (!failure.IsValid(&error)) return Status::Error("failure options: " + error);
+  MOCAP_RETURN_IF_ERROR(failure.Validate().WithContext("failure options"));
   if (failure_check_stride < 1) return Status::Error("failure_check_stride must be >= 1");
-  if (!limb_check.IsValid(&error) || !limb_search.IsValid(&error)) return Status::Error(error);
+  MOCAP_RETURN_IF_ERROR(limb_check.Validate());
+  MOCAP_RETURN_IF_ERROR(limb_search.Validate());
   if (prediction_window < 1) return Status::Error("prediction_window must be at least 1");
   if (prediction_states_per_order < 1) {
     return Status::Error("prediction_states_per_order must be at least 1");
