@@ -11,20 +11,20 @@
 
 namespace mocap {
 
-bool NonrigidFitOptions::IsValid(std::string* error) const {
-  if (iterations < 1) return *error = "iterations must be at least 1", false;
-  if (neighbours < 1) return *error = "neighbours must be at least 1", false;
+Status NonrigidFitOptions::Validate() const {
+  if (iterations < 1) return Status::Error("iterations must be at least 1");
+  if (neighbours < 1) return Status::Error("neighbours must be at least 1");
   if (!(max_distance_m > 0 && max_normal_angle_deg > 0 && max_normal_angle_deg <= 180)) {
-    return *error = "max_distance_m must be positive and the angle in (0, 180]", false;
+    return Status::Error("max_distance_m must be positive and the angle in (0, 180]");
   }
-  if (!(point_weight >= 0)) return *error = "point_weight must be >= 0", false;
+  if (!(point_weight >= 0)) return Status::Error("point_weight must be >= 0");
   if (!(smoothness >= 0 && anchor > 0)) {
-    return *error = "smoothness must be >= 0 and anchor positive", false;
+    return Status::Error("smoothness must be >= 0 and anchor positive");
   }
   if (smoothing_iterations < 0 || !(smoothing_step >= 0 && smoothing_step <= 1)) {
-    return *error = "smoothing_iterations must be >= 0 and smoothing_step in [0, 1]", false;
+    return Status::Error("smoothing_iterations must be >= 0 and smoothing_step in [0, 1]");
   }
-  return true;
+  return Status::Ok();
 }
 
 std::vector<std::vector<int>> VertexNeighbours(int num_vertices,
@@ -65,8 +65,7 @@ void SmoothUniformLaplacian(const std::vector<std::vector<int>>& neighbours, int
 Status FitNonrigid(const Eigen::Matrix3Xd& vertices, const Eigen::Matrix3Xi& triangles,
                    const ScanCloud& cloud, const NonrigidFitOptions& options,
                    NonrigidFitResult* result) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("non-rigid fit options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("non-rigid fit options"));
   if (cloud.size() == 0) return Status::Error("the scan cloud is empty");
   const int n = static_cast<int>(vertices.cols());
   if (triangles.size() > 0 && (triangles.minCoeff() < 0 || triangles.maxCoeff() >= n)) {

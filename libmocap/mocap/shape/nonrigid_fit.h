@@ -37,7 +37,7 @@ struct NonrigidFitOptions {
   int smoothing_iterations = 2;
   double smoothing_step = 0.5;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 struct NonrigidFitResult {

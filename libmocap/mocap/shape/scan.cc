@@ -22,29 +22,31 @@ ScanOptions::ScanOptions() {
   }
 }
 
-bool ScanOptions::IsValid(std::string* error) const {
+Status ScanOptions::Validate() const {
   if (use_range && end_frame >= 0 && end_frame <= begin_frame) {
-    return *error = "the frame range is empty", false;
+    return Status::Error("the frame range is empty");
   }
-  if (!still.IsValid(error) || !cloud.IsValid(error) || !shape.IsValid(error) ||
-      !turn.IsValid(error) || !turn_shape.IsValid(error) || !nonrigid.IsValid(error)) {
-    return false;
-  }
-  if (refine_rounds < 0) return *error = "refine_rounds must be >= 0", false;
+  MOCAP_RETURN_IF_ERROR(still.Validate());
+  MOCAP_RETURN_IF_ERROR(cloud.Validate());
+  MOCAP_RETURN_IF_ERROR(shape.Validate());
+  MOCAP_RETURN_IF_ERROR(turn.Validate());
+  MOCAP_RETURN_IF_ERROR(turn_shape.Validate());
+  MOCAP_RETURN_IF_ERROR(nonrigid.Validate());
+  if (refine_rounds < 0) return Status::Error("refine_rounds must be >= 0");
   if (template_vertices < 2000 || template_vertices > 100000) {
-    return *error = "template_vertices must be in [2000, 100000]", false;
+    return Status::Error("template_vertices must be in [2000, 100000]");
   }
   if (joint_neighbours < 1 || !(joint_band_weight > 0 && joint_band_weight <= 0.5)) {
-    return *error = "joint_neighbours must be >= 1 and joint_band_weight in (0, 0.5]", false;
+    return Status::Error("joint_neighbours must be >= 1 and joint_band_weight in (0, 0.5]");
   }
   if (!(reference_sigma_m > 0 && min_cos_incidence > 0 && min_cos_incidence <= 1 &&
         unseen_confidence >= 0 && unseen_confidence <= 1)) {
-    return *error = "confidence settings out of range", false;
+    return Status::Error("confidence settings out of range");
   }
   if (num_threads < 0 || num_threads > kMaxThreads) {
-    return *error = "num_threads must be in [0, " + std::to_string(kMaxThreads) + "]", false;
+    return Status::Error("num_threads must be in [0, " + std::to_string(kMaxThreads) + "]");
   }
-  return true;
+  return Status::Ok();
 }
 
 std::string ScanSummary::Text() const {
@@ -185,8 +187,7 @@ Status ScanWithTurningFrames(const SequenceReader& reader, const std::vector<int
 
 Status ScanFromCloud(const ScanCloud& cloud, const ScanOptions& options, BodyModel* body,
                      ScanSummary* summary) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("scan options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("scan options"));
   summary->cloud_points = cloud.size();
   BodyModel fitted;
   BodyPose pose;
@@ -197,8 +198,7 @@ Status ScanFromCloud(const ScanCloud& cloud, const ScanOptions& options, BodyMod
 
 Status ScanSubject(const SequenceReader& reader, const ScanOptions& options, BodyModel* body,
                    ScanSummary* summary, ScanCloud* cloud_out) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("scan options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("scan options"));
   summary->frames.clear();
   if (options.progress) options.progress("finding the still frames", 0, kScanSteps);
   if (options.use_range) {

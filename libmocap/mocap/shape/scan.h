@@ -64,7 +64,7 @@ struct ScanOptions {
   std::function<void(const std::string& stage, int step, int steps)> progress;
 
   ScanOptions();
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 struct ScanSummary {

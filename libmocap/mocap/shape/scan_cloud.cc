@@ -37,18 +37,15 @@ ScanCloudOptions::ScanCloudOptions() {
   preprocess.max_normal_angle_deg = 75.0;
 }
 
-bool ScanCloudOptions::IsValid(std::string* error) const {
-  if (const Status status = preprocess.Validate(); !status.ok()) {
-    *error = status.message();
-    return false;
-  }
-  if (!(capture_radius_m > 0)) return *error = "capture_radius_m must be positive", false;
-  if (!(outlier_m > 0)) return *error = "outlier_m must be positive", false;
+Status ScanCloudOptions::Validate() const {
+  MOCAP_RETURN_IF_ERROR(preprocess.Validate());
+  if (!(capture_radius_m > 0)) return Status::Error("capture_radius_m must be positive");
+  if (!(outlier_m > 0)) return Status::Error("outlier_m must be positive");
   if (!(min_valid_fraction > 0 && min_valid_fraction <= 1)) {
-    return *error = "min_valid_fraction must be in (0, 1]", false;
+    return Status::Error("min_valid_fraction must be in (0, 1]");
   }
-  if (stride < 1) return *error = "stride must be at least 1", false;
-  return true;
+  if (stride < 1) return Status::Error("stride must be at least 1");
+  return Status::Ok();
 }
 
 void AverageDepths(const std::vector<DepthImage>& frames, const ScanCloudOptions& options,
@@ -88,8 +85,7 @@ void AverageDepths(const std::vector<DepthImage>& frames, const ScanCloudOptions
 Status FuseAveragedDepths(const std::vector<Camera>& cameras,
                           const std::vector<DepthImage>& averaged, const ScanCloudOptions& options,
                           ScanCloud* cloud) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("scan cloud options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("scan cloud options"));
   CHECK_EQ(cameras.size(), averaged.size());
   const Eigen::Vector3d centre = CaptureCentre(cameras);
   cloud->Clear();

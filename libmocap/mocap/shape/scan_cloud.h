@@ -53,7 +53,7 @@ struct ScanCloudOptions {
   int stride = 2;
 
   ScanCloudOptions();
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // The per-pixel robust mean (millimetres) of several depth images of one still camera.

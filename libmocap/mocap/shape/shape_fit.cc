@@ -183,23 +183,22 @@ const std::vector<std::string>& BodyShapeParameterNames() {
   return *names;
 }
 
-bool PoseFitOptions::IsValid(std::string* error) const {
+Status PoseFitOptions::Validate() const {
   if (rounds < 1 || solver_iterations < 1) {
-    return *error = "rounds and solver_iterations must be at least 1", false;
+    return Status::Error("rounds and solver_iterations must be at least 1");
   }
   if (!(max_distance_m > 0 && huber_m > 0 && max_normal_angle_deg > 0 &&
         max_normal_angle_deg <= 180)) {
-    return *error = "max_distance_m and huber_m must be positive, the angle in (0, 180]", false;
+    return Status::Error("max_distance_m and huber_m must be positive, the angle in (0, 180]");
   }
-  if (!(prior_weight >= 0)) return *error = "prior_weight must be >= 0", false;
-  if (max_points < 10) return *error = "max_points must be at least 10", false;
-  return true;
+  if (!(prior_weight >= 0)) return Status::Error("prior_weight must be >= 0");
+  if (max_points < 10) return Status::Error("max_points must be at least 10");
+  return Status::Ok();
 }
 
 Status FitPoseToCloud(const BodyModel& body, const ScanCloud& cloud, const PoseFitOptions& options,
                       BodyPose* pose, PoseFitSummary* summary) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("pose fit options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("pose fit options"));
   if (cloud.size() == 0) return Status::Error("the scan cloud is empty");
   const std::vector<int> used = Subsample(cloud.size(), options.max_points);
   Eigen::Matrix3Xd queries(3, used.size());
@@ -280,25 +279,25 @@ Status FitPoseToCloud(const BodyModel& body, const ScanCloud& cloud, const PoseF
 
 ShapeFitOptions::ShapeFitOptions() { parameters = BodyShapeParameterNames(); }
 
-bool ShapeFitOptions::IsValid(std::string* error) const {
+Status ShapeFitOptions::Validate() const {
   for (const std::string& name : parameters) {
-    if (FindField(name) == nullptr) return *error = "unknown shape parameter '" + name + "'", false;
+    if (FindField(name) == nullptr) return Status::Error("unknown shape parameter '" + name + "'");
   }
   if (sweeps < 0 || candidate_pose_rounds < 1) {
-    return *error = "sweeps must be >= 0 and candidate_pose_rounds >= 1", false;
+    return Status::Error("sweeps must be >= 0 and candidate_pose_rounds >= 1");
   }
   if (coarse_vertices < 2000 || coarse_vertices > 100000) {
-    return *error = "coarse_vertices must be in [2000, 100000]", false;
+    return Status::Error("coarse_vertices must be in [2000, 100000]");
   }
-  if (!(shape_prior_m >= 0)) return *error = "shape_prior_m must be >= 0", false;
+  if (!(shape_prior_m >= 0)) return Status::Error("shape_prior_m must be >= 0");
   if (!(initial_step > 0 && initial_step < 0.3)) {
-    return *error = "initial_step must be in (0, 0.3)", false;
+    return Status::Error("initial_step must be in (0, 0.3)");
   }
-  if (initial_yaws_deg.empty()) return *error = "no initial yaw", false;
+  if (initial_yaws_deg.empty()) return Status::Error("no initial yaw");
   if (num_threads < 0 || num_threads > kMaxThreads) {
-    return *error = "num_threads must be in [0, " + std::to_string(kMaxThreads) + "]", false;
+    return Status::Error("num_threads must be in [0, " + std::to_string(kMaxThreads) + "]");
   }
-  return pose.IsValid(error);
+  return pose.Validate();
 }
 
 namespace {
@@ -343,8 +342,7 @@ class TemplateCache {
 Status FitShapeAndPose(const ScanCloud& cloud, const BodyShape& start,
                        const ShapeFitOptions& options, ShapeFitSummary* summary,
                        const BodyPose* start_pose) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("shape fit options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("shape fit options"));
   MOCAP_RETURN_IF_ERROR(start.Validate());
   if (cloud.size() < 100) {
     return Status::Error("the scan cloud has " + std::to_string(cloud.size()) +

@@ -34,7 +34,7 @@ struct PoseFitOptions {
   // At most this many cloud points are used (evenly subsampled).
   int max_points = 4000;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 struct PoseFitSummary {
@@ -73,7 +73,7 @@ struct ShapeFitOptions {
   int num_threads = 0;
 
   ShapeFitOptions();
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 struct ShapeFitSummary {

@@ -12,20 +12,20 @@
 
 namespace mocap {
 
-bool StillFrameOptions::IsValid(std::string* error) const {
-  if (lag < 1) return *error = "lag must be at least 1", false;
+Status StillFrameOptions::Validate() const {
+  if (lag < 1) return Status::Error("lag must be at least 1");
   if (!(min_change_m >= 0 && change_sigmas >= 0 && capture_radius_m > 0 && floor_margin_m >= 0)) {
-    return *error = "change thresholds, capture radius and floor margin must be >= 0", false;
+    return Status::Error("change thresholds, capture radius and floor margin must be >= 0");
   }
-  if (stride < 1) return *error = "stride must be at least 1", false;
+  if (stride < 1) return Status::Error("stride must be at least 1");
   if (median_frames < 1 || median_frames % 2 == 0) {
-    return *error = "median_frames must be odd and positive", false;
+    return Status::Error("median_frames must be odd and positive");
   }
   if (!(still_factor >= 1 && still_margin >= 0)) {
-    return *error = "still_factor must be >= 1 and still_margin >= 0", false;
+    return Status::Error("still_factor must be >= 1 and still_margin >= 0");
   }
-  if (min_frames < 1) return *error = "min_frames must be at least 1", false;
-  return true;
+  if (min_frames < 1) return Status::Error("min_frames must be at least 1");
+  return Status::Ok();
 }
 
 double DepthChangeScore(const DepthImage& before, const DepthImage& after,
@@ -127,8 +127,7 @@ void PersonMask(const Camera& camera, const Eigen::Vector3d& centre,
 
 Status FindStillFrames(const SequenceReader& reader, const StillFrameOptions& options,
                        std::vector<int>* frame_indices, std::vector<double>* scores_out) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("still-frame options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("still-frame options"));
   const int num_cameras = reader.num_cameras();
   std::vector<Camera> cameras;
   for (const RigCamera& rc : reader.rig().cameras) cameras.push_back(rc.camera);

@@ -42,7 +42,7 @@ struct StillFrameOptions {
   // The run must hold at least this many frames.
   int min_frames = 5;
 
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // Share (0..1) of the person's pixels that changed between two depth images of one camera

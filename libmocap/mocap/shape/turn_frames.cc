@@ -16,22 +16,21 @@ namespace mocap {
 
 TurnFrameOptions::TurnFrameOptions() { pose.rounds = 4; }
 
-bool TurnFrameOptions::IsValid(std::string* error) const {
+Status TurnFrameOptions::Validate() const {
   if (frame_step < 0 || max_frames < 0 || points_per_frame < 1) {
-    return *error = "frame_step and max_frames must be >= 0, points_per_frame >= 1", false;
+    return Status::Error("frame_step and max_frames must be >= 0, points_per_frame >= 1");
   }
   if (!(max_rms_m > 0) || !(max_distance_m > 0) || !(fill_distance_m >= 0)) {
-    return *error = "max_rms_m and max_distance_m must be positive, fill_distance_m >= 0", false;
+    return Status::Error("max_rms_m and max_distance_m must be positive, fill_distance_m >= 0");
   }
-  return pose.IsValid(error);
+  return pose.Validate();
 }
 
 Status AddTurnFrames(const SequenceReader& reader, const std::vector<int>& frames,
                      const ScanCloudOptions& cloud_options, const BodyModel& body,
                      const BodyPose& still_pose, const TurnFrameOptions& options, ScanCloud* cloud,
                      TurnFrameSummary* summary) {
-  std::string error;
-  if (!options.IsValid(&error)) return Status::Error("turn frame options: " + error);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("turn frame options"));
   *summary = TurnFrameSummary();
   std::vector<Camera> cameras;
   for (int c = 0; c < reader.num_cameras(); ++c) cameras.push_back(reader.rig().cameras[c].camera);

@@ -40,7 +40,7 @@ struct TurnFrameOptions {
   int points_per_frame = 2000;
 
   TurnFrameOptions();
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 struct TurnFrameSummary {
