@@ -115,8 +115,8 @@ int main(int argc, char** argv) {
     if (!status.ok()) return ReportUsageError(tool, status);
     makehuman_options.targets.push_back(target);
   }
-  if (std::string error; !makehuman_options.IsValid(&error)) {
-    return ReportUsageError(tool, Status::Error(error));
+  if (const Status status = makehuman_options.Validate(); !status.ok()) {
+    return ReportUsageError(tool, status);
   }
   if (import_cmd->parsed() && import_cmd->count("--height") > 0 && makehuman_height == 0.0) {
     return ReportUsageError(tool, Status::Error("--height: 0 m is not in [1, 2.5] m"));

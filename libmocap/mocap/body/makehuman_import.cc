@@ -267,22 +267,20 @@ std::string MakeHumanImportSummary::TargetsReport() const {
   return out.str();
 }
 
-bool MakeHumanImportOptions::IsValid(std::string* error) const {
+Status MakeHumanImportOptions::Validate() const {
   for (const MakeHumanTarget& t : targets) {
     if (!std::isfinite(t.weight) || t.weight < MakeHumanTarget::kMinWeight ||
         t.weight > MakeHumanTarget::kMaxWeight) {
-      *error = "target " + t.path + ": weight " + FormatDouble(t.weight) + " is not in [" +
-               FormatDouble(MakeHumanTarget::kMinWeight) + ", " +
-               FormatDouble(MakeHumanTarget::kMaxWeight) + "]";
-      return false;
+      return Status::Error("target " + t.path + ": weight " + FormatDouble(t.weight) +
+                           " is not in [" + FormatDouble(MakeHumanTarget::kMinWeight) + ", " +
+                           FormatDouble(MakeHumanTarget::kMaxWeight) + "]");
     }
   }
   if (height != 0.0 && !(height >= kMinHeight && height <= kMaxHeight)) {
-    *error = "height " + FormatDouble(height) + " m is not in [" + FormatDouble(kMinHeight) + ", " +
-             FormatDouble(kMaxHeight) + "] m";
-    return false;
+    return Status::Error("height " + FormatDouble(height) + " m is not in [" +
+                         FormatDouble(kMinHeight) + ", " + FormatDouble(kMaxHeight) + "] m");
   }
-  return true;
+  return Status::Ok();
 }
 
 Status ReadMakeHumanTarget(const std::string& path, int num_obj_vertices,
@@ -472,8 +470,7 @@ Status ImportMakeHuman(const std::string& makehuman_dir, BodyModel* body,
 
 Status ImportMakeHuman(const std::string& makehuman_dir, const MakeHumanImportOptions& options,
                        BodyModel* body, MakeHumanImportSummary* summary) {
-  std::string invalid;
-  if (!options.IsValid(&invalid)) return Status::Error("MakeHuman import: " + invalid);
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("MakeHuman import"));
   MakeHumanImportSummary report;
   BodyModel result;  // *body changes only on success
   const std::string obj_path = JoinPath(makehuman_dir, "base.obj");

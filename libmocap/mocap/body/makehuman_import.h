@@ -37,7 +37,7 @@ struct MakeHumanImportOptions {
   static constexpr double kMaxHeight = 2.5;
 
   // False with a one-line reason for a weight or height out of range or not finite.
-  bool IsValid(std::string* error) const;
+  Status Validate() const;
 };
 
 // One applied target.

@@ -570,24 +570,25 @@ TEST(ReadMakeHumanTargetTest, ReadsOffsetsAndNamesBadLines) {
 
 TEST(MakeHumanImportOptionsTest, WeightAndHeightRanges) {
   MakeHumanImportOptions options;
-  std::string error;
-  EXPECT_TRUE(options.IsValid(&error));
+  EXPECT_TRUE(options.Validate().ok());
   options.targets = {{"a.target", 1.0}, {"b.target", 0.0}, {"c.target", 0.5}};
-  EXPECT_TRUE(options.IsValid(&error)) << error;
+  EXPECT_TRUE(options.Validate().ok()) << options.Validate().message();
   for (double bad : {1.5, -1.0, -0.01, std::nan("")}) {
     options.targets[1].weight = bad;
-    EXPECT_FALSE(options.IsValid(&error)) << bad;
-    EXPECT_NE(error.find("b.target"), std::string::npos) << error;
+    const Status status = options.Validate();
+    EXPECT_FALSE(status.ok()) << bad;
+    EXPECT_NE(status.message().find("b.target"), std::string::npos) << status.message();
   }
   options.targets.clear();
   for (double height : {1.0, 1.85, 2.5}) {
     options.height = height;
-    EXPECT_TRUE(options.IsValid(&error)) << height;
+    EXPECT_TRUE(options.Validate().ok()) << height;
   }
   for (double height : {0.99, 2.6, -1.7, std::nan("")}) {
     options.height = height;
-    EXPECT_FALSE(options.IsValid(&error)) << height;
-    EXPECT_NE(error.find("height"), std::string::npos) << error;
+    const Status status = options.Validate();
+    EXPECT_FALSE(status.ok()) << height;
+    EXPECT_NE(status.message().find("height"), std::string::npos) << status.message();
   }
 }
 
