@@ -2,7 +2,8 @@
 # shipped detector forest and --init auto, a 3-s wave (Kinect v1 noise)
 #  - in which the person leaves every camera's view for a second (frames 30-59) is tracked again
 #    within 5 frames of coming back: frames 65-89 within a joint-error bound, a re-initialisation
-#    at frame 60 listed in summary.json;
+#    at frame 60 listed in summary.json; the frames of the empty room are skipped (with a
+#    reason), without joints;
 #  - in which camera cam1 goes dark for 20 frames (30-49) keeps being tracked by cam0 and is
 #    within the bound from frame 55 on.
 set(TRACK ${BINARY_DIR}/bin/mocap-track)
@@ -52,6 +53,37 @@ string(FIND "${reinit}" "60" at)
 if(at EQUAL -1)
   message(FATAL_ERROR "absent: no re-initialisation at frame 60 (re-initialised ${reinit})")
 endif()
+# Nobody in view is an answer: every frame of the empty room is skipped with a reason, and none
+# has joints (frame 30 included: the first empty frame is not solved either).
+file(READ ${TMP}/absent_result/summary.json summary)
+string(JSON num_skipped LENGTH "${summary}" skipped_frames)
+set(skipped "")
+if(num_skipped GREATER 0)
+  math(EXPR last "${num_skipped} - 1")
+  foreach(k RANGE ${last})
+    string(JSON frame GET "${summary}" skipped_frames ${k} frame)
+    string(JSON reason GET "${summary}" skipped_frames ${k} reason)
+    string(FIND "${reason}" "nobody" has_reason)
+    if(has_reason EQUAL -1)
+      message(FATAL_ERROR "absent: frame ${frame} skipped for \"${reason}\"")
+    endif()
+    list(APPEND skipped ${frame})
+  endforeach()
+endif()
+file(STRINGS ${TMP}/absent_result/joints.csv rows REGEX "^[0-9]+,")
+foreach(frame RANGE 30 59)
+  list(FIND skipped ${frame} found)
+  if(found EQUAL -1)
+    message(FATAL_ERROR "absent: frame ${frame} (nobody in view) is not skipped (${skipped})")
+  endif()
+  list(FILTER rows EXCLUDE REGEX "^${frame},")
+endforeach()
+list(LENGTH rows num_rows)
+if(NOT num_rows EQUAL 900)  # 60 frames x 15 joints: the frames with the person, none invented
+  message(FATAL_ERROR "absent: joints.csv has ${num_rows} rows outside frames 30-59, expected 900")
+endif()
+# The whole clip evaluates (the skipped frames are not an error, and are counted).
+run(${EVAL} --result ${TMP}/absent_result --truth ${TMP}/absent)
 
 run(${SYNTH} --motion builtin:wave --out ${TMP}/dark --frames 90 --noise kinect-v1 --seed 4
     --dark cam1=30:50)

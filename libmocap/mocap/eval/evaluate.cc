@@ -90,9 +90,11 @@ bool PelvisFrame(const Eigen::Vector3d& left_hip, const Eigen::Vector3d& right_h
   return true;
 }
 
+// `skipped`: frames the tracker declared it could not track (summary.json skipped_frames),
+// which may be missing from the result inside its span.
 Status EvaluateNamed(const JointTrack& result, const JointTrack& truth, const EvalOptions& options,
                      const std::string& result_name, const std::string& truth_name,
-                     EvalReport* report) {
+                     const std::vector<int>& skipped, EvalReport* report) {
   if (!(options.pck_threshold_m > 0.0)) return Status::Error("eval: PCK threshold must be > 0");
   std::vector<int> result_columns, truth_columns;
   MOCAP_RETURN_IF_ERROR(JointColumns(result, result_name, &result_columns));
@@ -115,10 +117,15 @@ Status EvaluateNamed(const JointTrack& result, const JointTrack& truth, const Ev
     return Status::Error(result_name + ": no frame in common with " + truth_name + " (result " +
                          Span(result) + ", truth " + Span(truth) + ")");
   }
+  int skipped_by_tracker = 0;
   for (int t = 0; t < truth.num_frames(); ++t) {
     const int frame = truth.frames[t];
     if (frame > result.frames.front() && frame < result.frames.back() &&
         result.FindFrame(frame) < 0) {
+      if (std::find(skipped.begin(), skipped.end(), frame) != skipped.end()) {
+        ++skipped_by_tracker;
+        continue;
+      }
       return Status::Error(result_name + ": frame " + std::to_string(frame) +
                            " is missing (the truth has it and the result spans " + Span(result) +
                            ")");
@@ -151,6 +158,7 @@ Status EvaluateNamed(const JointTrack& result, const JointTrack& truth, const Ev
   EvalReport out;
   out.frames = num_pairs;
   out.frames_without_truth = without_truth;
+  out.frames_skipped_by_tracker = skipped_by_tracker;
   out.joint_names = names;
   out.pck_threshold_m = options.pck_threshold_m;
   out.align = options.align;
@@ -231,7 +239,7 @@ std::string Format(const char* format, double value) {
 
 Status Evaluate(const JointTrack& result, const JointTrack& truth, const EvalOptions& options,
                 EvalReport* report) {
-  return EvaluateNamed(result, truth, options, "result", "truth", report);
+  return EvaluateNamed(result, truth, options, "result", "truth", {}, report);
 }
 
 Status EvaluateRun(const std::string& result_dir, const std::string& truth,
@@ -287,9 +295,11 @@ Status EvaluateRun(const std::string& result_dir, const std::string& truth,
     result_track = std::move(range);
   }
   EvalReport out;
-  MOCAP_RETURN_IF_ERROR(
-      EvaluateNamed(result_track, truth_track, options, result_path, truth_path, &out));
   const TrackingSummary& summary = result.summary;
+  std::vector<int> skipped;
+  for (const SkippedFrame& frame : summary.skipped_frames) skipped.push_back(frame.frame);
+  MOCAP_RETURN_IF_ERROR(EvaluateNamed(result_track, truth_track, options, result_path, truth_path,
+                                      skipped, &out));
   out.effective_ratio = summary.effective_ratio;
   out.ms_per_frame = summary.ms_per_frame;
   if (summary.reinit_frames && summary.frames && *summary.frames > 0) {
@@ -379,6 +389,10 @@ std::string FormatEvalTable(const EvalReport& report) {
   if (report.frames_without_truth > 0) {
     out += " (" + std::to_string(report.frames_without_truth) +
            " result frames without truth skipped)";
+  }
+  if (report.frames_skipped_by_tracker > 0) {
+    out += " (" + std::to_string(report.frames_skipped_by_tracker) +
+           " truth frames the tracker skipped, not evaluated)";
   }
   out += ", align: " + std::string(AlignName(report.align)) + "\n";
   if (report.effective_ratio) {

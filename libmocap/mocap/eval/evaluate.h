@@ -40,6 +40,9 @@ struct EvalReport {
   int frames = 0;  // frames evaluated (in both result and truth)
   // Result frames skipped because the truth has no such frame (gaps in optical mocap).
   int frames_without_truth = 0;
+  // Truth frames inside the result's span that the result lacks because the tracker skipped them
+  // (EvaluateRun: listed in summary.json skipped_frames, e.g. nobody in view). Not evaluated.
+  int frames_skipped_by_tracker = 0;
   std::vector<std::string> joint_names;  // EvaluationJointNames(): the 15, canonical order
   double mpjpe_mm = 0;                   // mean over frames and the 15 joints
   double mpjpe13_mm = 0;                 // the same without the ankles

@@ -346,6 +346,42 @@ TEST(EvaluateRunTest, ReadsFilesAndTheSummary) {
   EXPECT_NE(under_file.message().find("chart.png"), std::string::npos) << under_file.message();
 }
 
+// Frames the tracker declared skipped (summary.json skipped_frames, e.g. nobody in view) may be
+// missing from the result; they are counted, not evaluated. Any other missing frame is an error.
+TEST(EvaluateRunTest, FramesTheTrackerSkippedAreCountedNotErrors) {
+  const std::string dir = testing::MakeTempDir("eval_skipped");
+  const std::string seq = JoinPath(dir, "seq");
+  const std::string result = JoinPath(dir, "result");
+  ASSERT_TRUE(EnsureDirectory(JoinPath(seq, "truth")).ok());
+  ASSERT_TRUE(EnsureDirectory(result).ok());
+  const JointTrack truth = Truth(20);
+  ASSERT_TRUE(WriteJointsCsv(JoinPath(seq, "truth/joints.csv"), truth).ok());
+  JointTrack gaps;
+  gaps.joint_names = truth.joint_names;
+  for (int k = 0; k < truth.num_frames(); ++k) {
+    if (truth.frames[k] >= 5 && truth.frames[k] < 8) continue;  // frames 5, 6, 7 missing
+    gaps.AddFrame(truth.frames[k], truth.times[k], truth.positions[k]);
+  }
+  ASSERT_TRUE(WriteJointsCsv(JoinPath(result, "joints.csv"), gaps).ok());
+  EvalReport report;
+  WriteText(JoinPath(result, "summary.json"),
+            R"({"frames": 17, "skipped_frames": [{"frame": 5, "reason": "nobody found"},
+                {"frame": 6, "reason": "nobody found"}]})");
+  const Status one_undeclared = EvaluateRun(result, seq, EvalOptions(), &report);
+  ASSERT_FALSE(one_undeclared.ok());
+  EXPECT_NE(one_undeclared.message().find("frame 7 is missing"), std::string::npos)
+      << one_undeclared.message();
+  WriteText(JoinPath(result, "summary.json"),
+            R"({"frames": 17, "skipped_frames": [{"frame": 5, "reason": "nobody found"},
+                {"frame": 6, "reason": "nobody found"}, {"frame": 7, "reason": "nobody found"}]})");
+  const Status declared = EvaluateRun(result, seq, EvalOptions(), &report);
+  ASSERT_TRUE(declared.ok()) << declared.message();
+  EXPECT_EQ(report.frames, 17);
+  EXPECT_EQ(report.frames_skipped_by_tracker, 3);
+  EXPECT_LT(report.mpjpe_mm, 1e-9);
+  EXPECT_NE(FormatEvalTable(report).find("3 truth frames the tracker skipped"), std::string::npos);
+}
+
 TEST(EvaluateRunTest, BadFilesNameTheFile) {
   const std::string dir = testing::MakeTempDir("eval_bad");
   const std::string seq = JoinPath(dir, "seq");

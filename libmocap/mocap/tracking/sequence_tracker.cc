@@ -306,7 +306,7 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
     if (report.skip_reason.empty()) {
       const bool had_state = tracker->initialised();
       const Status tracked = tracker->Track(time, depths, colors, &frame_result);
-      if (!tracked.ok() && !had_state && tracked.code() == StatusCode::kNotFound) {
+      if (!tracked.ok() && tracked.code() == StatusCode::kNotFound) {
         report.skip_reason = "nobody found: " + tracked.message();
       } else if (!tracked.ok()) {
         return tracked.WithContext("frame " + std::to_string(frame.index));

@@ -1,5 +1,6 @@
 #include "mocap/tracking/sequence_tracker.h"
 
+#include <algorithm>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -11,11 +12,13 @@ namespace mocap {
 namespace {
 
 // Frames held in memory: the body rendered (noise-free) at a pose per frame in every camera of
-// the rig; a camera listed in `dark` for a frame delivers no image then.
+// the rig; camera `dark_camera` delivers no image in frame `dark_frame`, and in the frames listed
+// in `absent` every camera sees an empty room (depth 0 everywhere).
 class RenderedFrameSource : public FrameSource {
  public:
   RenderedFrameSource(const BodyModel& body, const std::vector<Camera>& cameras,
-                      const std::vector<BodyPose>& poses, int dark_frame, int dark_camera)
+                      const std::vector<BodyPose>& poses, int dark_frame, int dark_camera,
+                      const std::vector<int>& absent = {})
       : dark_frame_(dark_frame), dark_camera_(dark_camera) {
     for (const Camera& camera : cameras) {
       RigCamera rig_camera;
@@ -38,6 +41,9 @@ class RenderedFrameSource : public FrameSource {
         depths.push_back(maps.depth_mm);
       }
       frames_.push_back(std::move(depths));
+    }
+    for (int frame : absent) {
+      for (DepthImage& depth : frames_[frame]) depth = DepthImage(depth.width(), depth.height(), 0);
     }
   }
 
@@ -149,6 +155,42 @@ TEST(TrackSequenceTest, TracksEveryFrameAndSkipsOneWithoutAnImage) {
       error += (result.joints.positions[k][j] - sites[j]).norm() / sites.size();
     }
     EXPECT_LT(error, 0.015) << "frame " << frame;
+  }
+}
+
+// Nobody in view is an answer: the frames of an empty room are skipped with the reason, no
+// joints are reported for them, and tracking goes on when the person is back.
+TEST(TrackSequenceTest, FramesWithNobodyInViewAreSkippedWithoutJoints) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  const int num_frames = 9;
+  const std::vector<int> absent = {3, 4, 5};
+  const std::vector<BodyPose> truth = Poses(body.skeleton, num_frames);
+  RenderedFrameSource source(body, cameras, truth, /*dark_frame=*/-1, /*dark_camera=*/0, absent);
+  SequenceTrackerOptions options;
+  options.init = InitMode::kPose;
+  options.initial_pose = body.skeleton.RestPose();
+  options.learn_backgrounds = false;
+  SequenceTrackingResult result;
+  const Status status = TrackSequence(&source, body, options, nullptr, &result);
+  ASSERT_TRUE(status.ok()) << status.message();
+  ASSERT_EQ(result.summary.skipped_frames.size(), absent.size());
+  for (size_t k = 0; k < absent.size(); ++k) {
+    EXPECT_EQ(result.summary.skipped_frames[k].frame, absent[k]);
+    EXPECT_NE(result.summary.skipped_frames[k].reason.find("nobody in view"), std::string::npos)
+        << result.summary.skipped_frames[k].reason;
+  }
+  ASSERT_EQ(result.joints.frames.size(), static_cast<size_t>(num_frames) - absent.size());
+  EXPECT_TRUE(result.summary.failed_frames.empty());
+  for (size_t k = 0; k < result.joints.frames.size(); ++k) {
+    const int frame = result.joints.frames[k];
+    EXPECT_EQ(std::count(absent.begin(), absent.end(), frame), 0) << "frame " << frame;
+    const std::vector<Eigen::Vector3d> sites = Sites(body, truth[frame]);
+    double error = 0.0;
+    for (size_t j = 0; j < sites.size(); ++j) {
+      error += (result.joints.positions[k][j] - sites[j]).norm() / sites.size();
+    }
+    EXPECT_LT(error, 0.02) << "frame " << frame;
   }
 }
 

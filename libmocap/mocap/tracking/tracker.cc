@@ -86,6 +86,9 @@ Status TrackerOptions::Validate() const {
   if (!(min_detected_ratio >= 0.0 && min_detected_ratio <= 1.0) || redetect_frames < 0) {
     return Status::Error("min_detected_ratio must be in [0, 1] and redetect_frames >= 0");
   }
+  if (min_person_pixels < 0 || !(min_detection_ratio >= 0.0 && min_detection_ratio <= 1.0)) {
+    return Status::Error("min_person_pixels must be >= 0 and min_detection_ratio in [0, 1]");
+  }
   if (heading_check_frames < 0 || heading_early_frames < 1 || detection_polish_solves < 0 ||
       !(heading_tie_margin >= 0.0 && heading_tie_margin <= 1.0) ||
       !(heading_switch_margin >= 0.0 && heading_switch_margin <= 1.0) ||
@@ -358,9 +361,11 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   if (pose_detector_ != nullptr && (!initialised_ || reinitialise_)) {
     for (const DepthImage* depth : depths) CHECK(depth != nullptr);
     const Status detected = DetectAndInitialise(depths, result);
-    // Nobody found: without a tracked state there is nothing to go on; otherwise carry on from
-    // the last state and try again on the next frame.
-    if (!detected.ok() && !initialised_) return detected;
+    // Nobody found (or only a poor fit): nothing trustworthy to report; the next frame tries
+    // again. Another error with a tracked state: carry on from the last state.
+    if (!detected.ok() && (!initialised_ || detected.code() == StatusCode::kNotFound)) {
+      return detected;
+    }
   }
   if (backgrounds_pending_) ApplyBackgrounds();
 
@@ -392,6 +397,27 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
     if (!status.ok()) return status.WithContext("camera " + cameras_[c].name);
   }
   result->times.preprocess = MillisecondsSince(preprocess_start);
+  {
+    // Nobody in view near the prediction: no joints are invented. The history restarts (a
+    // prediction over the gap would run away); with a detector the next frame detects.
+    const CameraIntrinsics& k = cameras_[0].intrinsics;
+    const double area_scale = static_cast<double>(k.width) * k.height / (640.0 * 480.0);
+    const int min_pixels = static_cast<int>(std::ceil(options_.min_person_pixels * area_scale));
+    int most = 0;
+    for (const PreprocessedFrame& observed : observations_) {
+      most = std::max(most, observed.num_foreground);
+    }
+    if (most < min_pixels) {
+      start_state_ = start;
+      predictor_.Reset();
+      context_.history.Clear();
+      rival_ = HeadingRival();
+      if (pose_detector_ != nullptr) reinitialise_ = true;
+      return Status::NotFound("nobody in view (at most " + std::to_string(most) +
+                              " foreground pixels in a camera, " + std::to_string(min_pixels) +
+                              " needed)");
+    }
+  }
 
   // The heading check's rival, solved on this frame before the tracked body; on a switch the
   // frame goes on from the rival's solution, with the history restarted there.
@@ -877,6 +903,13 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
   const size_t chosen = best_of(solved);
   best_ratio = solved[chosen].first;
   const Eigen::VectorXd best_state = solved[chosen].second;
+  if (best_ratio < options_.min_detection_ratio) {
+    return Status::NotFound("the best detection explains " +
+                            std::to_string(static_cast<int>(std::lround(100 * best_ratio))) +
+                            " % of the views (" +
+                            std::to_string(static_cast<int>(100 * options_.min_detection_ratio)) +
+                            " % needed)");
+  }
   Initialise(BodyPoseOfState(best_state));
   start_state_ = best_state;  // with the camera corrections the solve found
   // A near tie with a candidate facing another way is decided by the frames that follow.

@@ -88,6 +88,15 @@ struct TrackerOptions {
   // radius of the point the cameras look at.
   int detection_candidates = 2;
   double detection_region_radius_m = 1.2;
+  // Nobody in view is an answer (docs/tracking.md, "Nobody in view"): a frame in which no camera
+  // has min_person_pixels foreground pixels near the prediction (at 640 x 480; scaled with the
+  // image area) is not solved, and a detection whose best candidate explains less than
+  // min_detection_ratio of the views (mean effective ratio; the failure detector's 0.15: a fit
+  // it would flag at once) is rejected. Track() then returns NotFound and invents no joints;
+  // the next frame starts from the detector again. (0.3 rejected 21 frames of a large subject
+  // seen by a near, low camera whose fits of 0.20-0.29 the tracker went on to recover from.)
+  int min_person_pixels = 400;
+  double min_detection_ratio = 0.15;
   // At a heading tie (below), the best candidate and its rivals are solved this many times more
   // (from their solutions) before the best is chosen; not with heading_check_frames = 0.
   int detection_polish_solves = 2;
@@ -200,8 +209,9 @@ class Tracker {
 
   // Tracks one frame: one depth image per camera (uint16 mm, the camera's size) at `time`
   // seconds (increasing). Errors: not initialised (and no detector), wrong sizes, a solver error,
-  // and, with a detector but no tracked state yet, a frame in which it finds nobody (the caller
-  // may skip the frame and try the next).
+  // and NotFound for a frame in which nobody can be tracked: nobody in view, or a detection
+  // (first frame, or after a failed one) that finds nobody or only a poor fit. The caller skips
+  // such a frame and goes on with the next.
   Status Track(double time, const std::vector<const DepthImage*>& depths,
                TrackerFrameResult* result);
   // As above, with the cameras' colour images for the "rgb" term (one per camera, nullptr for a
