@@ -173,7 +173,10 @@ def run_metrics(run_dir):
         "lost_limb_pct": pct("lost_limb_frames"),
         "reinit_pct": pct("reinit_frames"),
         "failed_pct": pct("failed_frames"),
-        "skipped_pct": pct("skipped_frames"),
+        # Over all the frames the tracker ran on: those with joints and those it skipped.
+        "skipped_pct": (100.0 * len(su.get("skipped_frames", []) or []) /
+                        (frames + len(su.get("skipped_frames", []) or []))
+                        if frames else None),
         "ms_median": ms.get("median"),
         "per_joint_mm": ev.get("per_joint_mm"),
         "track_seconds": float(read_text(os.path.join(run_dir, "track.log.seconds"), "nan")),
@@ -250,8 +253,11 @@ def mean(xs):
 def run_cols(r):
     if r.get("status") != "ok":
         return ["**" + r.get("status", "?").replace("|", "/") + "**"] + ["—"] * 5
+    reinit = fmt(r["reinit_pct"])
+    if r.get("skipped_pct"):  # frames without joints are not in the errors: say how many
+        reinit += f" (skipped {fmt(r['skipped_pct'])})"
     return [fmt(r["raw_mm"]), fmt(r["offset_corrected_mm"]), fmt(r["pck10"], 3),
-            fmt(r["lost_limb_pct"]), fmt(r["reinit_pct"]), fmt(r["ms_median"], 0)]
+            fmt(r["lost_limb_pct"]), reinit, fmt(r["ms_median"], 0)]
 
 
 def calib_cols(c):
@@ -364,7 +370,9 @@ Columns:
 - **PCK@10**: `pck10`, the share of joint estimates within 10 cm.
 - **lost limb %**: frames listed in `summary.json` `lost_limb_frames` over the frames tracked.
 - **re-init %**: frames in `reinit_frames` (re-initialised by the pose detector after a failed
-  frame; the first frame's initialisation is not counted) over the frames tracked.
+  frame; the first frame's initialisation is not counted) over the frames tracked. "(skipped
+  N)": the share of the frames the tracker ran on that it skipped (`skipped_frames`: nobody
+  found, or a detection too poor to keep); they have no joints and are not in the errors.
 - **ms/frame**: `summary.json` `ms_per_frame.median` (one thread; the machine was shared, see
   below, so treat it as indicative).
 - **calib. rot ° / trans mm**: the calibrated rig against the true one: rotation angle and
