@@ -38,4 +38,11 @@ endif()
 add_test(NAME e2e/robustness_smoke_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness_smoke_test.sh ${PROJECT_SOURCE_DIR}
           ${PROJECT_BINARY_DIR})
-set_tests_properties(e2e/robustness_smoke_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# Sanitized code runs 4-9 times slower (docs/fuzzing.md): the hour every other test gets there.
+if(MOCAP_SANITIZE)
+  set(robustness_smoke_timeout 3600)
+else()
+  set(robustness_smoke_timeout 300)
+endif()
+set_tests_properties(e2e/robustness_smoke_test PROPERTIES SKIP_RETURN_CODE 77
+                     TIMEOUT ${robustness_smoke_timeout})

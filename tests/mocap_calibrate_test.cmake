@@ -54,7 +54,7 @@ foreach(f rig.yaml check.png)
   endif()
 endforeach()
 # The report's ICP line: converged, and the estimate moved by a small amount from the skeleton's.
-if(NOT output MATCHES "cam1: ICP stage: [0-9]+ frames, ICP: [0-9]+ iterations \\(converged\\)")
+if(NOT output MATCHES "cam1: ICP stage: [0-9]+ frames, ICP: [0-9]+ iterations \\(converged[^)]*\\)")
   message(FATAL_ERROR "no converged ICP stage in the report:\n${output}")
 endif()
 file(READ ${TMP}/rig.yaml rig)

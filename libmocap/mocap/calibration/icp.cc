@@ -81,7 +81,8 @@ Status IcpOptions::Validate() const {
 
 std::string IcpSummary::BriefReport() const {
   std::ostringstream out;
-  out << "ICP: " << iterations << " iterations" << (converged ? " (converged)" : "") << ", rmse "
+  out << "ICP: " << iterations << " iterations"
+      << (converged ? (cycled ? " (converged to a 2-cycle)" : " (converged)") : "") << ", rmse "
       << 1000.0 * rmse_before_m << " -> " << 1000.0 * rmse_after_m << " mm, " << num_correspondences
       << " / " << num_source_points << " correspondences (" << 100.0 * inlier_fraction << " %)";
   return out.str();
@@ -170,6 +171,12 @@ Status AlignPointToPlane(const std::vector<IcpFrame>& frames, const IcpOptions& 
   };
 
   Eigen::Isometry3d transform = *target_from_source;
+  // The transforms one and two iterations back: trimmed nearest-neighbour matching can settle into
+  // a 2-cycle, alternating between two correspondence sets whose solutions lie a few hundredths of
+  // a millimetre apart (seen: 0.0017 degrees and 0.05 mm, 40 iterations long); returning to
+  // the transform of two iterations before within the step thresholds is convergence too, to the
+  // midpoint of the cycle.
+  Eigen::Isometry3d previous = transform, before_previous = transform;
   IcpSummary result;
   result.num_source_points = num_source;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
@@ -212,11 +219,24 @@ Status AlignPointToPlane(const std::vector<IcpFrame>& frames, const IcpOptions& 
     Eigen::Isometry3d update = Eigen::Isometry3d::Identity();
     update.linear() = rotation;
     update.translation() = centre - rotation * centre + step.tail<3>();
+    before_previous = previous;
+    previous = transform;
     transform = update * transform;
     result.iterations = iteration + 1;
     if (step.head<3>().norm() < options.min_rotation_step_rad &&
         step.tail<3>().norm() < options.min_translation_step_m) {
       result.converged = true;
+      break;
+    }
+    const Eigen::Isometry3d back = before_previous.inverse() * transform;
+    if (iteration >= 2 &&
+        Eigen::AngleAxisd(back.linear()).angle() < options.min_rotation_step_rad &&
+        back.translation().norm() < options.min_translation_step_m) {
+      const Eigen::Quaterniond from(previous.linear()), to(transform.linear());
+      transform.linear() = from.slerp(0.5, to).toRotationMatrix();
+      transform.translation() = 0.5 * (previous.translation() + transform.translation());
+      result.converged = true;
+      result.cycled = true;
       break;
     }
   }

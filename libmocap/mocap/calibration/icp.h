@@ -61,7 +61,11 @@ struct IcpOptions {
 
 struct IcpSummary {
   int iterations = 0;
-  bool converged = false;  // the last step was below both step thresholds
+  // The last step was below both step thresholds, or the iteration came back to the transform of
+  // two iterations before within them (`cycled`: two correspondence sets alternating; the result
+  // is the midpoint of the two).
+  bool converged = false;
+  bool cycled = false;
   // RMS point-to-plane residual of the kept correspondences at the start and at the end.
   double rmse_before_m = 0.0;
   double rmse_after_m = 0.0;
