@@ -4,7 +4,7 @@
 # - with the tests (any compiler): tests/fuzz_replay_<parser>, the same harness under a small main
 #   that replays tests/corpus/<parser>/ (ctest fuzz/replay_<parser>), so every build runs the
 #   seeds and every crash ever found again.
-set(MOCAP_FUZZERS bvh rig_yaml csv frames_csv body_folder png oni forest retarget_map summary_json)
+set(MOCAP_FUZZERS bvh rig_yaml csv frames_csv body_folder png oni forest retarget_map summary_json makehuman_target)
 
 add_library(mocap_fuzz_util STATIC fuzz_util.cc)
 target_compile_options(mocap_fuzz_util PRIVATE ${MOCAP_WARNING_FLAGS})

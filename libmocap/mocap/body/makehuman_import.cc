@@ -18,6 +18,7 @@
 
 #include "mocap/body/mesh_check.h"
 #include "mocap/body/skeleton.h"
+#include "mocap/core/text.h"
 #include "mocap/io/csv.h"
 #include "mocap/io/file_util.h"
 
@@ -311,7 +312,7 @@ Status ReadMakeHumanTarget(const std::string& path, int num_obj_vertices,
     }
     int64_t index = 0;
     if (!ParseInt64(first, &index) || index < 0) {
-      return error("bad vertex index '" + std::string(first) + "'");
+      return error("bad vertex index " + Excerpt(first));
     }
     if (index >= num_obj_vertices) {
       return error("vertex index " + std::to_string(index) + " beyond the " +
@@ -320,7 +321,7 @@ Status ReadMakeHumanTarget(const std::string& path, int num_obj_vertices,
     Eigen::Vector3d offset;
     for (int k = 0; k < 3; ++k) {
       if (!ParseDouble(rest[k], &offset[k])) {
-        return error("bad offset '" + std::string(rest[k]) + "' (not a finite number)");
+        return error("bad offset " + Excerpt(rest[k]) + " (not a finite number)");
       }
     }
     const auto [it, inserted] = first_line.emplace(static_cast<int>(index), line_number);
