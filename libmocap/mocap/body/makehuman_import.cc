@@ -104,27 +104,45 @@ std::string_view NextToken(std::string_view line, size_t* position) {
   return line.substr(start, *position - start);
 }
 
+// The lines of a file's text one at a time, without "\n" or "\r\n", numbered from 1 for the
+// "file:line: problem" messages of the .obj and .target readers.
+class TextLines {
+ public:
+  TextLines(const std::string& path, const std::string& text) : path_(path), text_(text) {}
+  bool Next(std::string_view* line) {
+    if (position_ >= text_.size()) return false;
+    size_t end = text_.find('\n', position_);
+    if (end == std::string::npos) end = text_.size();
+    *line = std::string_view(text_.data() + position_, end - position_);
+    position_ = end + 1;
+    ++number_;
+    if (!line->empty() && line->back() == '\r') line->remove_suffix(1);
+    return true;
+  }
+  int number() const { return number_; }
+  Status Error(const std::string& message) const {
+    return Status::Error(path_ + ":" + std::to_string(number_) + ": " + message);
+  }
+
+ private:
+  const std::string& path_;
+  const std::string& text_;
+  size_t position_ = 0;
+  int number_ = 0;
+};
+
 Status ReadObj(const std::string& path, ObjMesh* mesh) {
   std::string text;
   MOCAP_RETURN_IF_ERROR(ReadFile(path, &text));
-  size_t position = 0;
-  int line_number = 0;
-  while (position < text.size()) {
-    size_t end = text.find('\n', position);
-    if (end == std::string::npos) end = text.size();
-    std::string_view line(text.data() + position, end - position);
-    position = end + 1;
-    ++line_number;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    auto error = [&](const std::string& message) {
-      return Status::Error(path + ":" + std::to_string(line_number) + ": " + message);
-    };
+  TextLines lines(path, text);
+  std::string_view line;
+  while (lines.Next(&line)) {
     size_t at = 0;
     const std::string_view keyword = NextToken(line, &at);
     if (keyword == "v") {
       Eigen::Vector3d v;
       for (int k = 0; k < 3; ++k) {
-        if (!ParseDouble(NextToken(line, &at), &v[k])) return error("bad vertex");
+        if (!ParseDouble(NextToken(line, &at), &v[k])) return lines.Error("bad vertex");
       }
       mesh->vertices.push_back(v);
     } else if (keyword == "f") {
@@ -132,16 +150,16 @@ Status ReadObj(const std::string& path, ObjMesh* mesh) {
       for (std::string_view token = NextToken(line, &at); !token.empty();
            token = NextToken(line, &at)) {
         int64_t index = 0;
-        if (!ParseInt64(token.substr(0, token.find('/')), &index)) return error("bad face");
+        if (!ParseInt64(token.substr(0, token.find('/')), &index)) return lines.Error("bad face");
         const int64_t count = static_cast<int64_t>(mesh->vertices.size());
         if (index < 0) index += count + 1;  // relative to the last vertex
         if (index < 1 || index > count) {
-          return error("face vertex " + std::to_string(index) + " out of range (" +
-                       std::to_string(count) + " vertices so far)");
+          return lines.Error("face vertex " + std::to_string(index) + " out of range (" +
+                             std::to_string(count) + " vertices so far)");
         }
         face.push_back(static_cast<int>(index - 1));
       }
-      if (face.size() < 3) return error("a face with fewer than 3 vertices");
+      if (face.size() < 3) return lines.Error("a face with fewer than 3 vertices");
       mesh->faces.push_back(std::move(face));
     }
   }
@@ -290,44 +308,35 @@ Status ReadMakeHumanTarget(const std::string& path, int num_obj_vertices,
   std::string text;
   MOCAP_RETURN_IF_ERROR(ReadFile(path, &text));
   std::unordered_map<int, int> first_line;  // vertex -> line that listed it
-  size_t position = 0;
-  int line_number = 0;
-  while (position < text.size()) {
-    size_t end = text.find('\n', position);
-    if (end == std::string::npos) end = text.size();
-    std::string_view line(text.data() + position, end - position);
-    position = end + 1;
-    ++line_number;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    auto error = [&](const std::string& message) {
-      return Status::Error(path + ":" + std::to_string(line_number) + ": " + message);
-    };
+  TextLines lines(path, text);
+  std::string_view line;
+  while (lines.Next(&line)) {
     size_t at = 0;
     const std::string_view first = NextToken(line, &at);
     if (first.empty() || first[0] == '#') continue;
     std::string_view rest[3];
     for (auto& token : rest) token = NextToken(line, &at);
     if (rest[2].empty() || !NextToken(line, &at).empty()) {
-      return error("expected 'index dx dy dz'");
+      return lines.Error("expected 'index dx dy dz'");
     }
     int64_t index = 0;
     if (!ParseInt64(first, &index) || index < 0) {
-      return error("bad vertex index " + Excerpt(first));
+      return lines.Error("bad vertex index " + Excerpt(first));
     }
     if (index >= num_obj_vertices) {
-      return error("vertex index " + std::to_string(index) + " beyond the " +
-                   std::to_string(num_obj_vertices) + " vertices of base.obj");
+      return lines.Error("vertex index " + std::to_string(index) + " beyond the " +
+                         std::to_string(num_obj_vertices) + " vertices of base.obj");
     }
     Eigen::Vector3d offset;
     for (int k = 0; k < 3; ++k) {
       if (!ParseDouble(rest[k], &offset[k])) {
-        return error("bad offset " + Excerpt(rest[k]) + " (not a finite number)");
+        return lines.Error("bad offset " + Excerpt(rest[k]) + " (not a finite number)");
       }
     }
-    const auto [it, inserted] = first_line.emplace(static_cast<int>(index), line_number);
+    const auto [it, inserted] = first_line.emplace(static_cast<int>(index), lines.number());
     if (!inserted) {
-      return error("vertex " + std::to_string(index) + " listed twice (also on line " +
-                   std::to_string(it->second) + ")");
+      return lines.Error("vertex " + std::to_string(index) + " listed twice (also on line " +
+                         std::to_string(it->second) + ")");
     }
     offsets->emplace_back(static_cast<int>(index), offset);
   }

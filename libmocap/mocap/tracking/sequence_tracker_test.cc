@@ -84,6 +84,15 @@ std::vector<Eigen::Vector3d> Sites(const BodyModel& body, const BodyPose& pose) 
   return sites;
 }
 
+// Mean distance (metres) of the tracked joints of a frame from the sites of the true pose.
+double MeanJointError(const BodyModel& body, const BodyPose& truth,
+                      const std::vector<Eigen::Vector3d>& joints) {
+  const std::vector<Eigen::Vector3d> sites = Sites(body, truth);
+  double error = 0.0;
+  for (size_t j = 0; j < sites.size(); ++j) error += (joints[j] - sites[j]).norm() / sites.size();
+  return error;
+}
+
 // A slow arm wave and knee bend from the rest pose.
 std::vector<BodyPose> Poses(const Skeleton& skeleton, int frames) {
   std::vector<BodyPose> poses;
@@ -149,12 +158,8 @@ TEST(TrackSequenceTest, TracksEveryFrameAndSkipsOneWithoutAnImage) {
     }
     EXPECT_NE(frame, dark_frame);
     EXPECT_NEAR(result.joints.times[k], frame / 30.0, 1e-4);
-    const std::vector<Eigen::Vector3d> sites = Sites(body, truth[frame]);
-    double error = 0.0;
-    for (size_t j = 0; j < sites.size(); ++j) {
-      error += (result.joints.positions[k][j] - sites[j]).norm() / sites.size();
-    }
-    EXPECT_LT(error, 0.015) << "frame " << frame;
+    EXPECT_LT(MeanJointError(body, truth[frame], result.joints.positions[k]), 0.015)
+        << "frame " << frame;
   }
 }
 
@@ -185,12 +190,8 @@ TEST(TrackSequenceTest, FramesWithNobodyInViewAreSkippedWithoutJoints) {
   for (size_t k = 0; k < result.joints.frames.size(); ++k) {
     const int frame = result.joints.frames[k];
     EXPECT_EQ(std::count(absent.begin(), absent.end(), frame), 0) << "frame " << frame;
-    const std::vector<Eigen::Vector3d> sites = Sites(body, truth[frame]);
-    double error = 0.0;
-    for (size_t j = 0; j < sites.size(); ++j) {
-      error += (result.joints.positions[k][j] - sites[j]).norm() / sites.size();
-    }
-    EXPECT_LT(error, 0.02) << "frame " << frame;
+    EXPECT_LT(MeanJointError(body, truth[frame], result.joints.positions[k]), 0.02)
+        << "frame " << frame;
   }
 }
 
