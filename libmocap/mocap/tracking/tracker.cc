@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "mocap/core/rotation.h"
 #include "mocap/detection/pose_detector.h"
 #include "mocap/energy/tracking_state.h"
 #include "mocap/io/motion_csv.h"
@@ -24,12 +25,7 @@ double MeanRatio(const std::vector<double>& ratios) {
 
 // The body's heading (radians about +Y) in a state: where its left (+X at rest) points.
 double HeadingOfState(const Eigen::VectorXd& state) {
-  const Eigen::Vector3d rotation_vector = state.segment<3>(3);
-  const double angle = rotation_vector.norm();
-  const Eigen::Matrix3d rotation =
-      angle > 1e-12 ? Eigen::AngleAxisd(angle, rotation_vector / angle).toRotationMatrix()
-                    : Eigen::Matrix3d::Identity();
-  const Eigen::Vector3d left = rotation * Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d left = RotationFromVector(state.segment<3>(3)) * Eigen::Vector3d::UnitX();
   return std::atan2(-left.z(), left.x());
 }
 
@@ -860,14 +856,12 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
     return Status::Ok();
   };
   std::vector<std::pair<double, Eigen::VectorXd>> solved;  // (ratio, state) of every candidate
-  double best_ratio = -1.0;
   for (BodyPose pose : candidates) {
     body_.skeleton.ClampToLimits(&pose);
     double ratio = 0.0;
     MOCAP_RETURN_IF_ERROR(solve_and_score(StateFromBodyPose(layout_, pose), &ratio));
     ++result->detection_candidates;
     solved.emplace_back(ratio, context_.state);
-    best_ratio = std::max(best_ratio, ratio);
   }
   // A near tie between headings: the best and the candidates facing more than 90 degrees another
   // way within heading_tie_margin of it are solved further before one is chosen. From a
@@ -886,14 +880,14 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
   };
   const size_t first_best = best_of(solved);
   std::vector<size_t> tied;
-  for (size_t k = 0; k < solved.size(); ++k) {
-    if (k != first_best && solved[k].first >= best_ratio - options_.heading_tie_margin &&
+  for (size_t k = 0; k < solved.size() && options_.heading_check_frames > 0; ++k) {
+    if (k != first_best &&
+        solved[k].first >= solved[first_best].first - options_.heading_tie_margin &&
         facing_away(solved[k].second, solved[first_best].second)) {
       tied.push_back(k);
     }
   }
   if (!tied.empty()) tied.push_back(first_best);
-  if (options_.heading_check_frames == 0) tied.clear();  // heading ties left to the first solve
   for (size_t k : tied) {
     for (int pass = 0; pass < options_.detection_polish_solves; ++pass) {
       MOCAP_RETURN_IF_ERROR(solve_and_score(solved[k].second, &solved[k].first));
@@ -901,7 +895,7 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
     }
   }
   const size_t chosen = best_of(solved);
-  best_ratio = solved[chosen].first;
+  const double best_ratio = solved[chosen].first;
   const Eigen::VectorXd best_state = solved[chosen].second;
   if (best_ratio < options_.min_detection_ratio) {
     return Status::NotFound("the best detection explains " +
