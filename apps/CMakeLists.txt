@@ -31,6 +31,8 @@ foreach(app mocap_body mocap_synth mocap_convert mocap_track mocap_eval mocap_ca
     mocap_add_app(NAME ${app_name} SRCS ${app}.cc)
   endif()
 endforeach()
+# mocap-track's live options live beside it.
+target_sources(mocap-track PRIVATE track_live.cc)
 
 # mocap-view embeds three.js's ES module build, vendored from npm into <build>/share/mocap (beside
 # bin/, where the tool looks) at build time; installed beside the installed tools.

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -78,6 +79,22 @@ void CaptureDefaults(CLI::App& app) {
 }
 
 }  // namespace
+
+namespace {
+volatile std::sig_atomic_t interrupted = 0;
+
+void OnInterrupt(int signal) {
+  interrupted = 1;
+  std::signal(signal, SIG_DFL);  // the second one is not caught
+}
+}  // namespace
+
+void CatchInterrupt() {
+  std::signal(SIGINT, OnInterrupt);
+  std::signal(SIGTERM, OnInterrupt);
+}
+
+bool Interrupted() { return interrupted != 0; }
 
 void AddQuietFlag(CLI::App& app, bool* quiet) {
   app.add_flag("--quiet", *quiet, "no progress lines (errors and the final report still print)");

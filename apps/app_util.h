@@ -47,6 +47,12 @@ std::string VersionText(const std::string& tool);
 // default is shown in --help (captured here, before parsing).
 bool ParseCommandLine(CLI::App& app, int argc, char** argv, int* exit_code);
 
+// Ctrl-C (SIGINT) or SIGTERM asks a live run to end well (its results written): after
+// CatchInterrupt(), the first such signal turns Interrupted() true; a second one ends the process
+// as usual.
+void CatchInterrupt();
+bool Interrupted();
+
 // --quiet: no progress lines (errors and the run's brief report are still printed).
 void AddQuietFlag(CLI::App& app, bool* quiet);
 

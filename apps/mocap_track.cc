@@ -1,9 +1,11 @@
-// mocap-track SEQ|REC.oni... --out RESULT [--rig RIG.yaml] [--body builtin:default|BODY_DIR]
-//             [--cameras 0,1] [--temporal none|linear|quadratic] [--init auto|truth]
-//             [--frames A:B] [--threads N] [--overlay DIR] [--overlay-video FILE.mp4]
-//             [--weights NAME=W,...] [--limb-search on|off] [--heading-check N]
-// Tracks the body through a sequence folder or OpenNI2 recordings (DESIGN.md §5, §7;
-// docs/tracking.md) with the library's sequence driver, and writes the result folder atomically.
+// mocap-track SEQ|REC.oni...|--live [--devices all|URI,...] --out RESULT [--rig RIG.yaml]
+//             [--body builtin:default|BODY_DIR] [--cameras 0,1] [--temporal none|linear|quadratic]
+//             [--init auto|truth] [--frames A:B] [--threads N] [--overlay DIR]
+//             [--overlay-video FILE.mp4] [--weights NAME=W,...] [--limb-search on|off]
+//             [--heading-check N] [--replay-realtime] [--record SEQ] [--stream stdout|udp:PORT]
+// Tracks the body through a sequence folder, OpenNI2 recordings or live devices (DESIGN.md §5, §7;
+// docs/tracking.md, docs/live.md) with the library's sequence driver, and writes the result
+// folder atomically.
 #include <iostream>
 #include <memory>
 #include <string>
@@ -12,11 +14,13 @@
 #include "app_util.h"
 #include "mocap/body/body_io.h"
 #include "mocap/io/file_util.h"
+#include "mocap/io/joint_stream.h"
 #include "mocap/io/motion_csv.h"
 #include "mocap/io/result_io.h"
 #include "mocap/sensor/frame_source.h"
 #include "mocap/tracking/overlay_writer.h"
 #include "mocap/tracking/sequence_tracker.h"
+#include "track_live.h"
 
 namespace mocap {
 namespace {
@@ -28,11 +32,13 @@ int Run(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string out, rig_path, body_spec = "builtin:default", cameras_text, frames_text;
   std::string temporal_name = "linear", init_name = "auto", weights_text, overlay_dir;
-  std::string overlay_video, limb_search = "on";
+  std::string overlay_video, limb_search = "on", stream_spec;
   SequenceTrackerOptions options;
+  TrackLiveOptions live;
   ShowDefaultsInHelp(app);
-  app.add_option("SEQ", inputs, "sequence folder, or one .oni recording / device per camera")
-      ->required();
+  app.add_option("SEQ", inputs, "sequence folder, or one .oni recording / device per camera");
+  live.AddTo(app);
+  app.add_option("--stream", stream_spec, "send each frame's joints: stdout or udp:[HOST:]PORT");
   app.add_option("--out", out, "result folder to write")->required();
   app.add_option("--rig", rig_path, "rig.yaml of the cameras of .oni recordings or devices");
   app.add_option("--body", body_spec, "builtin:default or a body folder");
@@ -78,27 +84,31 @@ int Run(int argc, char** argv) {
   TemporalModelFromName(temporal_name, &options.tracker.temporal);  // checked by CLI11
   InitModeFromName(init_name, &options.init);
   options.tracker.limb_search.enabled = limb_search == "on";
-  if (options.init == InitMode::kTruth) {  // tests only: the truth of a simulated sequence
+  Status usage = live.CheckUsage(inputs, options.init == InitMode::kTruth);
+  if (usage.ok() && options.init == InitMode::kTruth) {  // tests only: a simulated sequence's truth
     options.truth_poses_path = JoinPath(JoinPath(inputs[0], "truth"), "poses.csv");
   }
-  Status usage = ParseFrameRange(frames_text, &range.begin_frame, &range.end_frame)
-                     .WithContext("--frames " + frames_text);
+  if (usage.ok())
+    usage = ParseFrameRange(frames_text, &range.begin_frame, &range.end_frame)
+                .WithContext("--frames " + frames_text);
   if (usage.ok()) usage = ParseIndexList(cameras_text, &options.cameras).WithContext("--cameras");
   if (usage.ok()) {
     usage = ParseTermWeights(weights_text, &options.tracker.terms).WithContext("--weights");
   }
   if (usage.ok()) usage = options.Validate();
+  JointStream stream;
+  if (usage.ok() && !stream_spec.empty()) usage = stream.Open(stream_spec, EvaluationJointNames());
   if (!usage.ok()) return ReportUsageError(kTool, usage);
 
   StagedFolder result_folder;  // refuses a foreign --out before the work starts
   Status status = result_folder.Begin(out, ResultFolderKind());
-  std::unique_ptr<FrameSource> source;
-  if (status.ok()) {
-    range.read_color = TrackingUsesColor(options.tracker) || !overlay_dir.empty();
-    status = OpenFrameSource(inputs, rig_path, range, &source);
-  }
   BodyModel body;
   if (status.ok()) status = LoadBody(body_spec, "", &body);
+  std::unique_ptr<FrameSource> source;
+  range.read_color = TrackingUsesColor(options.tracker) || !overlay_dir.empty();
+  // Last: a live capture starts here, and drops the frames it takes before tracking starts.
+  if (status.ok()) status = live.OpenSource(inputs, rig_path, range, &source);
+  if (live.is_live()) CatchInterrupt();
   if (!status.ok()) return ReportStatus(kTool, status);
   OverlayWriter overlays;
   if (!overlay_dir.empty()) status = overlays.Begin(overlay_dir, source->rig(), options.cameras);
@@ -123,7 +133,13 @@ int Run(int argc, char** argv) {
       MOCAP_RETURN_IF_ERROR(running_joints.Append(
           report.frame->index, 1e-6 * static_cast<double>(report.frame->timestamp_us),
           report.result->joints));
+      if (stream.is_open()) {
+        MOCAP_RETURN_IF_ERROR(stream.Send(report.frame->index,
+                                          1e-6 * static_cast<double>(report.frame->timestamp_us),
+                                          report.latency_ms, report.result->joints));
+      }
     }
+    if (Interrupted()) source->Interrupt();  // Ctrl-C: end after this frame, keep the results
     return overlays.Write(report);
   };
   SequenceTrackingResult result;

@@ -1,6 +1,7 @@
 # End-to-end tests over whole sequences and the installed package.
 foreach(test_source install_test mocap_eval_test mocap_convert_test cli_body_test mocap_synth_test
-    mocap_track_test mocap_track_recovery_test mocap_calibrate_test mocap_scan_test
+    mocap_track_test mocap_track_recovery_test mocap_track_live_test mocap_calibrate_test
+    mocap_scan_test
     output_safety_test mocap_export_test mocap_track_video_test input_limits_test
     cli_version_test)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${test_source}.cmake)

@@ -1,6 +1,6 @@
 mocap_add_module(NAME io
   SRCS file_util.cc atomic_output.cc csv.cc image_io.cc rig_io.cc motion_csv.cc sequence.cc bvh.cc
-    result_io.cc c3d.cc opensim_files.cc ply.cc
+    result_io.cc c3d.cc opensim_files.cc ply.cc joint_stream.cc
   PUBLIC_LINK mocap_core
   PRIVATE_LINK opencv_core opencv_imgcodecs PNG::PNG yaml-cpp nlohmann_json::nlohmann_json)
 
@@ -35,6 +35,7 @@ mocap_add_test(MODULE io NAME motion_csv_test SRCS motion_csv_test.cc LINK mocap
 mocap_add_test(MODULE io NAME sequence_test SRCS sequence_test.cc LINK mocap_io)
 mocap_add_test(MODULE io NAME atomic_output_test SRCS atomic_output_test.cc LINK mocap_io)
 mocap_add_test(MODULE io NAME result_io_test SRCS result_io_test.cc LINK mocap_io)
+mocap_add_test(MODULE io NAME joint_stream_test SRCS joint_stream_test.cc LINK mocap_io nlohmann_json::nlohmann_json)
 mocap_add_test(MODULE io NAME c3d_test SRCS c3d_test.cc LINK mocap_io)
 mocap_add_test(MODULE io NAME opensim_files_test SRCS opensim_files_test.cc LINK mocap_io)
 mocap_add_test(MODULE io NAME ply_test SRCS ply_test.cc LINK mocap_io)

@@ -30,6 +30,12 @@ Json NamedValues(const std::vector<std::pair<std::string, double>>& values) {
   return object;
 }
 
+Json TimingJson(const TrackingSummary::Timing& timing) {
+  return {{"mean", Finite(timing.mean)},
+          {"median", Finite(timing.median)},
+          {"p95", Finite(timing.p95)}};
+}
+
 std::string Fixed(double value, int digits) {
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), "%.*f", digits, value);
@@ -37,6 +43,10 @@ std::string Fixed(double value, int digits) {
 }
 
 // Readers of the typed keys; each returns an error naming the file and key.
+class SummaryParser;
+Status ParseTiming(const nlohmann::json& value, const std::string& key, const SummaryParser& parse,
+                   TrackingSummary::Timing* timing);
+
 class SummaryParser {
  public:
   SummaryParser(const nlohmann::json& json, std::string name)
@@ -125,6 +135,21 @@ class SummaryParser {
   std::string name_;
 };
 
+// {mean, median, p95} at `key`.
+Status ParseTiming(const nlohmann::json& value, const std::string& key, const SummaryParser& parse,
+                   TrackingSummary::Timing* timing) {
+  if (!value.is_object()) return parse.KeyError(key, "expected {mean, median, p95}");
+  for (const auto& [name, field] : {std::pair<const char*, double*>{"mean", &timing->mean},
+                                    {"median", &timing->median},
+                                    {"p95", &timing->p95}}) {
+    if (!value.contains(name) || !SummaryParser::FiniteNumber(value[name])) {
+      return parse.KeyError(key + "." + name, "expected a finite number");
+    }
+    *field = value[name].get<double>();
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 std::string TrackingSummary::BriefReport() const {
@@ -150,6 +175,11 @@ std::string TrackingSummary::BriefReport() const {
         << Fixed(ms_per_frame->p95, 1) << ")";
   }
   if (peak_memory_mb > 0.0) out << "; peak memory " << Fixed(peak_memory_mb, 0) << " MB";
+  if (live) {
+    out << "; live: " << live->frames_dropped << " of " << live->frames_captured
+        << " captured frames dropped, latency " << Fixed(live->latency_ms.median, 1)
+        << " ms (median, p95 " << Fixed(live->latency_ms.p95, 1) << ")";
+  }
   return out.str();
 }
 
@@ -177,10 +207,7 @@ std::string TrackingSummary::ToJson() const {
   json["temporal"] = temporal;
   json["init"] = init;
   json["body"] = body;
-  const Timing timing = ms_per_frame.value_or(Timing());
-  json["ms_per_frame"] = {{"mean", Finite(timing.mean)},
-                          {"median", Finite(timing.median)},
-                          {"p95", Finite(timing.p95)}};
+  json["ms_per_frame"] = TimingJson(ms_per_frame.value_or(Timing()));
   json["stage_ms"] = NamedValues(stage_ms);
   json["term_ms"] = NamedValues(term_ms);
   json["solver_iterations"] = Finite(solver_iterations);
@@ -189,6 +216,11 @@ std::string TrackingSummary::ToJson() const {
   json["sequence"] = {{"path", sequence.path},
                       {"frames_hash", sequence.frames_hash},
                       {"rig_hash", sequence.rig_hash}};
+  if (live) {
+    json["live"] = {{"frames_captured", live->frames_captured},
+                    {"frames_dropped", live->frames_dropped},
+                    {"latency_ms", TimingJson(live->latency_ms)}};
+  }
   return json.dump(2) + "\n";
 }
 
@@ -242,17 +274,8 @@ Status ParseTrackingSummary(const std::string& text, const std::string& name,
   MOCAP_RETURN_IF_ERROR(parse.String("init", &out.init));
   MOCAP_RETURN_IF_ERROR(parse.String("body", &out.body));
   if (parse.Has("ms_per_frame")) {
-    const nlohmann::json& value = json["ms_per_frame"];
-    if (!value.is_object()) return parse.KeyError("ms_per_frame", "expected {mean, median, p95}");
     TrackingSummary::Timing timing;
-    for (const auto& [key, field] : {std::pair<const char*, double*>{"mean", &timing.mean},
-                                     {"median", &timing.median},
-                                     {"p95", &timing.p95}}) {
-      if (!value.contains(key) || !SummaryParser::FiniteNumber(value[key])) {
-        return parse.KeyError(std::string("ms_per_frame.") + key, "expected a finite number");
-      }
-      *field = value[key].get<double>();
-    }
+    MOCAP_RETURN_IF_ERROR(ParseTiming(json["ms_per_frame"], "ms_per_frame", parse, &timing));
     out.ms_per_frame = timing;
   }
   MOCAP_RETURN_IF_ERROR(parse.NamedNumbers("stage_ms", &out.stage_ms));
@@ -268,6 +291,20 @@ Status ParseTrackingSummary(const std::string& text, const std::string& name,
     MOCAP_RETURN_IF_ERROR(sequence.String("path", &out.sequence.path).WithContext("sequence"));
     MOCAP_RETURN_IF_ERROR(sequence.String("frames_hash", &out.sequence.frames_hash));
     MOCAP_RETURN_IF_ERROR(sequence.String("rig_hash", &out.sequence.rig_hash));
+  }
+  if (parse.Has("live")) {
+    const nlohmann::json& value = json["live"];
+    if (!value.is_object()) {
+      return parse.KeyError("live", "expected {frames_captured, frames_dropped, latency_ms}");
+    }
+    const SummaryParser live(value, name);
+    TrackingSummary::Live figures;
+    MOCAP_RETURN_IF_ERROR(live.Count("frames_captured", &figures.frames_captured));
+    MOCAP_RETURN_IF_ERROR(live.Count("frames_dropped", &figures.frames_dropped));
+    if (!live.Has("latency_ms")) return parse.KeyError("live.latency_ms", "missing");
+    MOCAP_RETURN_IF_ERROR(
+        ParseTiming(value["latency_ms"], "live.latency_ms", parse, &figures.latency_ms));
+    out.live = figures;
   }
   *summary = std::move(out);
   return Status::Ok();

@@ -63,6 +63,14 @@ struct TrackingSummary {
   int threads = 0;
   double peak_memory_mb = 0.0;
   SourceIdentity sequence;
+  // Live runs only (docs/live.md): frames the capture delivered, those dropped because the tracker
+  // was busy (each also in skipped_frames), and the capture-to-joints latency of tracked frames.
+  struct Live {
+    int frames_captured = 0;
+    int frames_dropped = 0;
+    Timing latency_ms;
+  };
+  std::optional<Live> live;
 
   // One paragraph: frames, re-initialised / skipped / failed, effective ratios, speed.
   std::string BriefReport() const;

@@ -36,6 +36,10 @@ struct MultiFrame {
   int index = -1;                    // the driving camera's frame index
   int64_t timestamp_us = 0;          // the driving camera's timestamp
   std::vector<CameraFrame> cameras;  // one per rig camera, in rig order
+  // Live sources only (live_source.h): when the frame was captured (SteadyMicroseconds(); 0 = not
+  // live), and the indices of the frames captured and dropped since the previous delivered one.
+  int64_t capture_time_us = 0;
+  std::vector<int> dropped_before;
 };
 
 class FrameSource {
@@ -57,6 +61,9 @@ class FrameSource {
   // cannot (a live device, OpenNI2 recordings: their player cannot seek safely) return NotFound;
   // so does this default.
   virtual Status Rewind();
+  // Asks a Next() that waits in another thread (for a device, or a paced replay) to return soon,
+  // with *end = true; later calls end at once. The default does nothing (Next() never waits long).
+  virtual void Interrupt() {}
   // What the source is: its path and content hashes (result folders record it, mocap-eval checks
   // it against the truth). Empty when unknown.
   virtual SourceIdentity identity() const { return {}; }
@@ -125,6 +132,9 @@ class CombinedFrameSource : public FrameSource {
   Status SampleDepthFrames(int camera, int max_frames,
                            const std::function<Status(const DepthImage&)>& visit) override;
   SourceIdentity identity() const override;
+  void Interrupt() override {
+    for (auto& source : sources_) source->Interrupt();
+  }
 
  private:
   // Fills pending_[s] with source s's next frame unless it holds one or the source ended.

@@ -2,6 +2,7 @@
 
 #include <OpenNI.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -62,6 +63,32 @@ bool OpenNiAvailable(std::string* error) {
   const Status status = InitialiseOpenNi();
   if (!status.ok() && error) *error = status.message();
   return status.ok();
+}
+
+Status ListOpenNiDevices(std::vector<std::string>* uris) {
+  MOCAP_RETURN_IF_ERROR(InitialiseOpenNi());
+  openni::Array<openni::DeviceInfo> devices;
+  openni::OpenNI::enumerateDevices(&devices);
+  uris->clear();
+  for (int i = 0; i < devices.getSize(); ++i) uris->push_back(devices[i].getUri());
+  if (uris->empty()) {
+    return Status::NotFound("no OpenNI2 depth camera is attached");
+  }
+  return Status::Ok();
+}
+
+Status ResolveDevices(const std::string& devices, std::vector<std::string>* uris) {
+  if (devices == "all") return ListOpenNiDevices(uris);
+  uris->clear();
+  size_t start = 0;
+  while (start <= devices.size()) {
+    const size_t comma = std::min(devices.find(',', start), devices.size());
+    const std::string uri = devices.substr(start, comma - start);
+    if (uri.empty()) return Status::Error("--devices " + devices + ": an empty device URI");
+    uris->push_back(uri);
+    start = comma + 1;
+  }
+  return Status::Ok();
 }
 
 struct OpenNiFrameSource::Impl {

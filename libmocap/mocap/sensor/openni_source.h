@@ -11,6 +11,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "mocap/core/status.h"
 #include "mocap/sensor/frame_source.h"
@@ -59,6 +60,12 @@ class OpenNiFrameSource : public FrameSource {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The URIs of every OpenNI2 device attached now (`mocap-track --live --devices all`), in
+// OpenNI2's order. Errors: OpenNI2 does not initialise; NotFound when no device is attached.
+Status ListOpenNiDevices(std::vector<std::string>* uris);
+// `--devices`: "all" (ListOpenNiDevices) or comma-separated device URIs.
+Status ResolveDevices(const std::string& devices, std::vector<std::string>* uris);
 
 // True when OpenNI2 initialises (its drivers are found); `error` says why not.
 bool OpenNiAvailable(std::string* error);

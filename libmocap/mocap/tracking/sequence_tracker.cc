@@ -12,6 +12,7 @@
 #include "mocap/detection/shipped_forest.h"
 #include "mocap/energy/tracking_state.h"
 #include "mocap/preprocess/background_model.h"
+#include "mocap/sensor/live_source.h"
 
 namespace mocap {
 namespace {
@@ -61,6 +62,7 @@ struct TruthPoses {
 struct RunStatistics {
   std::vector<std::vector<double>> ratios;  // per camera
   std::vector<double> total_ms, preprocess_ms, render_ms, terms_ms, solve_ms, iterations;
+  std::vector<double> latency_ms;  // live frames: capture to joints
   std::vector<std::pair<std::string, double>> term_ms_sum;
 
   void Add(const TrackerFrameResult& result) {
@@ -272,6 +274,7 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
   TrackerFrameResult frame_result;
   std::vector<const DepthImage*> depths(selected.size());
   std::vector<const ColorImage*> colors(read_color ? selected.size() : 0);
+  int live_frames = 0, dropped_frames = 0;
   SequenceFrameReport report;
   report.frame = &frame;
   report.tracker = tracker.get();
@@ -283,6 +286,13 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
     report.frames_done = done + 1;
     report.result = nullptr;
     report.skip_reason.clear();
+    report.latency_ms = -1.0;
+    // A live source's frames that arrived while the tracker was busy with an earlier one.
+    for (int index : frame.dropped_before) {
+      summary.skipped_frames.push_back({index, kDroppedFrameReason});
+    }
+    dropped_frames += static_cast<int>(frame.dropped_before.size());
+    if (frame.capture_time_us > 0) ++live_frames;
     for (size_t k = 0; k < selected.size() && report.skip_reason.empty(); ++k) {
       const CameraFrame& camera_frame = frame.cameras[selected[k]];
       if (!camera_frame.present) {
@@ -312,6 +322,11 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
         return tracked.WithContext("frame " + std::to_string(frame.index));
       } else {
         report.result = &frame_result;
+        if (frame.capture_time_us > 0) {
+          report.latency_ms =
+              1e-3 * static_cast<double>(SteadyMicroseconds() - frame.capture_time_us);
+          statistics.latency_ms.push_back(report.latency_ms);
+        }
         out.joints.AddFrame(frame.index, time, frame_result.joints);
         out.joints.confidence.push_back(frame_result.joint_confidence);
         out.poses.AddFrame(frame.index, time, frame_result.state);
@@ -340,6 +355,13 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
   }
   summary.frames = out.joints.num_frames();
   statistics.Fill(&summary);
+  if (live_frames > 0) {
+    const std::vector<double>& latency = statistics.latency_ms;
+    summary.live =
+        TrackingSummary::Live{live_frames + dropped_frames, dropped_frames,
+                              TrackingSummary::Timing{Mean(latency), Percentile(latency, 0.5),
+                                                      Percentile(latency, 0.95)}};
+  }
   // Peak resident memory of the whole process (Linux reports ru_maxrss in KiB).
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);

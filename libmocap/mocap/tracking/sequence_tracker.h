@@ -76,7 +76,13 @@ struct SequenceFrameReport {
   std::string skip_reason;                     // why the frame has no joints (result == nullptr)
   int frames_done = 0;                         // frames read so far, this one included
   int frames_total = -1;                       // the source's num_frames() (-1: unknown)
+  // Live sources: milliseconds from the frame's capture to its joints (-1: not live or skipped).
+  double latency_ms = -1.0;
 };
+
+// The skipped_frames reason of a frame a live source dropped (docs/live.md).
+inline constexpr const char* kDroppedFrameReason =
+    "dropped: captured while the tracker was busy with an earlier frame (live)";
 // Returning an error stops the run with that status (e.g. Status::Cancelled).
 using SequenceFrameCallback = std::function<Status(const SequenceFrameReport& report)>;
 

@@ -1,0 +1,152 @@
+#!/usr/bin/env bash
+# Timing bench for real time and live capture (issue 18, docs/live.md): over the development clips
+# of bench/tracking_results.sh (two-camera kinect-v1 sequences, each subject its own build), per
+# configuration and thread count
+#   - offline: median and p95 ms per frame of `mocap-track` (every frame tracked);
+#   - live: `mocap-track --replay-realtime` (the sequence played at 30 fps in wall-clock time,
+#     the tracker takes the newest frame when it is ready): the share of frames dropped and the
+#     capture-to-joints latency (median, p95);
+#   - the mean joint error of both (mocap-eval, no alignment).
+# Every run starts with the pose detector (--init auto), as a user's live run would.
+#
+#   bench/realtime.sh [WORK_DIR]        (default /tmp/mocap-realtime; sequences are reused)
+#
+# Environment: BIN (build/bin), DATA (../shared/data), FRAMES (150), CLIPS (space-separated subset
+# of the clip names below), THREADS ("1 2"), CONFIGS (subset of the configuration names below),
+# REALTIME_MD (docs/realtime_results.md; empty = print only), SEQ_DIR (a folder of sequences
+# named like the clips, e.g. /tmp/mocap-results/seq of tracking_results.sh, to reuse). Needs
+# python3. Quiet machines only: the figures are times.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+work=${1:-/tmp/mocap-realtime}
+frames=${FRAMES:-150}
+bin=${BIN:-$root/build/bin}
+data=${DATA:-$root/../shared/data}
+realtime_md=${REALTIME_MD-$root/docs/realtime_results.md}
+threads_list=${THREADS:-1 2}
+cmu=$data/motion/cmu
+
+# name | motion | shape | first motion frame: the clips of bench/tracking_results.sh.
+clips=(
+  "swing|builtin:swing|height=1.82,shoulder_width=1.08,torso_girth=1.05"
+  "turn-360|builtin:turn-360|height=1.62,hip_width=1.1,leg_length=0.95"
+  "squat-stand|builtin:squat-stand|height=1.70,belly=1.2,leg_girth=1.1"
+  "cmu-punch|$cmu/cc_002_05.bvh|height=1.78,arm_length=1.05,arm_girth=0.9"
+  "cmu-bend|$cmu/cc_002_06.bvh|height=1.90,shoulder_width=1.1,leg_length=1.05"
+  "cmu-hop|$cmu/max_131_03.bvh|height=1.66,torso_girth=0.92,head_size=1.05"
+  "cmu-playground|$cmu/mb_01_01.bvh|height=1.74,hip_width=0.92,arm_length=0.95,belly=0.9|1"
+)
+# name | mocap-track arguments (besides --threads)
+all_configs=(
+  "default|"
+)
+selected_clips=${CLIPS:-swing turn-360 squat-stand cmu-punch cmu-bend cmu-hop cmu-playground}
+selected_configs=${CONFIGS:-default}
+
+for tool in mocap-synth mocap-track mocap-eval; do
+  [ -x "$bin/$tool" ] || { echo "realtime: $bin/$tool missing (run scripts/setup)" >&2; exit 1; }
+done
+mkdir -p "$work/seq" "$work/runs"
+
+for clip in "${clips[@]}"; do
+  IFS='|' read -r name motion shape start <<<"$clip"
+  case " $selected_clips " in *" $name "*) ;; *) continue ;; esac
+  case $motion in builtin:*) ;; *) [ -f "$motion" ] || { echo "skip $name: $motion missing"; continue; } ;; esac
+  seq_dir=$work/seq/$name
+  if [ -n "${SEQ_DIR:-}" ] && [ -f "$SEQ_DIR/$name/truth/joints.csv" ]; then
+    seq_dir=$SEQ_DIR/$name
+  elif [ ! -f "$seq_dir/truth/joints.csv" ]; then
+    echo "== synth $name"
+    "$bin/mocap-synth" --motion "$motion" --shape "$shape" --noise kinect-v1 --frames "$frames" \
+      --seed 1 --center --start "${start:-0}" --out "$seq_dir" --quiet
+  fi
+  for config in "${all_configs[@]}"; do
+    IFS='|' read -r config_name args <<<"$config"
+    case " $selected_configs " in *" $config_name "*) ;; *) continue ;; esac
+    for threads in $threads_list; do
+      for mode in offline live; do
+        out=$work/runs/$name/$config_name-t$threads-$mode
+        live_args=""
+        [ "$mode" = live ] && live_args="--replay-realtime"
+        echo "== $name $config_name --threads $threads $mode"
+        rm -rf "$out"
+        # shellcheck disable=SC2086  # args are word lists on purpose
+        "$bin/mocap-track" "$seq_dir" --out "$out" --body "$seq_dir/truth/body" --init auto \
+          --threads "$threads" --quiet $live_args $args
+        "$bin/mocap-eval" --result "$out" --truth "$seq_dir" --json "$out/eval.json" >/dev/null
+      done
+    done
+  done
+done
+
+python3 - "$work" "$realtime_md" "$frames" <<'PY'
+import json, os, statistics, sys
+work, out_path, frames = sys.argv[1], sys.argv[2], sys.argv[3]
+runs = os.path.join(work, "runs")
+rows = {}  # (config, threads) -> clip -> {offline: (summary, eval), live: ...}
+for clip in sorted(os.listdir(runs)):
+    for run in sorted(os.listdir(os.path.join(runs, clip))):
+        d = os.path.join(runs, clip, run)
+        try:
+            su = json.load(open(os.path.join(d, "summary.json")))
+            ev = json.load(open(os.path.join(d, "eval.json")))
+        except (OSError, ValueError):
+            continue
+        config, threads, mode = run.rsplit("-", 2)
+        rows.setdefault((config, int(threads[1:])), {}).setdefault(clip, {})[mode] = (su, ev)
+
+def med(values):
+    return statistics.median(values) if values else float("nan")
+
+lines = ["# Real-time results", "",
+         "Generated by `bench/realtime.sh` (do not edit by hand; docs/live.md explains the figures).",
+         f"Two-camera kinect-v1 sequences of `bench/tracking_results.sh`'s clips, {frames} frames at 30 fps,",
+         "`--init auto`, the subject's true body. *Offline*: every frame tracked; ms per frame median and",
+         "p95 of each run (summary.json). *Live*: `--replay-realtime`, the sequence played at 30 fps in",
+         "wall-clock time with the tracker taking the newest frame when ready; dropped = share of the",
+         "captured frames the tracker never saw; latency = capture to joints. Machine: " +
+         os.uname().nodename + f" ({os.cpu_count()} cores).", "",
+         "## Per configuration (medians over the clips)", "",
+         "| configuration | threads | ms/frame median | p95 | mpjpe mm | live: dropped % | latency median | latency p95 | live mpjpe mm |",
+         "|---|---|---|---|---|---|---|---|---|"]
+per_clip = ["", "## Per clip", "",
+            "| configuration | threads | clip | ms/frame median | p95 | mpjpe mm | live: dropped % | latency median | latency p95 | live mpjpe mm |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
+for (config, threads) in sorted(rows):
+    clips = rows[(config, threads)]
+    cols = {k: [] for k in ("median", "p95", "mpjpe", "dropped", "lat50", "lat95", "live_mpjpe")}
+    for clip in sorted(clips):
+        runs_of = clips[clip]
+        cells = []
+        if "offline" in runs_of:
+            su, ev = runs_of["offline"]
+            cols["median"].append(su["ms_per_frame"]["median"])
+            cols["p95"].append(su["ms_per_frame"]["p95"])
+            cols["mpjpe"].append(ev["mpjpe_mm"])
+            cells += [f"{su['ms_per_frame']['median']:.1f}", f"{su['ms_per_frame']['p95']:.1f}",
+                      f"{ev['mpjpe_mm']:.1f}"]
+        else:
+            cells += ["—"] * 3
+        if "live" in runs_of and runs_of["live"][0].get("live"):
+            su, ev = runs_of["live"]
+            live = su["live"]
+            dropped = 100.0 * live["frames_dropped"] / max(1, live["frames_captured"])
+            cols["dropped"].append(dropped)
+            cols["lat50"].append(live["latency_ms"]["median"])
+            cols["lat95"].append(live["latency_ms"]["p95"])
+            cols["live_mpjpe"].append(ev["mpjpe_mm"])
+            cells += [f"{dropped:.1f}", f"{live['latency_ms']['median']:.1f}",
+                      f"{live['latency_ms']['p95']:.1f}", f"{ev['mpjpe_mm']:.1f}"]
+        else:
+            cells += ["—"] * 4
+        per_clip.append(f"| {config} | {threads} | {clip} | " + " | ".join(cells) + " |")
+    lines.append(f"| {config} | {threads} | " + " | ".join(
+        f"{med(cols[k]):.1f}" for k in ("median", "p95", "mpjpe", "dropped", "lat50", "lat95",
+                                        "live_mpjpe")) + " |")
+text = "\n".join(lines + per_clip) + "\n"
+print(text)
+if out_path:
+    with open(out_path, "w") as f:
+        f.write(text)
+PY
