@@ -5,7 +5,8 @@
 #    at frame 60 listed in summary.json; the frames of the empty room are skipped (with a
 #    reason), without joints;
 #  - in which camera cam1 goes dark for 20 frames (30-49) keeps being tracked by cam0 and is
-#    within the bound from frame 55 on.
+#    within the bound from frame 55 on;
+#  - in which the person walks out of view (below) is skipped from then on, cheaply.
 set(TRACK ${BINARY_DIR}/bin/mocap-track)
 set(SYNTH ${BINARY_DIR}/bin/mocap-synth)
 set(EVAL ${BINARY_DIR}/bin/mocap-eval)
@@ -88,3 +89,48 @@ run(${EVAL} --result ${TMP}/absent_result --truth ${TMP}/absent)
 run(${SYNTH} --motion builtin:wave --out ${TMP}/dark --frames 90 --noise kinect-v1 --seed 4
     --dark cam1=30:50)
 check_recovery(dark 55 20)
+
+# A person walking out of the rig's view (CMU cc_006_10, dribbling forward, uncentred: past the
+# cameras by frame ~36 and beside them from then on, seen at an image border by one camera only):
+# tracked while in view, then every frame skipped as "nobody in the capture volume" without
+# joints and without a detection (which would cost ~20 tracked frames each). Needs the shared data.
+set(walkout_clip ${SOURCE_DIR}/../shared/data/motion/cmu/cc_006_10.bvh)
+if(EXISTS ${walkout_clip})
+  run(${SYNTH} --motion ${walkout_clip} --out ${TMP}/walkout --frames 60 --noise kinect-v1
+      --seed 3)
+  run(${TRACK} ${TMP}/walkout --out ${TMP}/walkout_result --body ${TMP}/walkout/truth/body
+      --init auto --threads 1)
+  run(${EVAL} --result ${TMP}/walkout_result --truth ${TMP}/walkout --frames 0:30
+      --json ${TMP}/walkout_eval.json)
+  file(READ ${TMP}/walkout_eval.json metrics)
+  string(JSON mpjpe GET "${metrics}" mpjpe_mm)
+  if(NOT mpjpe LESS 20)
+    message(FATAL_ERROR "walkout: mean joint error ${mpjpe} mm over frames 0-29, expected < 20")
+  endif()
+  file(READ ${TMP}/walkout_result/summary.json summary)
+  string(JSON num_skipped LENGTH "${summary}" skipped_frames)
+  set(skipped "")
+  math(EXPR last "${num_skipped} - 1")
+  foreach(k RANGE ${last})
+    string(JSON frame GET "${summary}" skipped_frames ${k} frame)
+    string(JSON reason GET "${summary}" skipped_frames ${k} reason)
+    if(frame GREATER_EQUAL 45 AND NOT reason MATCHES "nobody in the capture volume")
+      message(FATAL_ERROR "walkout: frame ${frame} skipped for \"${reason}\"")
+    endif()
+    list(APPEND skipped ${frame})
+  endforeach()
+  file(STRINGS ${TMP}/walkout_result/joints.csv rows REGEX "^[0-9]+,")
+  foreach(frame RANGE 45 59)
+    list(FIND skipped ${frame} found)
+    if(found EQUAL -1)
+      message(FATAL_ERROR "walkout: frame ${frame} (out of view) is not skipped (${skipped})")
+    endif()
+    string(REGEX MATCH "(^|;)${frame}," has_joints "${rows}")
+    if(has_joints)
+      message(FATAL_ERROR "walkout: frame ${frame} (out of view) has joints")
+    endif()
+  endforeach()
+  message(STATUS "walkout: frames 0-29 mpjpe ${mpjpe} mm; ${num_skipped} frames skipped")
+else()
+  message(STATUS "walkout: ${walkout_clip} missing, skipped")
+endif()

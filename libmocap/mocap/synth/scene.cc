@@ -126,9 +126,31 @@ Status MakeStaticScene(const CameraRig& rig, const std::vector<Eigen::Vector3d>&
     for (const Eigen::Vector3d& n : normals) merged = merged || n.dot(normal) > merge_cos;
     if (!merged) normals.push_back(normal);
   }
+  // The point the cameras look at (nearest, in the floor plane, to every camera's horizontal
+  // axis): the walls stay wall_distance behind it too, so that a subject who walks away from the
+  // middle of the rig (a walk out of view) does not drag a wall into it.
+  Eigen::Matrix2d normal_matrix = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d normal_rhs = Eigen::Vector2d::Zero();
+  for (const RigCamera& camera : rig.cameras) {
+    const Eigen::Vector3d axis = camera.camera.world_from_camera.linear().col(2);
+    const Eigen::Vector2d direction(axis.x(), axis.z());
+    if (direction.norm() < 0.3) continue;
+    const Eigen::Vector3d c = camera.camera.world_from_camera.translation();
+    const Eigen::Matrix2d across =
+        Eigen::Matrix2d::Identity() - direction.normalized() * direction.normalized().transpose();
+    normal_matrix += across;
+    normal_rhs += across * Eigen::Vector2d(c.x(), c.z());
+  }
+  const bool has_rig_centre = std::abs(normal_matrix.determinant()) > 0.05;
+  const Eigen::Vector2d rig_centre_2d =
+      has_rig_centre ? Eigen::Vector2d(normal_matrix.ldlt().solve(normal_rhs))
+                     : Eigen::Vector2d::Zero();
+  const Eigen::Vector3d rig_centre(rig_centre_2d.x(), 0.0, rig_centre_2d.y());
+
   std::vector<double> offsets;
   for (const Eigen::Vector3d& n : normals) {
     double offset = n.dot(centre) - options.wall_distance;
+    if (has_rig_centre) offset = std::min(offset, n.dot(rig_centre) - options.wall_distance);
     for (const Eigen::Vector3d& p : subject_positions)
       offset = std::min(offset, n.dot(Eigen::Vector3d(p.x(), 0, p.z())) - options.wall_margin);
     for (const RigCamera& camera : rig.cameras) {

@@ -87,6 +87,20 @@ TEST(SceneTest, WallsMoveBackForAWanderingSubject) {
   EXPECT_FALSE(MakeStaticScene(rig, {Eigen::Vector3d::Zero()}, bad, &far_scene).ok());
 }
 
+// A subject who walks out of the rig past a camera (their mean position near that camera) must
+// not drag the walls into the middle of the rig: each stays wall_distance behind the point the
+// cameras look at (the origin for builtin:two-kinect).
+TEST(SceneTest, WallsStayBehindTheRigCentreWhenTheSubjectWalksOut) {
+  const CameraRig rig = TwoKinectRig();
+  std::vector<Eigen::Vector3d> walk;
+  for (int i = 0; i <= 20; ++i) walk.emplace_back(0.0, 0.9, 2.1 * std::min(1.0, i / 5.0));
+  StaticScene scene;
+  ASSERT_TRUE(MakeStaticScene(rig, walk, SceneOptions(), &scene).ok());
+  for (size_t w = 0; w < scene.wall_normals.size(); ++w) {
+    EXPECT_LE(scene.wall_offsets[w], -SceneOptions().wall_distance + 1e-9) << "wall " << w;
+  }
+}
+
 TEST(SceneTest, ShadingIsTexturedAndLit) {
   const CameraRig rig = TwoKinectRig();
   StaticScene scene;

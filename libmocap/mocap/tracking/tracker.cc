@@ -34,6 +34,41 @@ double MillisecondsSince(std::chrono::steady_clock::time_point start) {
       .count();
 }
 
+// The rig's capture volume is where at least two cameras see (one, with one camera): a person
+// wholly outside it (beside or behind a camera, seen at an image border by one camera only) can
+// be neither detected nor tracked well. The foreground pixels of a camera whose points lie inside
+// the view (image and 0.3 m or more in front) of that many cameras, estimated from the point
+// sample; the most over the cameras.
+int ForegroundInCaptureVolume(const std::vector<Camera>& cameras,
+                              const std::vector<PreprocessedFrame>& observed) {
+  const int num_cameras = static_cast<int>(cameras.size());
+  const int needed = std::min(2, num_cameras);
+  int most = 0;
+  for (int c = 0; c < num_cameras; ++c) {
+    const PreprocessedFrame& frame = observed[c];
+    if (frame.points.empty()) continue;
+    int inside = 0;
+    for (const Eigen::Vector3f& point : frame.points) {
+      const Eigen::Vector3d world = cameras[c].world_from_camera * point.cast<double>();
+      int seen = 1;  // by camera c
+      for (int d = 0; d < num_cameras && seen < needed; ++d) {
+        if (d == c) continue;
+        const Eigen::Vector3d in_d = cameras[d].camera_from_world() * world;
+        Eigen::Vector2d pixel;
+        const CameraIntrinsics& k = cameras[d].intrinsics;
+        if (in_d.z() > 0.3 && k.Project(in_d, &pixel) && pixel.x() >= 0 && pixel.y() >= 0 &&
+            pixel.x() < k.width && pixel.y() < k.height) {
+          ++seen;
+        }
+      }
+      if (seen >= needed) ++inside;
+    }
+    const double fraction = static_cast<double>(inside) / frame.points.size();
+    most = std::max(most, static_cast<int>(std::lround(fraction * frame.num_foreground)));
+  }
+  return most;
+}
+
 }  // namespace
 
 TrackerOptions::TrackerOptions() : terms(DefaultTermConfigs()) {
@@ -396,9 +431,7 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   {
     // Nobody in view near the prediction: no joints are invented. The history restarts (a
     // prediction over the gap would run away); with a detector the next frame detects.
-    const CameraIntrinsics& k = cameras_[0].intrinsics;
-    const double area_scale = static_cast<double>(k.width) * k.height / (640.0 * 480.0);
-    const int min_pixels = static_cast<int>(std::ceil(options_.min_person_pixels * area_scale));
+    const int min_pixels = MinPersonPixels();
     int most = 0;
     for (const PreprocessedFrame& observed : observations_) {
       most = std::max(most, observed.num_foreground);
@@ -759,6 +792,12 @@ Status Tracker::CheckHeadingRival(double time, int stride, TrackerFrameResult* r
   return Status::Ok();
 }
 
+int Tracker::MinPersonPixels() const {
+  const CameraIntrinsics& k = cameras_[0].intrinsics;
+  const double area_scale = static_cast<double>(k.width) * k.height / (640.0 * 480.0);
+  return static_cast<int>(std::ceil(options_.min_person_pixels * area_scale));
+}
+
 Status Tracker::PreprocessForDetection(const std::vector<const DepthImage*>& depths,
                                        bool learned_background) {
   for (int c = 0; c < num_cameras(); ++c) {
@@ -805,6 +844,16 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
     if (attempt == 1) {
       if (backgrounds_.empty()) break;
       MOCAP_RETURN_IF_ERROR(PreprocessForDetection(depths, true));
+    }
+    // Nobody in the capture volume: not worth the forest and the candidates' solves (a rejected
+    // detection costs ~20 tracked frames; a person walking out of view would pay it every frame).
+    const int in_volume = ForegroundInCaptureVolume(cameras_, observations_);
+    if (in_volume < MinPersonPixels()) {
+      last_error = Status::NotFound(
+          "nobody in the capture volume (at most " + std::to_string(in_volume) +
+          " foreground pixels seen by " + std::to_string(std::min(2, num_cameras())) +
+          " cameras, " + std::to_string(MinPersonPixels()) + " needed)");
+      continue;
     }
     std::vector<const FloatImage*> observed_depths;
     std::vector<const LabelImage*> foregrounds;

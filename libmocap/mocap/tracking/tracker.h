@@ -90,7 +90,9 @@ struct TrackerOptions {
   double detection_region_radius_m = 1.2;
   // Nobody in view is an answer (docs/tracking.md, "Nobody in view"): a frame in which no camera
   // has min_person_pixels foreground pixels near the prediction (at 640 x 480; scaled with the
-  // image area) is not solved, and a detection whose best candidate explains less than
+  // image area) is not solved, no detection is tried while fewer than min_person_pixels
+  // foreground pixels of any camera lie in the capture volume (seen by two cameras, or the one),
+  // and a detection whose best candidate explains less than
   // min_detection_ratio of the views (mean effective ratio; the failure detector's 0.15: a fit
   // it would flag at once) is rejected. Track() then returns NotFound and invents no joints;
   // the next frame starts from the detector again. (0.3 rejected 21 frames of a large subject
@@ -266,6 +268,8 @@ class Tracker {
                              TrackerFrameResult* result);
   // Preprocesses every camera for detection: with the learned backgrounds (no search region),
   // or with none and the search region around capture_centre_.
+  // min_person_pixels for this resolution (it is given at 640 x 480).
+  int MinPersonPixels() const;
   Status PreprocessForDetection(const std::vector<const DepthImage*>& depths,
                                 bool learned_background);
   std::vector<PreprocessedFrame> reference_observations_;
