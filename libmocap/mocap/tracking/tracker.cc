@@ -846,7 +846,7 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
       MOCAP_RETURN_IF_ERROR(PreprocessForDetection(depths, true));
     }
     // Nobody in the capture volume: not worth the forest and the candidates' solves (a rejected
-    // detection costs ~20 tracked frames; a person walking out of view would pay it every frame).
+    // detection costs ~15 tracked frames; a person walking out of view would pay it every frame).
     const int in_volume = ForegroundInCaptureVolume(cameras_, observations_);
     if (in_volume < MinPersonPixels()) {
       last_error = Status::NotFound(
