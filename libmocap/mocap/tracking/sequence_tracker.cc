@@ -279,11 +279,10 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
   report.frame = &frame;
   report.tracker = tracker.get();
   report.frames_total = source->num_frames();
-  for (int done = 0;; ++done) {
+  for (int done = 0;;) {
     bool finished = false;
     MOCAP_RETURN_IF_ERROR(source->Next(&frame, &finished));
     if (finished) break;
-    report.frames_done = done + 1;
     report.result = nullptr;
     report.skip_reason.clear();
     report.latency_ms = -1.0;
@@ -292,6 +291,8 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
       summary.skipped_frames.push_back({index, kDroppedFrameReason});
     }
     dropped_frames += static_cast<int>(frame.dropped_before.size());
+    done += 1 + static_cast<int>(frame.dropped_before.size());
+    report.frames_done = done;
     if (frame.capture_time_us > 0) ++live_frames;
     for (size_t k = 0; k < selected.size() && report.skip_reason.empty(); ++k) {
       const CameraFrame& camera_frame = frame.cameras[selected[k]];
