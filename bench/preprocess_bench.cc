@@ -1,7 +1,9 @@
 // Cost of preprocessing one camera frame as the tracker does it (docs/preprocessing.md): a
 // simulated Kinect v1 frame (640x480, builtin:two-kinect rig, the template body in the room,
 // kinect-v1 noise), learned background, floor from the extrinsics, temporal denoising, points
-// and normals at the tracker's stride 2 (the argument; 1 = every pixel):
+// and normals at point stride 1, 2 or 4 (the argument; the tracker uses 4); the Region variants
+// restrict the passes to the pixels of the body's bounding box grown by 0.3 m (as the tracker
+// does while tracking, TrackerOptions::preprocess_region_margin_m):
 //   build/bin/preprocess_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <memory>
 #include <vector>
@@ -24,14 +26,14 @@ struct Frames {
   CameraRig rig = TwoKinectRig();
   std::vector<DepthImage> person;  // camera 0, the person in view, noise differing per frame
   FloatImage background;
+  Eigen::AlignedBox3d body_in_camera;  // camera 0's frame, the rest pose
 
   Frames() {
     BodyModel body;
     CHECK(MakeTemplateBody(BodyShape(), &body).ok());
     SimulatorOptions options;
     std::shared_ptr<const FrameSimulator::Shared> shared;
-    CHECK(FrameSimulator::MakeShared(body, rig, {Eigen::Vector3d::Zero()}, options, &shared)
-              .ok());
+    CHECK(FrameSimulator::MakeShared(body, rig, {Eigen::Vector3d::Zero()}, options, &shared).ok());
     FrameSimulator simulator(shared);
     std::vector<SimulatedView> views;
     BodyPose pose = body.skeleton.RestPose();
@@ -43,6 +45,10 @@ struct Frames {
       CHECK(model.AddFrame(views[0].depth).ok());
     }
     model.Build(&background);
+    const Eigen::Isometry3d camera_from_world = rig.cameras[0].camera.camera_from_world();
+    for (int v = 0; v < body.num_vertices(); ++v) {
+      body_in_camera.extend(camera_from_world * body.rest_vertices.col(v));
+    }
     for (int k = 0; k < 8; ++k) {
       pose[0] = 0.01 * k;  // a slow step sideways
       simulator.Simulate(pose, 100 + k, &views);
@@ -56,13 +62,22 @@ const Frames& GetFrames() {
   return *frames;
 }
 
-void BM_Preprocess(benchmark::State& state) {
+void Run(benchmark::State& state, double region_margin_m) {
   const Frames& frames = GetFrames();
   PreprocessOptions options;
   options.floor = FloorSource::kExtrinsics;
   options.point_stride = static_cast<int>(state.range(0));
   Preprocessor preprocessor(frames.rig.cameras[0].camera, options);
   CHECK(preprocessor.SetBackground(frames.background).ok());
+  if (region_margin_m >= 0.0) {
+    Eigen::AlignedBox3d box = frames.body_in_camera;
+    box.min().array() -= region_margin_m;
+    box.max().array() += region_margin_m;
+    const Eigen::AlignedBox2i pixels =
+        PixelBoundsOfBox(frames.rig.cameras[0].camera.intrinsics, box);
+    preprocessor.SetRegionOfInterest(pixels);
+    state.counters["region_px"] = static_cast<double>(pixels.sizes().prod());
+  }
   PreprocessedFrame frame;
   size_t k = 0;
   for (auto _ : state) {
@@ -72,8 +87,12 @@ void BM_Preprocess(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(frame.points.size());
 }
 
+void BM_Preprocess(benchmark::State& state) { Run(state, -1.0); }
+void BM_PreprocessRegion(benchmark::State& state) { Run(state, 0.3); }
+
 }  // namespace
 
-BENCHMARK(BM_Preprocess)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Preprocess)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PreprocessRegion)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -41,6 +41,34 @@ Status PreprocessOptions::Validate() const {
   return Status::Ok();
 }
 
+namespace {
+
+// The first multiple of step at or after value (value >= 0).
+int AlignUp(int value, int step) { return (value + step - 1) / step * step; }
+
+}  // namespace
+
+Eigen::AlignedBox2i PixelBoundsOfBox(const CameraIntrinsics& intrinsics,
+                                     const Eigen::AlignedBox3d& box_in_camera) {
+  const Eigen::AlignedBox2i image(Eigen::Vector2i(0, 0),
+                                  Eigen::Vector2i(intrinsics.width - 1, intrinsics.height - 1));
+  if (box_in_camera.isEmpty()) return Eigen::AlignedBox2i();
+  if (!(box_in_camera.min().z() > 0.1)) return image;
+  Eigen::AlignedBox2d pixels;
+  for (int corner = 0; corner < 8; ++corner) {
+    Eigen::Vector2d pixel;
+    const bool in_front = intrinsics.Project(
+        box_in_camera.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)), &pixel);
+    CHECK(in_front);
+    pixels.extend(pixel);
+  }
+  // Pixel centres are at integers: a pixel is covered when its centre is inside the bounds.
+  const double limit = 1e6;  // far outside any image, inside int
+  const Eigen::Vector2d low = pixels.min().array().ceil().max(-limit).min(limit);
+  const Eigen::Vector2d high = pixels.max().array().floor().max(-limit).min(limit);
+  return Eigen::AlignedBox2i(low.cast<int>(), high.cast<int>()).intersection(image);
+}
+
 int DropFacingAway(double max_angle_deg, std::vector<Eigen::Vector3f>* points,
                    std::vector<Eigen::Vector3f>* normals, std::vector<int32_t>* pixels) {
   CHECK_EQ(points->size(), normals->size());
@@ -151,15 +179,27 @@ Status Preprocessor::Process(const DepthImage& depth_mm, PreprocessedFrame* fram
                          std::to_string(depth_mm.height()) + ", camera " + camera_.name + " is " +
                          std::to_string(width) + "x" + std::to_string(height));
   }
+  span_ = Span{0, 0, width, height};
+  if (!region_.isEmpty()) {
+    span_.x0 = std::clamp(region_.min().x(), 0, width);
+    span_.y0 = std::clamp(region_.min().y(), 0, height);
+    span_.x1 = std::clamp(region_.max().x() + 1, span_.x0, width);
+    span_.y1 = std::clamp(region_.max().y() + 1, span_.y0, height);
+  }
+  // The range check stays a full pass: the terms and checks read the observed depth outside the
+  // person too (free space), and a camera without any depth is told from one without a person.
   metres_.ResizeKeep(width, height);
   const float min_z = static_cast<float>(options_.min_depth_m);
   const float max_z = static_cast<float>(options_.max_depth_m);
+  int valid = 0;
   for (size_t i = 0; i < depth_mm.size(); ++i) {
     const float z = 0.001f * depth_mm.data()[i];
-    metres_.data()[i] = (z >= min_z && z <= max_z) ? z : 0.0f;
+    const bool in_range = z >= min_z && z <= max_z;
+    metres_.data()[i] = in_range ? z : 0.0f;
+    valid += in_range;
   }
   if (options_.temporal_denoise) {
-    temporal_filter_.Apply(metres_, &frame->depth);
+    temporal_filter_.Apply(metres_, region_, &frame->depth);
   } else {
     frame->depth = metres_;
   }
@@ -170,7 +210,8 @@ Status Preprocessor::Process(const DepthImage& depth_mm, PreprocessedFrame* fram
   frame->points.clear();
   frame->point_normals.clear();
   frame->point_pixels.clear();
-  frame->num_valid = frame->num_candidates = frame->num_foreground = 0;
+  frame->num_valid = valid;
+  frame->num_candidates = frame->num_foreground = 0;
   frame->num_components = frame->num_kept_components = 0;
   frame->num_without_normal = frame->num_facing_away = 0;
 
@@ -183,26 +224,26 @@ Status Preprocessor::Process(const DepthImage& depth_mm, PreprocessedFrame* fram
 void Preprocessor::FindCandidates(const FloatImage& depth, PreprocessedFrame* frame) {
   const int width = depth.width();
   const int height = depth.height();
-  labels_.Resize(width, height, -1);
+  labels_.ResizeKeep(width, height);  // only the span is read: reset there
+  for (int y = span_.y0; y < span_.y1; ++y) {
+    std::fill(labels_.row(y) + span_.x0, labels_.row(y) + span_.x1, -1);
+  }
   const bool use_background = !background_.empty();
   const bool use_floor = options_.floor != FloorSource::kNone && floor_state_ == FloorState::kKnown;
   const Eigen::Vector3f floor_normal = floor_plane_.head<3>().cast<float>();
   const float floor_offset = static_cast<float>(floor_plane_(3));
   const float floor_margin = static_cast<float>(options_.floor_margin_m);
-  int valid = 0;
   int candidates = 0;
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
+  for (int y = span_.y0; y < span_.y1; ++y) {
+    for (int x = span_.x0; x < span_.x1; ++x) {
       const float z = depth(x, y);
       if (!(z > 0.0f)) continue;
-      ++valid;
       if (use_background && z >= background_limit_(x, y)) continue;
       if (use_floor && floor_normal.dot(PointAt(x, y, z)) + floor_offset < floor_margin) continue;
       labels_(x, y) = -2;  // a candidate not yet in a component
       ++candidates;
     }
   }
-  frame->num_valid = valid;
   frame->num_candidates = candidates;
 }
 
@@ -212,30 +253,34 @@ void Preprocessor::SelectComponents(const FloatImage& depth, PreprocessedFrame* 
   components_.clear();
   const float jump = static_cast<float>(options_.max_depth_jump_m);
   const float jump_relative = static_cast<float>(options_.max_depth_jump_relative);
-  for (int start = 0; start < width * height; ++start) {
-    if (labels_.data()[start] != -2) continue;
-    const int id = static_cast<int>(components_.size());
-    components_.emplace_back();
-    Component& component = components_.back();
-    stack_.clear();
-    stack_.push_back(start);
-    labels_.data()[start] = id;
-    while (!stack_.empty()) {
-      const int index = stack_.back();
-      stack_.pop_back();
-      const int x = index % width;
-      const int y = index / width;
-      const float z = depth.data()[index];
-      ++component.pixels;
-      component.sum += PointAt(x, y, z).cast<double>();
-      const float max_step = jump + jump_relative * z;
-      const int neighbours[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
-      for (const auto& n : neighbours) {
-        if (n[0] < 0 || n[1] < 0 || n[0] >= width || n[1] >= height) continue;
-        const int j = n[1] * width + n[0];
-        if (labels_.data()[j] != -2 || std::abs(depth.data()[j] - z) >= max_step) continue;
-        labels_.data()[j] = id;
-        stack_.push_back(j);
+  const Span span = span_;
+  for (int start_y = span.y0; start_y < span.y1; ++start_y) {
+    for (int start_x = span.x0; start_x < span.x1; ++start_x) {
+      const int start = start_y * width + start_x;
+      if (labels_.data()[start] != -2) continue;
+      const int id = static_cast<int>(components_.size());
+      components_.emplace_back();
+      Component& component = components_.back();
+      stack_.clear();
+      stack_.push_back(start);
+      labels_.data()[start] = id;
+      while (!stack_.empty()) {
+        const int index = stack_.back();
+        stack_.pop_back();
+        const int x = index % width;
+        const int y = index / width;
+        const float z = depth.data()[index];
+        ++component.pixels;
+        component.sum += PointAt(x, y, z).cast<double>();
+        const float max_step = jump + jump_relative * z;
+        const int neighbours[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
+        for (const auto& n : neighbours) {
+          if (n[0] < span.x0 || n[1] < span.y0 || n[0] >= span.x1 || n[1] >= span.y1) continue;
+          const int j = n[1] * width + n[0];
+          if (labels_.data()[j] != -2 || std::abs(depth.data()[j] - z) >= max_step) continue;
+          labels_.data()[j] = id;
+          stack_.push_back(j);
+        }
       }
     }
   }
@@ -267,11 +312,15 @@ void Preprocessor::SelectComponents(const FloatImage& depth, PreprocessedFrame* 
   }
   frame->num_kept_components = kept;
   int foreground = 0;
-  for (size_t i = 0; i < labels_.size(); ++i) {
-    const int label = labels_.data()[i];
-    if (label >= 0 && components_[label].keep) {
-      frame->foreground.data()[i] = 1;
-      ++foreground;
+  for (int y = span.y0; y < span.y1; ++y) {
+    const int32_t* labels = labels_.row(y);
+    uint8_t* out = frame->foreground.row(y);
+    for (int x = span.x0; x < span.x1; ++x) {
+      const int label = labels[x];
+      if (label >= 0 && components_[label].keep) {
+        out[x] = 1;
+        ++foreground;
+      }
     }
   }
   frame->num_foreground = foreground;
@@ -288,11 +337,13 @@ void Preprocessor::ComputeNormals(const FloatImage& depth, PreprocessedFrame* fr
   // foreground pixels of pixel_points_ and smoothed_ are written, and only those are read.
   smoothed_.ResizeKeep(width, height);
   pixel_points_.ResizeKeep(width, height);
-  for (int y = 0; y < height; ++y) {
+  // Only the span holds foreground.
+  const Span span = span_;
+  for (int y = span.y0; y < span.y1; ++y) {
     const uint8_t* mask_row = mask.row(y);
     const float* depth_row = depth.row(y);
     Eigen::Vector3f* points_row = pixel_points_.row(y);
-    for (int x = 0; x < width; ++x) {
+    for (int x = span.x0; x < span.x1; ++x) {
       if (mask_row[x]) points_row[x] = PointAt(x, y, depth_row[x]);
     }
   }
@@ -303,9 +354,9 @@ void Preprocessor::ComputeNormals(const FloatImage& depth, PreprocessedFrame* fr
   // multiple of the stride.
   const int smooth_stride = r % point_stride == 0 ? point_stride : 1;
   const float jump = static_cast<float>(options_.normal_max_depth_jump_m);
-  for (int y = 0; y < height; y += smooth_stride) {
+  for (int y = AlignUp(span.y0, smooth_stride); y < span.y1; y += smooth_stride) {
     const uint8_t* mask_row = mask.row(y);
-    for (int x = 0; x < width; x += smooth_stride) {
+    for (int x = AlignUp(span.x0, smooth_stride); x < span.x1; x += smooth_stride) {
       if (!mask_row[x]) continue;
       const float z = depth(x, y);
       Eigen::Vector3f sum = Eigen::Vector3f::Zero();
@@ -328,8 +379,8 @@ void Preprocessor::ComputeNormals(const FloatImage& depth, PreprocessedFrame* fr
     }
   }
 
-  for (int y = 0; y < height; y += point_stride) {
-    for (int x = 0; x < width; x += point_stride) {
+  for (int y = AlignUp(span.y0, point_stride); y < span.y1; y += point_stride) {
+    for (int x = AlignUp(span.x0, point_stride); x < span.x1; x += point_stride) {
       if (!mask(x, y)) continue;
       // A neighbour is usable when it is foreground at a similar depth.
       auto usable = [&](int u, int v) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "mocap/core/camera.h"
 #include "mocap/core/image.h"
@@ -80,8 +81,8 @@ struct PreprocessOptions {
 // The output of one frame. Reuse one object across frames: Process() only clears its vectors,
 // so their capacity is kept.
 struct PreprocessedFrame {
-  FloatImage depth;                // metres after range check and denoising, 0 = none
-  LabelImage foreground;           // 1 = the person, 0 = not
+  FloatImage depth;       // metres after range check and denoising, 0 = none
+  LabelImage foreground;  // 1 = the person, 0 = not
   // Foreground pixels (of the point stride) with a normal that passed the normal filter, in the
   // camera frame, with their unit normals. (No per-pixel normal image: nothing needed one, and
   // writing it cost more than computing the normals.)
@@ -125,6 +126,16 @@ class Preprocessor {
   void SetExpectedRegion(const Eigen::Vector3d& centre_in_camera, double radius_m);
   void ClearExpectedRegion() { has_expected_region_ = false; }
 
+  // Restricts the per-pixel passes (temporal filter, candidates, components, normals) to a
+  // rectangle of pixels (both corners inclusive, clipped to the image; e.g. PixelBoundsOfBox of
+  // the predicted body grown by a margin): outside it nothing is the person, the depth is the
+  // range-checked measurement without denoising, and the temporal filter forgets its history
+  // there. For a person whose components lie inside, the result is that of the full pass. An
+  // empty rectangle is the whole image.
+  void SetRegionOfInterest(const Eigen::AlignedBox2i& pixels) { region_ = pixels; }
+  void ClearRegionOfInterest() { region_.setEmpty(); }
+  const Eigen::AlignedBox2i& region_of_interest() const { return region_; }
+
   // Forgets the temporal filter's history (after a jump in the sequence).
   void ResetTemporalFilter() { temporal_filter_.Reset(); }
 
@@ -143,8 +154,15 @@ class Preprocessor {
     return Eigen::Vector3f(r.x() * z, r.y() * z, z);
   }
 
+  // The pixel rectangle of this frame's passes: [x0_, x1_) x [y0_, y1_).
+  struct Span {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  };
+
   Camera camera_;
   PreprocessOptions options_;
+  Eigen::AlignedBox2i region_;  // empty = the whole image
+  Span span_;
   TemporalFilter temporal_filter_;
   Image<Eigen::Vector2f> rays_;  // undistorted (x/z, y/z) of every pixel
   FloatImage background_;
@@ -170,6 +188,14 @@ class Preprocessor {
   std::vector<Component> components_;
   Image<Eigen::Vector3f> smoothed_;  // window means of the foreground points
 };
+
+// The pixels (both corners inclusive, clipped to the image) that cover the projection of a box in
+// the camera frame: the bounds of its eight corners' projections (exact for a pinhole; with the
+// small distortion of depth cameras a pixel or two off, less than any margin the box has). The
+// whole image when the box reaches closer than 0.1 m in front of the camera (or behind it); empty
+// when the projection misses the image.
+Eigen::AlignedBox2i PixelBoundsOfBox(const CameraIntrinsics& intrinsics,
+                                     const Eigen::AlignedBox3d& box_in_camera);
 
 // Keeps the points whose normal makes at most max_angle_deg with the direction from the point
 // to the camera centre (the origin of their frame), compacting the three arrays in place

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -196,28 +197,154 @@ TEST(PreprocessorTest, PointStrideKeepsTheFullNormalsOnItsGrid) {
   PreprocessOptions options;
   options.temporal_denoise = false;
   Preprocessor full(camera, options);
-  options.point_stride = 2;
-  Preprocessor strided(camera, options);
   PreprocessedFrame all, grid;
   ASSERT_TRUE(full.Process(depth, &all).ok());
-  ASSERT_TRUE(strided.Process(depth, &grid).ok());
   const int width = camera.intrinsics.width;
-  std::vector<int> expected;
-  for (size_t i = 0; i < all.point_pixels.size(); ++i) {
-    const int pixel = all.point_pixels[i];
-    if ((pixel % width) % 2 == 0 && (pixel / width) % 2 == 0)
-      expected.push_back(static_cast<int>(i));
+  // Stride 2 smooths on its own grid; stride 4 (the tracker's) with normal_radius 2 on the grid
+  // of 2, where the normals read.
+  for (int stride : {2, 4}) {
+    SCOPED_TRACE("stride " + std::to_string(stride));
+    options.point_stride = stride;
+    Preprocessor strided(camera, options);
+    ASSERT_TRUE(strided.Process(depth, &grid).ok());
+    std::vector<int> expected;
+    for (size_t i = 0; i < all.point_pixels.size(); ++i) {
+      const int pixel = all.point_pixels[i];
+      if ((pixel % width) % stride == 0 && (pixel / width) % stride == 0)
+        expected.push_back(static_cast<int>(i));
+    }
+    ASSERT_GT(expected.size(), 2000u / (stride * stride));
+    ASSERT_EQ(grid.point_pixels.size(), expected.size());
+    for (size_t k = 0; k < expected.size(); ++k) {
+      const int i = expected[k];
+      ASSERT_EQ(grid.point_pixels[k], all.point_pixels[i]);
+      EXPECT_EQ(grid.points[k], all.points[i]);
+      EXPECT_EQ(grid.point_normals[k], all.point_normals[i]);
+    }
+    EXPECT_TRUE(std::equal(grid.foreground.data(), grid.foreground.data() + grid.foreground.size(),
+                           all.foreground.data()));
   }
-  ASSERT_GT(expected.size(), 500u);
-  ASSERT_EQ(grid.point_pixels.size(), expected.size());
-  for (size_t k = 0; k < expected.size(); ++k) {
-    const int i = expected[k];
-    ASSERT_EQ(grid.point_pixels[k], all.point_pixels[i]);
-    EXPECT_EQ(grid.points[k], all.points[i]);
-    EXPECT_EQ(grid.point_normals[k], all.point_normals[i]);
+}
+
+// The camera-frame bounds of a world box.
+Eigen::AlignedBox3d BoxInCamera(const Camera& camera, const Eigen::AlignedBox3d& world) {
+  Eigen::AlignedBox3d box;
+  for (int corner = 0; corner < 8; ++corner) {
+    box.extend(camera.camera_from_world() *
+               world.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)));
   }
-  EXPECT_TRUE(std::equal(grid.foreground.data(), grid.foreground.data() + grid.foreground.size(),
-                         all.foreground.data()));
+  return box;
+}
+
+TEST(PreprocessorTest, PixelBoundsOfBoxCoverItsProjection) {
+  const Camera camera = TestCamera();
+  const CameraIntrinsics& k = camera.intrinsics;
+  const Eigen::AlignedBox3d box(Eigen::Vector3d(-0.3, -0.2, 2.0), Eigen::Vector3d(0.2, 0.4, 2.6));
+  const Eigen::AlignedBox2i pixels = PixelBoundsOfBox(k, box);
+  ASSERT_FALSE(pixels.isEmpty());
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Eigen::AlignedBox2d seen;
+  for (int i = 0; i < 2000; ++i) {
+    const Eigen::Vector3d p =
+        box.min() + box.sizes().cwiseProduct(Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
+    Eigen::Vector2d pixel;
+    ASSERT_TRUE(k.Project(p, &pixel));
+    seen.extend(pixel);
+    EXPECT_TRUE(pixels.contains(pixel.array().round().cast<int>().matrix())) << pixel.transpose();
+  }
+  // Tight: the projection spans the rectangle up to a pixel.
+  EXPECT_LE(pixels.min().x(), seen.min().x() + 1.0);
+  EXPECT_GE(pixels.max().y(), seen.max().y() - 1.0);
+  const Eigen::AlignedBox2i image(Eigen::Vector2i(0, 0),
+                                  Eigen::Vector2i(k.width - 1, k.height - 1));
+  // Reaching behind the camera: the whole image; beside the view: nothing.
+  const Eigen::AlignedBox3d near(Eigen::Vector3d(-0.1, -0.1, -0.5), Eigen::Vector3d(0.1, 0.1, 1));
+  EXPECT_TRUE(PixelBoundsOfBox(k, near).isApprox(image));
+  const Eigen::AlignedBox3d beside(Eigen::Vector3d(5, 0, 2), Eigen::Vector3d(6, 1, 3));
+  EXPECT_TRUE(PixelBoundsOfBox(k, beside).isEmpty());
+}
+
+// Restricted to the pixels of the person's bounds grown by a margin, the passes give what the
+// full pass gives (mask, points, normals; the depth where the region has been all along), over
+// frames of temporal filtering; the depth outside is the range-checked measurement, and a later
+// larger region restarts the filter there instead of averaging with a stale history.
+TEST(PreprocessorTest, RegionOfInterestGivesTheFullPassForAPersonInside) {
+  std::mt19937 rng(23);
+  const Camera camera = TestCamera();
+  Scene scene;
+  scene.has_other = true;  // a second figure outside the region
+  scene.other = {1.25, -0.5, 0.15, 1.2};
+  const FloatImage background = LearnBackground(scene, camera, &rng);
+  PreprocessOptions options;
+  options.point_stride = 4;
+  Preprocessor full(camera, options);
+  Preprocessor restricted(camera, options);
+  ASSERT_TRUE(full.SetBackground(background).ok());
+  ASSERT_TRUE(restricted.SetBackground(background).ok());
+  const int width = camera.intrinsics.width, height = camera.intrinsics.height;
+  PreprocessedFrame expected, frame;
+  DepthImage depth;
+  LabelImage hits;
+  Eigen::AlignedBox2i region, always;
+  for (int k = 0; k < 8; ++k) {
+    SCOPED_TRACE("frame " + std::to_string(k));
+    scene.person.x = -0.3 + 0.04 * k;
+    const Cylinder& p = scene.person;
+    const double margin = 0.2;
+    const Eigen::AlignedBox3d person(Eigen::Vector3d(p.x - p.radius, 0.0, p.z - p.radius),
+                                     Eigen::Vector3d(p.x + p.radius, p.height, p.z + p.radius));
+    Eigen::AlignedBox3d grown = BoxInCamera(camera, person);
+    grown.min().array() -= margin;
+    grown.max().array() += margin;
+    region = PixelBoundsOfBox(camera.intrinsics, grown);
+    ASSERT_LT(region.sizes().prod(), width * height / 2);
+    restricted.SetRegionOfInterest(region);
+    // Where the region has been every frame, the filter's history is the full pass's.
+    always = k == 0 ? region : always.intersection(region);
+    Render(scene, camera, 1.0, &rng, &depth, &hits);
+    ASSERT_TRUE(full.Process(depth, &expected).ok());
+    ASSERT_TRUE(restricted.Process(depth, &frame).ok());
+    ASSERT_GT(IoU(frame.foreground, hits, kPerson), 0.9);
+    EXPECT_TRUE(std::equal(frame.foreground.data(),
+                           frame.foreground.data() + frame.foreground.size(),
+                           expected.foreground.data()));
+    EXPECT_EQ(frame.num_valid, expected.num_valid);
+    EXPECT_EQ(frame.num_foreground, expected.num_foreground);
+    EXPECT_EQ(frame.point_pixels, expected.point_pixels);
+    EXPECT_EQ(frame.points, expected.points);
+    EXPECT_EQ(frame.point_normals, expected.point_normals);
+    int outside_checked = 0;
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; ++x) {
+        if (always.contains(Eigen::Vector2i(x, y))) {
+          ASSERT_EQ(frame.depth(x, y), expected.depth(x, y)) << x << " " << y;
+        } else if (!region.contains(Eigen::Vector2i(x, y))) {
+          const float z = 0.001f * depth(x, y);
+          ASSERT_EQ(frame.depth(x, y), z >= 0.4f && z <= 4.5f ? z : 0.0f) << x << " " << y;
+          outside_checked += z > 0.0f;
+        }
+      }
+    }
+    EXPECT_GT(outside_checked, width * height / 2);
+  }
+  // The whole image again: outside the former region the filter starts from this frame's
+  // measurement, where the full pass averages with its history.
+  restricted.ClearRegionOfInterest();
+  Render(scene, camera, 1.0, &rng, &depth, &hits);
+  ASSERT_TRUE(full.Process(depth, &expected).ok());
+  ASSERT_TRUE(restricted.Process(depth, &frame).ok());
+  int averaged = 0;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const float z = 0.001f * depth(x, y);
+      if (region.contains(Eigen::Vector2i(x, y)) || !(z >= 0.4f && z <= 4.5f)) continue;
+      ASSERT_EQ(frame.depth(x, y), z);
+      averaged += expected.depth(x, y) != frame.depth(x, y);
+    }
+  }
+  EXPECT_GT(averaged, width * height / 4);
+  EXPECT_EQ(CountForegroundOn(frame.foreground, hits, kOther), 0);
 }
 
 TEST(PreprocessorTest, FittedFloorMatchesTheExtrinsics) {

@@ -30,6 +30,11 @@ void TemporalFilter::Reset() {
 }
 
 void TemporalFilter::Apply(const FloatImage& depth, FloatImage* filtered) {
+  Apply(depth, Eigen::AlignedBox2i(), filtered);
+}
+
+void TemporalFilter::Apply(const FloatImage& depth, const Eigen::AlignedBox2i& region,
+                           FloatImage* filtered) {
   CHECK(filtered != &depth);
   const int width = depth.width();
   const int height = depth.height();
@@ -39,13 +44,41 @@ void TemporalFilter::Apply(const FloatImage& depth, FloatImage* filtered) {
     mean_.Resize(width, height, 0.0f);
     count_.Resize(width, height, 0);
   }
-  const uint16_t max_frames = static_cast<uint16_t>(options_.max_frames);
-  const size_t n = depth.size();
+  int x0 = 0, y0 = 0, x1 = width - 1, y1 = height - 1;
+  if (!region.isEmpty()) {
+    x0 = std::max(x0, region.min().x());
+    y0 = std::max(y0, region.min().y());
+    x1 = std::min(x1, region.max().x());
+    y1 = std::min(y1, region.max().y());
+  }
   const float* in = depth.data();
+  float* out = filtered->data();
+  const size_t w = static_cast<size_t>(width);
+  if (x0 > x1 || y0 > y1) {
+    PassSpan(in, 0, depth.size(), out);
+    return;
+  }
+  PassSpan(in, 0, y0 * w, out);
+  for (int y = y0; y <= y1; ++y) {
+    const size_t row = y * w;
+    PassSpan(in, row, row + x0, out);
+    FilterSpan(in, row + x0, row + x1 + 1, out);
+    PassSpan(in, row + x1 + 1, row + w, out);
+  }
+  PassSpan(in, (y1 + 1) * w, depth.size(), out);
+}
+
+void TemporalFilter::PassSpan(const float* in, size_t begin, size_t end, float* out) {
+  if (begin >= end) return;
+  std::copy(in + begin, in + end, out + begin);
+  std::fill(count_.data() + begin, count_.data() + end, uint16_t{0});
+}
+
+void TemporalFilter::FilterSpan(const float* in, size_t begin, size_t end, float* out) {
+  const uint16_t max_frames = static_cast<uint16_t>(options_.max_frames);
   float* mean = mean_.data();
   uint16_t* count = count_.data();
-  float* out = filtered->data();
-  for (size_t i = 0; i < n; ++i) {
+  for (size_t i = begin; i < end; ++i) {
     const float z = in[i];
     if (!(z > 0.0f)) {
       mean[i] = 0.0f;

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "mocap/core/image.h"
 #include "mocap/core/status.h"
 
@@ -43,13 +45,23 @@ class TemporalFilter {
   // depth). The first frame, and the first after a size change, pass through unchanged.
   void Apply(const FloatImage& depth, FloatImage* filtered);
 
+  // The same inside `region` (pixels, both corners inclusive, clipped to the image; empty = the
+  // whole image); outside it the depth is passed through unfiltered and the history forgotten,
+  // so a later, larger region never averages with a stale mean.
+  void Apply(const FloatImage& depth, const Eigen::AlignedBox2i& region, FloatImage* filtered);
+
   const TemporalFilterOptions& options() const { return options_; }
 
  private:
+  // Filters pixels [begin, end) of the flat image.
+  void FilterSpan(const float* in, size_t begin, size_t end, float* out);
+  // Passes pixels [begin, end) through and forgets their history.
+  void PassSpan(const float* in, size_t begin, size_t end, float* out);
+
   TemporalFilterOptions options_;
   std::vector<float> inverse_count_;  // 1 / c for the running means
-  FloatImage mean_;        // filtered depth of the previous frame
-  Image<uint16_t> count_;  // frames in the running mean, capped at max_frames
+  FloatImage mean_;                   // filtered depth of the previous frame
+  Image<uint16_t> count_;             // frames in the running mean, capped at max_frames
 };
 
 }  // namespace mocap
