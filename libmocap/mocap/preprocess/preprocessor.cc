@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 #include <glog/logging.h>
 
@@ -350,9 +351,10 @@ void Preprocessor::ComputeNormals(const FloatImage& depth, PreprocessedFrame* fr
   const int s = options_.normal_smoothing_radius;
   const int r = options_.normal_radius;
   const int point_stride = options_.point_stride;
-  // The normals at the point grid read smoothed points at +-r: on the grid too when r is a
-  // multiple of the stride.
-  const int smooth_stride = r % point_stride == 0 ? point_stride : 1;
+  // The normals at the point grid read smoothed points at +-r in x or y: all on the grid of
+  // pitch gcd(r, stride) (the point grid itself when r is a multiple of the stride; 2 for the
+  // tracker's stride 4 and r = 2, a quarter of the pixels).
+  const int smooth_stride = std::gcd(r, point_stride);
   const float jump = static_cast<float>(options_.normal_max_depth_jump_m);
   for (int y = AlignUp(span.y0, smooth_stride); y < span.y1; y += smooth_stride) {
     const uint8_t* mask_row = mask.row(y);
