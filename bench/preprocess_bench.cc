@@ -2,8 +2,8 @@
 // simulated Kinect v1 frame (640x480, builtin:two-kinect rig, the template body in the room,
 // kinect-v1 noise), learned background, floor from the extrinsics, temporal denoising, points
 // and normals at point stride 1, 2 or 4 (the argument; the tracker uses 4); the Region variants
-// restrict the passes to the pixels of the body's bounding box grown by 0.3 m (as the tracker
-// does while tracking, TrackerOptions::preprocess_region_margin_m):
+// restrict the passes to the pixels that see within 0.3 m of the body (PixelBoundsOfPoints, as the
+// tracker does while tracking, TrackerOptions::preprocess_region_margin_m):
 //   build/bin/preprocess_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <memory>
 #include <vector>
@@ -26,7 +26,7 @@ struct Frames {
   CameraRig rig = TwoKinectRig();
   std::vector<DepthImage> person;  // camera 0, the person in view, noise differing per frame
   FloatImage background;
-  Eigen::AlignedBox3d body_in_camera;  // camera 0's frame, the rest pose
+  Eigen::Matrix3Xd body_in_camera;  // the rest pose's vertices in camera 0's frame
 
   Frames() {
     BodyModel body;
@@ -46,9 +46,7 @@ struct Frames {
     }
     model.Build(&background);
     const Eigen::Isometry3d camera_from_world = rig.cameras[0].camera.camera_from_world();
-    for (int v = 0; v < body.num_vertices(); ++v) {
-      body_in_camera.extend(camera_from_world * body.rest_vertices.col(v));
-    }
+    body_in_camera = camera_from_world * body.rest_vertices;
     for (int k = 0; k < 8; ++k) {
       pose[0] = 0.01 * k;  // a slow step sideways
       simulator.Simulate(pose, 100 + k, &views);
@@ -70,11 +68,8 @@ void Run(benchmark::State& state, double region_margin_m) {
   Preprocessor preprocessor(frames.rig.cameras[0].camera, options);
   CHECK(preprocessor.SetBackground(frames.background).ok());
   if (region_margin_m >= 0.0) {
-    Eigen::AlignedBox3d box = frames.body_in_camera;
-    box.min().array() -= region_margin_m;
-    box.max().array() += region_margin_m;
-    const Eigen::AlignedBox2i pixels =
-        PixelBoundsOfBox(frames.rig.cameras[0].camera.intrinsics, box);
+    const Eigen::AlignedBox2i pixels = PixelBoundsOfPoints(frames.rig.cameras[0].camera.intrinsics,
+                                                           frames.body_in_camera, region_margin_m);
     preprocessor.SetRegionOfInterest(pixels);
     state.counters["region_px"] = static_cast<double>(pixels.sizes().prod());
   }

@@ -53,6 +53,13 @@ Status SolverOptions::Validate() const {
   if (!(min_diagonal > 0) || !std::isfinite(min_diagonal)) return fail("min_diagonal must be > 0");
   if (!(step_tolerance >= 0) || !(cost_tolerance >= 0)) return fail("tolerances must be >= 0");
   if (render_stride < 1) return fail("render_stride must be >= 1");
+  if (coarse_render_stride < 0 ||
+      (coarse_render_stride > 0 && coarse_render_stride % render_stride != 0)) {
+    return fail("coarse_render_stride must be 0 or a multiple of render_stride");
+  }
+  if (coarse_render_stride > 0 && (coarse_iterations < 1 || coarse_iterations >= max_iterations)) {
+    return fail("coarse_iterations must be in [1, max_iterations)");
+  }
   return Status::Ok();
 }
 
@@ -109,12 +116,17 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     summary->terms[t].time_ms += ms;
     summary->terms_ms += ms;
   };
+  // Coarse to fine: the stride of the current linearisation.
+  bool coarse = options.coarse_render_stride > options.render_stride;
+  int coarse_steps = 0;
+  int stride = coarse ? options.coarse_render_stride : options.render_stride;
   // Render at the current state and re-associate: a new linearisation point.
   const auto relinearise = [&]() {
     const Clock::time_point start = Clock::now();
     renderer->UpdateBody(context->vertices);
     for (CameraData& camera : context->cameras) {
-      renderer->Render(camera.render_camera, options.render_stride, &camera.maps);
+      camera.render_stride = stride;
+      renderer->Render(camera.render_camera, stride, &camera.maps);
     }
     summary->render_ms += MillisecondsSince(start);
     for (int t = 0; t < num_terms; ++t) timed_term(t, [&](Term* term) { term->Associate(*context); });
@@ -126,7 +138,7 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     return cost;
   };
 
-  for (CameraData& camera : context->cameras) camera.render_stride = options.render_stride;
+  for (CameraData& camera : context->cameras) camera.render_stride = stride;
   Eigen::VectorXd state = context->state;
   set_state(state);
   for (int t = 0; t < num_terms; ++t) {
@@ -145,7 +157,19 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
   bool linearised = false;  // whether `system` is at the current linearisation point
   bool cost_known = false;
   summary->termination = SolverTermination::kMaxIterations;
+  // From the coarse linearisations to the fine ones at the current state, with the initial
+  // damping: costs at different strides do not compare.
+  const auto refine = [&]() {
+    coarse = false;
+    stride = options.render_stride;
+    lambda = options.lambda;
+    relinearise();
+    linearised = false;
+    cost_known = false;
+  };
   while (summary->iterations < options.max_iterations) {
+    // The last system is always solved at the fine stride.
+    if (coarse && summary->iterations + 1 >= options.max_iterations) refine();
     if (!linearised) {
       system.Reset(size);
       for (int t = 0; t < num_terms; ++t)
@@ -157,6 +181,10 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
       if (summary->costs.size() == 1) summary->initial_cost = cost;
       linearised = true;
       if (system.residuals == 0) {
+        if (coarse) {
+          refine();
+          continue;
+        }
         summary->termination = SolverTermination::kNoResiduals;
         break;
       }
@@ -196,6 +224,10 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
       }
       lambda *= options.lambda_increase;
       if (lambda > options.max_lambda) {
+        if (coarse) {
+          refine();
+          continue;
+        }
         summary->termination = SolverTermination::kNoProgress;
         break;
       }
@@ -209,10 +241,15 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     state = trial;
     if (options.levenberg_marquardt) lambda = std::max(lambda * options.lambda_decrease,
                                                        options.min_lambda);
+    const bool converged = step < options.step_tolerance || small_decrease;
+    if (coarse && (converged || ++coarse_steps >= options.coarse_iterations)) {
+      refine();
+      continue;
+    }
     relinearise();
     linearised = false;
     cost_known = false;
-    if (step < options.step_tolerance || small_decrease) {
+    if (converged) {
       summary->termination = SolverTermination::kConverged;
       break;
     }

@@ -65,6 +65,14 @@ struct SolverOptions {
   bool clamp_to_limits = true;
   // Render stride for the maps (DepthTermOptions::stride and the like must be multiples of it).
   int render_stride = 2;
+  // Coarse to fine (docs/tracking.md, "Speed"): with coarse_render_stride > render_stride the
+  // first linearisations render (and the terms that follow the render stride sample) at that
+  // stride, until a step converges, the steps make no progress or coarse_iterations steps were
+  // taken; then the solve goes on at render_stride, where it always ends (the maps it leaves are
+  // at render_stride). 0 = off. Must be a multiple of render_stride, and the terms' own strides
+  // multiples of it.
+  int coarse_render_stride = 0;
+  int coarse_iterations = 3;
 
   Status Validate() const;
 };

@@ -1,6 +1,7 @@
 #include "mocap/energy/solver.h"
 
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -130,6 +131,56 @@ TEST(SolverTest, RecoversAKnownPoseFromTwoCameras) {
     }
   }
   EXPECT_GT(close, 0.95 * both);
+}
+
+// Coarse to fine: the first steps at stride 4, the rest at 2. The solution is as good as the
+// fine solve's, and the solve ends at the fine stride (its maps hold every second pixel).
+TEST(SolverTest, CoarseToFineEndsAtTheFineStride) {
+  RecoveryScene scene;
+  scene.Observe(scene.cameras);
+  Terms terms({{"depth", 1.0}, {"extra", 0.08}, {"camera_prior", 1.0}});
+  MeshBodyRenderer renderer(scene.renderer.get(), 0);
+  double fine_cost = 0.0;
+  for (const int coarse_stride : {0, 4}) {
+    SCOPED_TRACE("coarse stride " + std::to_string(coarse_stride));
+    EnergyContext context;
+    StateLayout layout{2};
+    energy_test::MakeContext(scene.body, scene.cameras, scene.observations,
+                             StateFromBodyPose(layout, scene.Perturbed()), &context);
+    SolverOptions options;
+    options.max_iterations = 30;
+    options.coarse_render_stride = coarse_stride;
+    SolverSummary summary;
+    ASSERT_TRUE(SolvePose(options, terms.pointers, &renderer, &context, &summary).ok());
+    LOG(INFO) << summary.BriefReport();
+    EXPECT_LT(WorstJointError(scene.body, context.state.head<36>(), scene.truth), 0.01);
+    if (coarse_stride == 0) {
+      fine_cost = summary.final_cost;
+    } else {
+      EXPECT_LT(summary.final_cost, 1.2 * fine_cost);
+    }
+    const CameraData& camera = context.cameras[0];
+    EXPECT_EQ(camera.render_stride, 2);
+    int off_coarse_grid = 0;
+    for (int y = 0; y < camera.maps.silhouette.height(); y += 2) {
+      for (int x = 2; x < camera.maps.silhouette.width(); x += 4) {
+        off_coarse_grid += camera.maps.silhouette(x, y) != 0;
+      }
+    }
+    EXPECT_GT(off_coarse_grid, 100);
+  }
+}
+
+// A coarse stride that is not a multiple of the render stride, or a coarse phase as long as
+// the whole solve, is refused.
+TEST(SolverTest, CoarseToFineOptionsAreChecked) {
+  SolverOptions options;
+  options.coarse_render_stride = 3;
+  EXPECT_FALSE(options.Validate().ok());
+  options.coarse_render_stride = 4;
+  EXPECT_TRUE(options.Validate().ok());
+  options.coarse_iterations = options.max_iterations;
+  EXPECT_FALSE(options.Validate().ok());
 }
 
 TEST(SolverTest, GaussNewtonAlsoConverges) {

@@ -49,19 +49,52 @@ int AlignUp(int value, int step) { return (value + step - 1) / step * step; }
 
 }  // namespace
 
-Eigen::AlignedBox2i PixelBoundsOfBox(const CameraIntrinsics& intrinsics,
-                                     const Eigen::AlignedBox3d& box_in_camera) {
+Eigen::AlignedBox2i PixelBoundsOfPoints(const CameraIntrinsics& intrinsics,
+                                        const Eigen::Ref<const Eigen::Matrix3Xd>& points_in_camera,
+                                        double margin_m) {
+  CHECK_GE(margin_m, 0.0);
   const Eigen::AlignedBox2i image(Eigen::Vector2i(0, 0),
                                   Eigen::Vector2i(intrinsics.width - 1, intrinsics.height - 1));
-  if (box_in_camera.isEmpty()) return Eigen::AlignedBox2i();
-  if (!(box_in_camera.min().z() > 0.1)) return image;
+  if (points_in_camera.cols() == 0) return Eigen::AlignedBox2i();
+  const double near = points_in_camera.row(2).minCoeff() - margin_m;
+  if (!(near > 0.1)) return image;
+  // Normalised image coordinates (x / z, y / z).
+  Eigen::AlignedBox2d normalised;
+  for (int i = 0; i < points_in_camera.cols(); ++i) {
+    const Eigen::Vector3d& p = points_in_camera.col(i);
+    normalised.extend(Eigen::Vector2d(p.x() / p.z(), p.y() / p.z()));
+  }
+  // A point p + d with |d| <= margin: its x / z differs from p's by at most
+  // margin (1 + |x / z|) / (z - margin).
+  const Eigen::Vector2d reach =
+      (margin_m / near) *
+      (Eigen::Vector2d::Ones().array() +
+       normalised.min().cwiseAbs().cwiseMax(normalised.max().cwiseAbs()).array())
+          .matrix();
+  normalised.min() -= reach;
+  normalised.max() += reach;
   Eigen::AlignedBox2d pixels;
-  for (int corner = 0; corner < 8; ++corner) {
-    Eigen::Vector2d pixel;
-    const bool in_front = intrinsics.Project(
-        box_in_camera.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)), &pixel);
-    CHECK(in_front);
-    pixels.extend(pixel);
+  auto extend = [&](const Eigen::Vector2d& n) {
+    const Eigen::Vector2d d = intrinsics.HasDistortion() ? intrinsics.Distort(n) : n;
+    pixels.extend(Eigen::Vector2d(intrinsics.fx * d.x() + intrinsics.cx,
+                                  intrinsics.fy * d.y() + intrinsics.cy));
+  };
+  if (intrinsics.HasDistortion()) {
+    // The distorted rectangle's bounds, sampled along its edges, and a pixel more.
+    const int kSamples = 16;
+    for (int i = 0; i <= kSamples; ++i) {
+      const double t = static_cast<double>(i) / kSamples;
+      const Eigen::Vector2d a = normalised.min(), b = normalised.max();
+      extend({a.x() + t * (b.x() - a.x()), a.y()});
+      extend({a.x() + t * (b.x() - a.x()), b.y()});
+      extend({a.x(), a.y() + t * (b.y() - a.y())});
+      extend({b.x(), a.y() + t * (b.y() - a.y())});
+    }
+    pixels.min().array() -= 1.0;
+    pixels.max().array() += 1.0;
+  } else {
+    extend(normalised.min());
+    extend(normalised.max());
   }
   // Pixel centres are at integers: a pixel is covered when its centre is inside the bounds.
   const double limit = 1e6;  // far outside any image, inside int

@@ -127,8 +127,8 @@ class Preprocessor {
   void ClearExpectedRegion() { has_expected_region_ = false; }
 
   // Restricts the per-pixel passes (temporal filter, candidates, components, normals) to a
-  // rectangle of pixels (both corners inclusive, clipped to the image; e.g. PixelBoundsOfBox of
-  // the predicted body grown by a margin): outside it nothing is the person, the depth is the
+  // rectangle of pixels (both corners inclusive, clipped to the image; e.g. PixelBoundsOfPoints
+  // of the predicted body with a margin): outside it nothing is the person, the depth is the
   // range-checked measurement without denoising, and the temporal filter forgets its history
   // there. For a person whose components lie inside, the result is that of the full pass. An
   // empty rectangle is the whole image.
@@ -189,13 +189,15 @@ class Preprocessor {
   Image<Eigen::Vector3f> smoothed_;  // window means of the foreground points
 };
 
-// The pixels (both corners inclusive, clipped to the image) that cover the projection of a box in
-// the camera frame: the bounds of its eight corners' projections (exact for a pinhole; with the
-// small distortion of depth cameras a pixel or two off, less than any margin the box has). The
-// whole image when the box reaches closer than 0.1 m in front of the camera (or behind it); empty
-// when the projection misses the image.
-Eigen::AlignedBox2i PixelBoundsOfBox(const CameraIntrinsics& intrinsics,
-                                     const Eigen::AlignedBox3d& box_in_camera);
+// The pixels (both corners inclusive, clipped to the image) that can see a point within margin_m
+// of any of `points_in_camera` (3 x N, camera frame): the bounds of their projections grown by
+// what margin_m can add at the nearest depth (conservative; through the distortion model along
+// the rectangle's edges, plus a pixel). The whole image when a point comes within margin_m +
+// 0.1 m of the camera plane; empty when there are no points or the bounds miss the image.
+// Tracking: the predicted body's vertices, so that preprocessing looks where the person is.
+Eigen::AlignedBox2i PixelBoundsOfPoints(const CameraIntrinsics& intrinsics,
+                                        const Eigen::Ref<const Eigen::Matrix3Xd>& points_in_camera,
+                                        double margin_m);
 
 // Keeps the points whose normal makes at most max_angle_deg with the direction from the point
 // to the camera centre (the origin of their frame), compacting the three arrays in place

@@ -226,43 +226,56 @@ TEST(PreprocessorTest, PointStrideKeepsTheFullNormalsOnItsGrid) {
   }
 }
 
-// The camera-frame bounds of a world box.
-Eigen::AlignedBox3d BoxInCamera(const Camera& camera, const Eigen::AlignedBox3d& world) {
-  Eigen::AlignedBox3d box;
+// The corners of a world box in the camera frame.
+Eigen::Matrix3Xd CornersInCamera(const Camera& camera, const Eigen::AlignedBox3d& world) {
+  Eigen::Matrix3Xd corners(3, 8);
   for (int corner = 0; corner < 8; ++corner) {
-    box.extend(camera.camera_from_world() *
-               world.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)));
+    corners.col(corner) = camera.camera_from_world() *
+                          world.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner));
   }
-  return box;
+  return corners;
 }
 
-TEST(PreprocessorTest, PixelBoundsOfBoxCoverItsProjection) {
-  const Camera camera = TestCamera();
-  const CameraIntrinsics& k = camera.intrinsics;
-  const Eigen::AlignedBox3d box(Eigen::Vector3d(-0.3, -0.2, 2.0), Eigen::Vector3d(0.2, 0.4, 2.6));
-  const Eigen::AlignedBox2i pixels = PixelBoundsOfBox(k, box);
-  ASSERT_FALSE(pixels.isEmpty());
+TEST(PreprocessorTest, PixelBoundsOfPointsCoverWhatTheMarginReaches) {
   std::mt19937 rng(3);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  Eigen::AlignedBox2d seen;
-  for (int i = 0; i < 2000; ++i) {
-    const Eigen::Vector3d p =
-        box.min() + box.sizes().cwiseProduct(Eigen::Vector3d(unit(rng), unit(rng), unit(rng)));
-    Eigen::Vector2d pixel;
-    ASSERT_TRUE(k.Project(p, &pixel));
-    seen.extend(pixel);
-    EXPECT_TRUE(pixels.contains(pixel.array().round().cast<int>().matrix())) << pixel.transpose();
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Camera camera = TestCamera();
+  for (const bool distorted : {false, true}) {
+    SCOPED_TRACE(distorted ? "distorted" : "pinhole");
+    if (distorted) camera.intrinsics.distortion = {-0.2, 0.05, 0.001, -0.001, 0.0};
+    const CameraIntrinsics& k = camera.intrinsics;
+    Eigen::Matrix3Xd points(3, 50);
+    for (int i = 0; i < points.cols(); ++i) {
+      points.col(i) =
+          Eigen::Vector3d(0.3 * unit(rng) - 0.1, 0.5 * unit(rng), 2.3 + 0.3 * unit(rng));
+    }
+    const double margin = 0.2;
+    const Eigen::AlignedBox2i pixels = PixelBoundsOfPoints(k, points, margin);
+    ASSERT_FALSE(pixels.isEmpty());
+    Eigen::AlignedBox2d seen;
+    for (int i = 0; i < 5000; ++i) {
+      Eigen::Vector3d d(unit(rng), unit(rng), unit(rng));
+      d *= margin * std::pow(std::abs(unit(rng)), 0.2) / d.norm();  // mostly near the margin
+      Eigen::Vector2d pixel;
+      ASSERT_TRUE(k.Project(points.col(i % points.cols()) + d, &pixel));
+      seen.extend(pixel);
+      EXPECT_TRUE(pixels.contains(pixel.array().round().cast<int>().matrix()))
+          << pixel.transpose() << " not in " << pixels.min().transpose() << " - "
+          << pixels.max().transpose();
+    }
+    // Not much larger than what the margin reaches.
+    EXPECT_GT(pixels.min().x(), seen.min().x() - 0.1 * k.width);
+    EXPECT_LT(pixels.max().y(), seen.max().y() + 0.1 * k.height);
+    const Eigen::AlignedBox2i image(Eigen::Vector2i(0, 0),
+                                    Eigen::Vector2i(k.width - 1, k.height - 1));
+    // Within the margin of the camera plane: the whole image; beside the view or no points:
+    // nothing.
+    const Eigen::Matrix3Xd near = Eigen::Vector3d(0.0, 0.0, 0.25);
+    EXPECT_TRUE(PixelBoundsOfPoints(k, near, margin).isApprox(image));
+    const Eigen::Matrix3Xd beside = Eigen::Vector3d(5.0, 0.0, 2.0);
+    EXPECT_TRUE(PixelBoundsOfPoints(k, beside, margin).isEmpty());
+    EXPECT_TRUE(PixelBoundsOfPoints(k, Eigen::Matrix3Xd(3, 0), margin).isEmpty());
   }
-  // Tight: the projection spans the rectangle up to a pixel.
-  EXPECT_LE(pixels.min().x(), seen.min().x() + 1.0);
-  EXPECT_GE(pixels.max().y(), seen.max().y() - 1.0);
-  const Eigen::AlignedBox2i image(Eigen::Vector2i(0, 0),
-                                  Eigen::Vector2i(k.width - 1, k.height - 1));
-  // Reaching behind the camera: the whole image; beside the view: nothing.
-  const Eigen::AlignedBox3d near(Eigen::Vector3d(-0.1, -0.1, -0.5), Eigen::Vector3d(0.1, 0.1, 1));
-  EXPECT_TRUE(PixelBoundsOfBox(k, near).isApprox(image));
-  const Eigen::AlignedBox3d beside(Eigen::Vector3d(5, 0, 2), Eigen::Vector3d(6, 1, 3));
-  EXPECT_TRUE(PixelBoundsOfBox(k, beside).isEmpty());
 }
 
 // Restricted to the pixels of the person's bounds grown by a margin, the passes give what the
@@ -294,10 +307,7 @@ TEST(PreprocessorTest, RegionOfInterestGivesTheFullPassForAPersonInside) {
     const double margin = 0.2;
     const Eigen::AlignedBox3d person(Eigen::Vector3d(p.x - p.radius, 0.0, p.z - p.radius),
                                      Eigen::Vector3d(p.x + p.radius, p.height, p.z + p.radius));
-    Eigen::AlignedBox3d grown = BoxInCamera(camera, person);
-    grown.min().array() -= margin;
-    grown.max().array() += margin;
-    region = PixelBoundsOfBox(camera.intrinsics, grown);
+    region = PixelBoundsOfPoints(camera.intrinsics, CornersInCamera(camera, person), margin);
     ASSERT_LT(region.sizes().prod(), width * height / 2);
     restricted.SetRegionOfInterest(region);
     // Where the region has been every frame, the filter's history is the full pass's.

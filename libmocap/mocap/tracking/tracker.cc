@@ -78,6 +78,9 @@ Status TrackerOptions::Validate() const {
   if (!(expected_region_radius_m > 0.0)) {
     return Status::Error("expected_region_radius_m must be positive");
   }
+  if (std::isnan(preprocess_region_margin_m)) {
+    return Status::Error("preprocess_region_margin_m must be a number");
+  }
   if (threads < 1) return Status::Error("threads must be at least 1");
   if (!(min_detected_ratio >= 0.0 && min_detected_ratio <= 1.0) || redetect_frames < 0) {
     return Status::Error("min_detected_ratio must be in [0, 1] and redetect_frames >= 0");
@@ -381,14 +384,28 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
     start.head<kNumBodyDofs>() = pose;
   }
 
-  // Preprocess every camera, looking for the person near the predicted pelvis.
+  // Preprocess every camera, looking for the person near the predicted pelvis, and only at the
+  // pixels that can see the predicted body or its margin.
   const auto preprocess_start = std::chrono::steady_clock::now();
   context_.SetState(start);
   const Eigen::Vector3d pelvis = start.head<3>();
   for (int c = 0; c < num_cameras(); ++c) {
     CHECK(depths[c] != nullptr);
-    const Eigen::Vector3d in_camera = context_.cameras[c].transform.Apply(pelvis);
+    const CameraTransform& transform = context_.cameras[c].transform;
+    const Eigen::Vector3d in_camera = transform.Apply(pelvis);
     preprocessors_[c]->SetExpectedRegion(in_camera, options_.expected_region_radius_m);
+    if (options_.preprocess_region_margin_m >= 0.0) {
+      region_vertices_.noalias() = transform.rotation * context_.vertices;
+      region_vertices_.colwise() += transform.translation;
+      const Eigen::AlignedBox2i pixels = PixelBoundsOfPoints(
+          cameras_[c].intrinsics, region_vertices_, options_.preprocess_region_margin_m);
+      // A body predicted out of view: the whole image rather than nothing.
+      if (pixels.isEmpty()) {
+        preprocessors_[c]->ClearRegionOfInterest();
+      } else {
+        preprocessors_[c]->SetRegionOfInterest(pixels);
+      }
+    }
     Status status = preprocessors_[c]->Process(*depths[c], &observations_[c]);
     if (!status.ok()) return status.WithContext("camera " + cameras_[c].name);
   }
@@ -623,6 +640,7 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
   const LimbSearchOptions& search = options_.limb_search;
   SolverOptions solver = options_.solver;
   solver.max_iterations = search.iterations;
+  solver.coarse_render_stride = 0;  // the search's few iterations stay at the fine stride
   std::vector<Eigen::VectorXd> candidates;
   const UnexplainedNearLimbs unexplained = unexplained_;
   for (int l = 0; l < kNumLimbs; ++l) {

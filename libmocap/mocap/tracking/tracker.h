@@ -77,6 +77,12 @@ struct TrackerOptions {
   double background_clear_depth_m = 0.3;
   // Radius around the predicted pelvis in which the person's foreground component is looked for.
   double expected_region_radius_m = 1.2;
+  // While tracking, preprocessing looks only at the pixels that can see a point within this
+  // distance of the predicted body (Preprocessor::SetRegionOfInterest; docs/tracking.md,
+  // "Speed"): outside them nothing is the person. It covers the prediction's error and the
+  // secondary components next to the body. Negative: the whole image. Detection always
+  // preprocesses the whole image.
+  double preprocess_region_margin_m = 0.3;
   // After a detection, while the tracked frames' mean effective ratio over the cameras stays
   // below this, the detector runs again on the next frame, for at most redetect_frames frames:
   // a poor first detection (wrong heading, limbs swapped) is replaced as soon as a better one
@@ -302,6 +308,7 @@ class Tracker {
   UnexplainedNearLimbs unexplained_;
   std::array<double, kNumLimbs> limb_reach_{};
   Eigen::Matrix3Xd rest_vertices_;
+  Eigen::Matrix3Xd region_vertices_;  // the predicted body in a camera's frame (the region)
   std::vector<RenderMaps> rest_maps_;
   SupportMaps rest_support_;
   std::array<int, kNumLimbs> limb_retry_wait_{};
