@@ -96,10 +96,10 @@ Eigen::AlignedBox2i PixelBoundsOfPoints(const CameraIntrinsics& intrinsics,
     extend(normalised.min());
     extend(normalised.max());
   }
-  // Pixel centres are at integers: a pixel is covered when its centre is inside the bounds.
+  // Pixel centres are at integers: pixel p sees [p - 0.5, p + 0.5).
   const double limit = 1e6;  // far outside any image, inside int
-  const Eigen::Vector2d low = pixels.min().array().ceil().max(-limit).min(limit);
-  const Eigen::Vector2d high = pixels.max().array().floor().max(-limit).min(limit);
+  const Eigen::Vector2d low = (pixels.min().array() + 0.5).floor().max(-limit).min(limit);
+  const Eigen::Vector2d high = (pixels.max().array() + 0.5).floor().max(-limit).min(limit);
   return Eigen::AlignedBox2i(low.cast<int>(), high.cast<int>()).intersection(image);
 }
 

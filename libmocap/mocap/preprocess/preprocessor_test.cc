@@ -263,6 +263,19 @@ TEST(PreprocessorTest, PixelBoundsOfPointsCoverWhatTheMarginReaches) {
           << pixel.transpose() << " not in " << pixels.min().transpose() << " - "
           << pixels.max().transpose();
     }
+    // Without a margin: the pixels of the points themselves, the extreme ones included.
+    const Eigen::AlignedBox2i own = PixelBoundsOfPoints(k, points, 0.0);
+    Eigen::AlignedBox2i expected_own;
+    for (int i = 0; i < points.cols(); ++i) {
+      Eigen::Vector2d pixel;
+      ASSERT_TRUE(k.Project(points.col(i), &pixel));
+      const Eigen::Vector2i rounded = (pixel.array() + 0.5).floor().cast<int>();
+      EXPECT_TRUE(own.contains(rounded)) << rounded.transpose();
+      expected_own.extend(rounded);
+    }
+    if (!distorted) {
+      EXPECT_TRUE(own.isApprox(expected_own));
+    }
     // Not much larger than what the margin reaches.
     EXPECT_GT(pixels.min().x(), seen.min().x() - 0.1 * k.width);
     EXPECT_LT(pixels.max().y(), seen.max().y() + 0.1 * k.height);
