@@ -123,7 +123,10 @@ void ExtraTerm::Associate(const EnergyContext& context) {
       tree_vertices_.push_back(v);
     }
     if (tree_vertices_.empty()) return;
-    tree_.Build(tree_points_.data(), static_cast<int>(tree_vertices_.size()), /*leaf_size=*/12);
+    // Large leaves: the tree is rebuilt at every linearisation over ~12 k vertices and asked
+    // for a few hundred points, so building is what costs (the search stays exact; leaf size
+    // 12 -> 64: -2.5 ms per frame, docs/tracking.md "Speed").
+    tree_.Build(tree_points_.data(), static_cast<int>(tree_vertices_.size()), /*leaf_size=*/64);
     ++num_tree_builds_;
   }
   const int num_tree = static_cast<int>(tree_vertices_.size());
