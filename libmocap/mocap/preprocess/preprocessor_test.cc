@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -196,28 +197,177 @@ TEST(PreprocessorTest, PointStrideKeepsTheFullNormalsOnItsGrid) {
   PreprocessOptions options;
   options.temporal_denoise = false;
   Preprocessor full(camera, options);
-  options.point_stride = 2;
-  Preprocessor strided(camera, options);
   PreprocessedFrame all, grid;
   ASSERT_TRUE(full.Process(depth, &all).ok());
-  ASSERT_TRUE(strided.Process(depth, &grid).ok());
   const int width = camera.intrinsics.width;
-  std::vector<int> expected;
-  for (size_t i = 0; i < all.point_pixels.size(); ++i) {
-    const int pixel = all.point_pixels[i];
-    if ((pixel % width) % 2 == 0 && (pixel / width) % 2 == 0)
-      expected.push_back(static_cast<int>(i));
+  // Stride 2 smooths on its own grid; stride 4 (the tracker's) with normal_radius 2 on the grid
+  // of 2, where the normals read.
+  for (int stride : {2, 4}) {
+    SCOPED_TRACE("stride " + std::to_string(stride));
+    options.point_stride = stride;
+    Preprocessor strided(camera, options);
+    ASSERT_TRUE(strided.Process(depth, &grid).ok());
+    std::vector<int> expected;
+    for (size_t i = 0; i < all.point_pixels.size(); ++i) {
+      const int pixel = all.point_pixels[i];
+      if ((pixel % width) % stride == 0 && (pixel / width) % stride == 0)
+        expected.push_back(static_cast<int>(i));
+    }
+    ASSERT_GT(expected.size(), 2000u / (stride * stride));
+    ASSERT_EQ(grid.point_pixels.size(), expected.size());
+    for (size_t k = 0; k < expected.size(); ++k) {
+      const int i = expected[k];
+      ASSERT_EQ(grid.point_pixels[k], all.point_pixels[i]);
+      EXPECT_EQ(grid.points[k], all.points[i]);
+      EXPECT_EQ(grid.point_normals[k], all.point_normals[i]);
+    }
+    EXPECT_TRUE(std::equal(grid.foreground.data(), grid.foreground.data() + grid.foreground.size(),
+                           all.foreground.data()));
   }
-  ASSERT_GT(expected.size(), 500u);
-  ASSERT_EQ(grid.point_pixels.size(), expected.size());
-  for (size_t k = 0; k < expected.size(); ++k) {
-    const int i = expected[k];
-    ASSERT_EQ(grid.point_pixels[k], all.point_pixels[i]);
-    EXPECT_EQ(grid.points[k], all.points[i]);
-    EXPECT_EQ(grid.point_normals[k], all.point_normals[i]);
+}
+
+// The corners of a world box in the camera frame.
+Eigen::Matrix3Xd CornersInCamera(const Camera& camera, const Eigen::AlignedBox3d& world) {
+  Eigen::Matrix3Xd corners(3, 8);
+  for (int corner = 0; corner < 8; ++corner) {
+    corners.col(corner) = camera.camera_from_world() *
+                          world.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner));
   }
-  EXPECT_TRUE(std::equal(grid.foreground.data(), grid.foreground.data() + grid.foreground.size(),
-                         all.foreground.data()));
+  return corners;
+}
+
+TEST(PreprocessorTest, PixelBoundsOfPointsCoverWhatTheMarginReaches) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Camera camera = TestCamera();
+  for (const bool distorted : {false, true}) {
+    SCOPED_TRACE(distorted ? "distorted" : "pinhole");
+    if (distorted) camera.intrinsics.distortion = {-0.2, 0.05, 0.001, -0.001, 0.0};
+    const CameraIntrinsics& k = camera.intrinsics;
+    Eigen::Matrix3Xd points(3, 50);
+    for (int i = 0; i < points.cols(); ++i) {
+      points.col(i) =
+          Eigen::Vector3d(0.3 * unit(rng) - 0.1, 0.5 * unit(rng), 2.3 + 0.3 * unit(rng));
+    }
+    const double margin = 0.2;
+    const Eigen::AlignedBox2i pixels = PixelBoundsOfPoints(k, points, margin);
+    ASSERT_FALSE(pixels.isEmpty());
+    Eigen::AlignedBox2d seen;
+    for (int i = 0; i < 5000; ++i) {
+      Eigen::Vector3d d(unit(rng), unit(rng), unit(rng));
+      d *= margin * std::pow(std::abs(unit(rng)), 0.2) / d.norm();  // mostly near the margin
+      Eigen::Vector2d pixel;
+      ASSERT_TRUE(k.Project(points.col(i % points.cols()) + d, &pixel));
+      seen.extend(pixel);
+      EXPECT_TRUE(pixels.contains(pixel.array().round().cast<int>().matrix()))
+          << pixel.transpose() << " not in " << pixels.min().transpose() << " - "
+          << pixels.max().transpose();
+    }
+    // Without a margin: the pixels of the points themselves, the extreme ones included.
+    const Eigen::AlignedBox2i own = PixelBoundsOfPoints(k, points, 0.0);
+    Eigen::AlignedBox2i expected_own;
+    for (int i = 0; i < points.cols(); ++i) {
+      Eigen::Vector2d pixel;
+      ASSERT_TRUE(k.Project(points.col(i), &pixel));
+      const Eigen::Vector2i rounded = (pixel.array() + 0.5).floor().cast<int>();
+      EXPECT_TRUE(own.contains(rounded)) << rounded.transpose();
+      expected_own.extend(rounded);
+    }
+    if (!distorted) {
+      EXPECT_TRUE(own.isApprox(expected_own));
+    }
+    // Not much larger than what the margin reaches.
+    EXPECT_GT(pixels.min().x(), seen.min().x() - 0.1 * k.width);
+    EXPECT_LT(pixels.max().y(), seen.max().y() + 0.1 * k.height);
+    const Eigen::AlignedBox2i image(Eigen::Vector2i(0, 0),
+                                    Eigen::Vector2i(k.width - 1, k.height - 1));
+    // Within the margin of the camera plane: the whole image; beside the view or no points:
+    // nothing.
+    const Eigen::Matrix3Xd near = Eigen::Vector3d(0.0, 0.0, 0.25);
+    EXPECT_TRUE(PixelBoundsOfPoints(k, near, margin).isApprox(image));
+    const Eigen::Matrix3Xd beside = Eigen::Vector3d(5.0, 0.0, 2.0);
+    EXPECT_TRUE(PixelBoundsOfPoints(k, beside, margin).isEmpty());
+    EXPECT_TRUE(PixelBoundsOfPoints(k, Eigen::Matrix3Xd(3, 0), margin).isEmpty());
+  }
+}
+
+// Restricted to the pixels of the person's bounds grown by a margin, the passes give what the
+// full pass gives (mask, points, normals; the depth where the region has been all along), over
+// frames of temporal filtering; the depth outside is the range-checked measurement, and a later
+// larger region restarts the filter there instead of averaging with a stale history.
+TEST(PreprocessorTest, RegionOfInterestGivesTheFullPassForAPersonInside) {
+  std::mt19937 rng(23);
+  const Camera camera = TestCamera();
+  Scene scene;
+  scene.has_other = true;  // a second figure outside the region
+  scene.other = {1.25, -0.5, 0.15, 1.2};
+  const FloatImage background = LearnBackground(scene, camera, &rng);
+  PreprocessOptions options;
+  options.point_stride = 4;
+  Preprocessor full(camera, options);
+  Preprocessor restricted(camera, options);
+  ASSERT_TRUE(full.SetBackground(background).ok());
+  ASSERT_TRUE(restricted.SetBackground(background).ok());
+  const int width = camera.intrinsics.width, height = camera.intrinsics.height;
+  PreprocessedFrame expected, frame;
+  DepthImage depth;
+  LabelImage hits;
+  Eigen::AlignedBox2i region, always;
+  for (int k = 0; k < 8; ++k) {
+    SCOPED_TRACE("frame " + std::to_string(k));
+    scene.person.x = -0.3 + 0.04 * k;
+    const Cylinder& p = scene.person;
+    const double margin = 0.2;
+    const Eigen::AlignedBox3d person(Eigen::Vector3d(p.x - p.radius, 0.0, p.z - p.radius),
+                                     Eigen::Vector3d(p.x + p.radius, p.height, p.z + p.radius));
+    region = PixelBoundsOfPoints(camera.intrinsics, CornersInCamera(camera, person), margin);
+    ASSERT_LT(region.sizes().prod(), width * height / 2);
+    restricted.SetRegionOfInterest(region);
+    // Where the region has been every frame, the filter's history is the full pass's.
+    always = k == 0 ? region : always.intersection(region);
+    Render(scene, camera, 1.0, &rng, &depth, &hits);
+    ASSERT_TRUE(full.Process(depth, &expected).ok());
+    ASSERT_TRUE(restricted.Process(depth, &frame).ok());
+    ASSERT_GT(IoU(frame.foreground, hits, kPerson), 0.9);
+    EXPECT_TRUE(std::equal(frame.foreground.data(),
+                           frame.foreground.data() + frame.foreground.size(),
+                           expected.foreground.data()));
+    EXPECT_EQ(frame.num_valid, expected.num_valid);
+    EXPECT_EQ(frame.num_foreground, expected.num_foreground);
+    EXPECT_EQ(frame.point_pixels, expected.point_pixels);
+    EXPECT_EQ(frame.points, expected.points);
+    EXPECT_EQ(frame.point_normals, expected.point_normals);
+    int outside_checked = 0;
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; ++x) {
+        if (always.contains(Eigen::Vector2i(x, y))) {
+          ASSERT_EQ(frame.depth(x, y), expected.depth(x, y)) << x << " " << y;
+        } else if (!region.contains(Eigen::Vector2i(x, y))) {
+          const float z = 0.001f * depth(x, y);
+          ASSERT_EQ(frame.depth(x, y), z >= 0.4f && z <= 4.5f ? z : 0.0f) << x << " " << y;
+          outside_checked += z > 0.0f;
+        }
+      }
+    }
+    EXPECT_GT(outside_checked, width * height / 2);
+  }
+  // The whole image again: outside the former region the filter starts from this frame's
+  // measurement, where the full pass averages with its history.
+  restricted.ClearRegionOfInterest();
+  Render(scene, camera, 1.0, &rng, &depth, &hits);
+  ASSERT_TRUE(full.Process(depth, &expected).ok());
+  ASSERT_TRUE(restricted.Process(depth, &frame).ok());
+  int averaged = 0;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const float z = 0.001f * depth(x, y);
+      if (region.contains(Eigen::Vector2i(x, y)) || !(z >= 0.4f && z <= 4.5f)) continue;
+      ASSERT_EQ(frame.depth(x, y), z);
+      averaged += expected.depth(x, y) != frame.depth(x, y);
+    }
+  }
+  EXPECT_GT(averaged, width * height / 4);
+  EXPECT_EQ(CountForegroundOn(frame.foreground, hits, kOther), 0);
 }
 
 TEST(PreprocessorTest, FittedFloorMatchesTheExtrinsics) {
