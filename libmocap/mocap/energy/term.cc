@@ -97,9 +97,11 @@ void PrepareScratch(int size, AccumulateScratch* scratch) {
 
 void ParallelAccumulator::Run(int count, int threads, NormalEquations* system, const Work& work) {
   constexpr int kMinChunk = 512;  // below this a chunk's reset and sum cost more than it saves
+  // The chunks do not depend on the thread count, and are summed in their order: the sums, and so
+  // the results, are the same bit for bit with any number of threads (one runs them in turn).
+  constexpr int kMaxChunks = 8;
   const int size = system->size();
-  const int chunks =
-      threads > 1 && system->recorder == nullptr ? std::min(4 * threads, count / kMinChunk) : 1;
+  const int chunks = system->recorder == nullptr ? std::min(kMaxChunks, count / kMinChunk) : 1;
   if (chunks <= 1) {
     if (scratch_.empty()) scratch_.resize(1);
     PrepareScratch(size, &scratch_[0]);
@@ -108,17 +110,20 @@ void ParallelAccumulator::Run(int count, int threads, NormalEquations* system, c
   }
   if (static_cast<int>(partials_.size()) < chunks) partials_.resize(chunks);
   if (static_cast<int>(scratch_.size()) < chunks) scratch_.resize(chunks);
-  ArenaFor(threads)->execute([&] {
-    tbb::parallel_for(0, chunks, [&](int chunk) {
-      NormalEquations& partial = partials_[chunk];
-      partial.Reset(size);
-      partial.cost_only = system->cost_only;
-      PrepareScratch(size, &scratch_[chunk]);
-      const int begin = static_cast<int>(static_cast<int64_t>(count) * chunk / chunks);
-      const int end = static_cast<int>(static_cast<int64_t>(count) * (chunk + 1) / chunks);
-      work(begin, end, &partial, &scratch_[chunk]);
-    });
-  });
+  auto run_chunk = [&](int chunk) {
+    NormalEquations& partial = partials_[chunk];
+    partial.Reset(size);
+    partial.cost_only = system->cost_only;
+    PrepareScratch(size, &scratch_[chunk]);
+    const int begin = static_cast<int>(static_cast<int64_t>(count) * chunk / chunks);
+    const int end = static_cast<int>(static_cast<int64_t>(count) * (chunk + 1) / chunks);
+    work(begin, end, &partial, &scratch_[chunk]);
+  };
+  if (threads <= 1) {
+    for (int chunk = 0; chunk < chunks; ++chunk) run_chunk(chunk);
+  } else {
+    ArenaFor(threads)->execute([&] { tbb::parallel_for(0, chunks, run_chunk); });
+  }
   for (int chunk = 0; chunk < chunks; ++chunk) {
     if (system->cost_only) {
       system->cost += partials_[chunk].cost;

@@ -336,9 +336,9 @@ TEST(TwistAccumulatorTest, TwistSumsGiveTheSystemOfTheRecordedRows) {
   }
 }
 
-// The chunked multi-threaded accumulation gives the serial system up to rounding, and the same
-// bits on every run with the same thread count.
-TEST(ParallelAccumulatorTest, ThreadsGiveTheSerialSystemDeterministically) {
+// The chunks do not depend on the thread count: one, two or four threads give the same system bit
+// for bit (issue 18: results that do not depend on --threads), the cost-only pass the same cost.
+TEST(ParallelAccumulatorTest, ThreadsGiveTheSameSystemBitForBit) {
   Scene scene(23);
   DepthTerm depth;
   ExtraTerm extra;
@@ -358,16 +358,15 @@ TEST(ParallelAccumulatorTest, ThreadsGiveTheSerialSystemDeterministically) {
   };
   for (Term* term : std::vector<Term*>{&depth, &extra}) {
     const NormalEquations serial = accumulate(term, 1, false);
-    const NormalEquations parallel = accumulate(term, 2, false);
-    const NormalEquations again = accumulate(term, 2, false);
-    EXPECT_EQ(parallel.residuals, serial.residuals) << term->name();
-    EXPECT_NEAR(parallel.cost, serial.cost, 1e-12 * serial.cost) << term->name();
-    EXPECT_LT((parallel.jtj - serial.jtj).norm(), 1e-12 * serial.jtj.norm()) << term->name();
-    EXPECT_LT((parallel.jtr - serial.jtr).norm(), 1e-12 * serial.jtr.norm()) << term->name();
-    EXPECT_EQ(again.jtj, parallel.jtj) << term->name();
-    EXPECT_EQ(again.cost, parallel.cost) << term->name();
+    for (int threads : {2, 4}) {
+      const NormalEquations parallel = accumulate(term, threads, false);
+      EXPECT_EQ(parallel.residuals, serial.residuals) << term->name();
+      EXPECT_EQ(parallel.cost, serial.cost) << term->name() << ", " << threads << " threads";
+      EXPECT_EQ(parallel.jtj, serial.jtj) << term->name() << ", " << threads << " threads";
+      EXPECT_EQ(parallel.jtr, serial.jtr) << term->name() << ", " << threads << " threads";
+    }
     const NormalEquations cost_only = accumulate(term, 2, true);
-    EXPECT_NEAR(cost_only.cost, serial.cost, 1e-12 * serial.cost) << term->name();
+    EXPECT_EQ(cost_only.cost, serial.cost) << term->name();
     EXPECT_EQ(cost_only.residuals, serial.residuals) << term->name();
   }
   scene.context.threads = 1;

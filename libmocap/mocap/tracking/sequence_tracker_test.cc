@@ -7,6 +7,7 @@
 
 #include "mocap/body/skinning.h"
 #include "mocap/energy/testing/energy_test_scene.h"
+#include "mocap/sensor/live_source.h"
 
 namespace mocap {
 namespace {
@@ -193,6 +194,69 @@ TEST(TrackSequenceTest, FramesWithNobodyInViewAreSkippedWithoutJoints) {
     EXPECT_LT(MeanJointError(body, truth[frame], result.joints.positions[k]), 0.02)
         << "frame " << frame;
   }
+}
+
+// Issue 18: the results do not depend on --threads, bit for bit (the cameras are preprocessed at
+// once and the normal equations summed in chunks that do not depend on the thread count).
+TEST(TrackSequenceTest, ResultsDoNotDependOnTheThreadCount) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  const std::vector<BodyPose> truth = Poses(body.skeleton, 6);
+  std::vector<PoseTrack> poses;
+  for (int threads : {1, 2, 3}) {
+    RenderedFrameSource source(body, cameras, truth, /*dark_frame=*/-1, /*dark_camera=*/0);
+    SequenceTrackerOptions options;
+    options.init = InitMode::kPose;
+    options.initial_pose = body.skeleton.RestPose();
+    options.learn_backgrounds = false;
+    options.tracker.threads = threads;
+    SequenceTrackingResult result;
+    const Status status = TrackSequence(&source, body, options, nullptr, &result);
+    ASSERT_TRUE(status.ok()) << status.message();
+    poses.push_back(result.poses);
+  }
+  for (size_t k = 1; k < poses.size(); ++k) {
+    ASSERT_EQ(poses[k].num_frames(), poses[0].num_frames());
+    for (int i = 0; i < poses[0].num_frames(); ++i) {
+      EXPECT_EQ(poses[k].values[i], poses[0].values[i]) << "frame " << i << ", run " << k;
+    }
+  }
+}
+
+// A live source through the driver: every frame is tracked or listed as dropped, the summary has
+// the live figures, and each tracked frame's latency was reported to the callback.
+TEST(TrackSequenceTest, LiveSourceFramesAreTrackedOrListedAsDropped) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  const int num_frames = 8;
+  const std::vector<BodyPose> truth = Poses(body.skeleton, num_frames);
+  LiveFrameSourceOptions live;
+  live.replay_speed = 4.0;  // 120 fps: faster than the tracker, so some frames are dropped
+  std::unique_ptr<FrameSource> capture = std::make_unique<RenderedFrameSource>(
+      body, cameras, truth, /*dark_frame=*/-1, /*dark_camera=*/0);
+  ASSERT_TRUE(StartLiveCapture(/*paced=*/true, live, &capture).ok());
+  SequenceTrackerOptions options;
+  options.init = InitMode::kPose;
+  options.initial_pose = body.skeleton.RestPose();
+  int with_latency = 0;
+  auto callback = [&](const SequenceFrameReport& report) {
+    if (report.result != nullptr && report.latency_ms >= 0.0) ++with_latency;
+    return Status::Ok();
+  };
+  SequenceTrackingResult result;
+  const Status status = TrackSequence(capture.get(), body, options, callback, &result);
+  ASSERT_TRUE(status.ok()) << status.message();
+  const TrackingSummary& summary = result.summary;
+  ASSERT_TRUE(summary.live.has_value());
+  EXPECT_EQ(summary.live->frames_captured, num_frames);
+  EXPECT_EQ(*summary.frames + static_cast<int>(summary.skipped_frames.size()), num_frames);
+  int dropped = 0;
+  for (const SkippedFrame& skipped : summary.skipped_frames) {
+    dropped += skipped.reason == kDroppedFrameReason ? 1 : 0;
+  }
+  EXPECT_EQ(dropped, summary.live->frames_dropped);
+  EXPECT_EQ(with_latency, *summary.frames);
+  EXPECT_GT(summary.live->latency_ms.median, 0.0);
 }
 
 // A callback's error stops the run with that error after the frame it saw.

@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "mocap/core/parallel.h"
 #include "mocap/core/rotation.h"
 #include "mocap/detection/pose_detector.h"
 #include "mocap/energy/tracking_state.h"
@@ -424,16 +425,21 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   const auto preprocess_start = std::chrono::steady_clock::now();
   context_.SetState(start);
   const Eigen::Vector3d pelvis = start.head<3>();
-  for (int c = 0; c < num_cameras(); ++c) {
+  // The cameras are independent (each has its own preprocessor, buffers and output), so with two
+  // or more threads they run at once, with the same results as one after the other.
+  region_vertices_.resize(num_cameras());
+  preprocess_status_.resize(num_cameras());
+  ParallelForEach(num_cameras(), options_.threads, [&](int c) {
     CHECK(depths[c] != nullptr);
     const CameraTransform& transform = context_.cameras[c].transform;
     const Eigen::Vector3d in_camera = transform.Apply(pelvis);
     preprocessors_[c]->SetExpectedRegion(in_camera, options_.expected_region_radius_m);
     if (options_.preprocess_region_margin_m >= 0.0) {
-      region_vertices_.noalias() = transform.rotation * context_.vertices;
-      region_vertices_.colwise() += transform.translation;
-      const Eigen::AlignedBox2i pixels = PixelBoundsOfPoints(
-          cameras_[c].intrinsics, region_vertices_, options_.preprocess_region_margin_m);
+      Eigen::Matrix3Xd& vertices = region_vertices_[c];
+      vertices.noalias() = transform.rotation * context_.vertices;
+      vertices.colwise() += transform.translation;
+      const Eigen::AlignedBox2i pixels = PixelBoundsOfPoints(cameras_[c].intrinsics, vertices,
+                                                             options_.preprocess_region_margin_m);
       // A body predicted out of view: the whole image rather than nothing.
       if (pixels.isEmpty()) {
         preprocessors_[c]->ClearRegionOfInterest();
@@ -441,8 +447,12 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
         preprocessors_[c]->SetRegionOfInterest(pixels);
       }
     }
-    Status status = preprocessors_[c]->Process(*depths[c], &observations_[c]);
-    if (!status.ok()) return status.WithContext("camera " + cameras_[c].name);
+    preprocess_status_[c] = preprocessors_[c]->Process(*depths[c], &observations_[c]);
+  });
+  for (int c = 0; c < num_cameras(); ++c) {
+    if (!preprocess_status_[c].ok()) {
+      return preprocess_status_[c].WithContext("camera " + cameras_[c].name);
+    }
   }
   result->times.preprocess = MillisecondsSince(preprocess_start);
   {
@@ -799,8 +809,8 @@ Status Tracker::CheckHeadingRival(double time, int stride, TrackerFrameResult* r
       rival_.tracked_frames == 0) {
     return Status::Ok();
   }
-  const double gain = rival_.ratio_sum / rival_.frames -
-                      rival_.tracked_ratio_sum / rival_.tracked_frames;
+  const double gain =
+      rival_.ratio_sum / rival_.frames - rival_.tracked_ratio_sum / rival_.tracked_frames;
   const bool last = rival_.frames >= options_.heading_check_frames;
   if (gain > options_.heading_clear_margin || (last && gain > options_.heading_switch_margin)) {
     *switch_to = true;
@@ -867,10 +877,10 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
     // detection costs ~15 tracked frames; a person walking out of view would pay it every frame).
     const int in_volume = ForegroundInCaptureVolume(cameras_, observations_);
     if (in_volume < MinPersonPixels()) {
-      last_error = Status::NotFound(
-          "nobody in the capture volume (at most " + std::to_string(in_volume) +
-          " foreground pixels seen by " + std::to_string(std::min(2, num_cameras())) +
-          " cameras, " + std::to_string(MinPersonPixels()) + " needed)");
+      last_error = Status::NotFound("nobody in the capture volume (at most " +
+                                    std::to_string(in_volume) + " foreground pixels seen by " +
+                                    std::to_string(std::min(2, num_cameras())) + " cameras, " +
+                                    std::to_string(MinPersonPixels()) + " needed)");
       continue;
     }
     std::vector<const FloatImage*> observed_depths;
@@ -965,11 +975,10 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
   const double best_ratio = solved[chosen].first;
   const Eigen::VectorXd best_state = solved[chosen].second;
   if (best_ratio < options_.min_detection_ratio) {
-    return Status::NotFound("the best detection explains " +
-                            std::to_string(static_cast<int>(std::lround(100 * best_ratio))) +
-                            " % of the views (" +
-                            std::to_string(static_cast<int>(100 * options_.min_detection_ratio)) +
-                            " % needed)");
+    return Status::NotFound(
+        "the best detection explains " +
+        std::to_string(static_cast<int>(std::lround(100 * best_ratio))) + " % of the views (" +
+        std::to_string(static_cast<int>(100 * options_.min_detection_ratio)) + " % needed)");
   }
   Initialise(BodyPoseOfState(best_state));
   start_state_ = best_state;  // with the camera corrections the solve found

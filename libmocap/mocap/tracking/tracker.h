@@ -312,7 +312,9 @@ class Tracker {
   UnexplainedNearLimbs unexplained_;
   std::array<double, kNumLimbs> limb_reach_{};
   Eigen::Matrix3Xd rest_vertices_;
-  Eigen::Matrix3Xd region_vertices_;  // the predicted body in a camera's frame (the region)
+  // Per camera: the predicted body in its frame (the region) and its preprocessing's status.
+  std::vector<Eigen::Matrix3Xd> region_vertices_;
+  std::vector<Status> preprocess_status_;
   std::vector<RenderMaps> rest_maps_;
   SupportMaps rest_support_;
   std::array<int, kNumLimbs> limb_retry_wait_{};
