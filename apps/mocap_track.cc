@@ -1,7 +1,7 @@
 // mocap-track SEQ|REC.oni...|--live [--devices all|URI,...] --out RESULT [--rig RIG.yaml]
 //             [--body builtin:default|BODY_DIR] [--cameras 0,1] [--temporal none|linear|quadratic]
 //             [--init auto|truth] [--frames A:B] [--threads N] [--overlay DIR]
-//             [--overlay-video FILE.mp4] [--weights NAME=W,...] [--limb-search on|off]
+//             [--overlay-video FILE.mp4] [--weights NAME=W,...] [--limb-search auto|on|off]
 //             [--heading-check N] [--replay-realtime] [--record SEQ] [--stream stdout|udp:PORT]
 // Tracks the body through a sequence folder, OpenNI2 recordings or live devices (DESIGN.md §5, §7;
 // docs/tracking.md, docs/live.md) with the library's sequence driver, and writes the result
@@ -32,7 +32,7 @@ int Run(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string out, rig_path, body_spec = "builtin:default", cameras_text, frames_text;
   std::string temporal_name = "linear", init_name = "auto", weights_text, overlay_dir;
-  std::string overlay_video, limb_search = "on", stream_spec;
+  std::string overlay_video, limb_search = "auto", stream_spec;
   SequenceTrackerOptions options;
   TrackLiveOptions live;
   ShowDefaultsInHelp(app);
@@ -69,8 +69,9 @@ int Run(int argc, char** argv) {
                  "stop when a step lowers the energy by less than this fraction")
       ->check(CLI::Range(0.0, 1.0));
   app.add_option("--limb-search", limb_search,
-                 "search for a lost limb alone (docs/tracking.md, \"Lost limbs\")")
-      ->check(CLI::IsMember({"on", "off"}));
+                 "search for a lost limb alone (docs/tracking.md, \"Lost limbs\"); auto: "
+                 "not in live runs")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
   app.add_option("--heading-check", options.tracker.heading_check_frames,
                  "frames a near-tied rival heading is solved alongside (0 = no heading check)")
       ->check(CLI::Range(0, 100));
@@ -83,7 +84,10 @@ int Run(int argc, char** argv) {
   SequenceFrameSourceOptions range;
   TemporalModelFromName(temporal_name, &options.tracker.temporal);  // checked by CLI11
   InitModeFromName(init_name, &options.init);
-  options.tracker.limb_search.enabled = limb_search == "on";
+  // auto: off for live runs, where a search's 0.1-0.4 s drops the frames that would have kept the
+  // limb (docs/live.md, "Lost limbs live"); on otherwise.
+  options.tracker.limb_search.enabled =
+      limb_search == "on" || (limb_search == "auto" && !live.is_live());
   Status usage = live.CheckUsage(inputs, options.init == InitMode::kTruth);
   if (usage.ok() && options.init == InitMode::kTruth) {  // tests only: a simulated sequence's truth
     options.truth_poses_path = JoinPath(JoinPath(inputs[0], "truth"), "poses.csv");
