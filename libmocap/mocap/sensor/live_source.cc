@@ -75,7 +75,6 @@ Status LiveFrameSource::Open(std::unique_ptr<FrameSource> capture,
   }
   capture_ = std::move(capture);
   options_ = options;
-  thread_ = std::thread([this] { CaptureLoop(); });
   return Status::Ok();
 }
 
@@ -127,6 +126,9 @@ void LiveFrameSource::CaptureLoop() {
 
 Status LiveFrameSource::Next(MultiFrame* frame, bool* end) {
   if (capture_ == nullptr) return Status::Error("the live source is not open");
+  // The capture starts when the consumer is ready for its first frame (after the tracker's set-up:
+  // the frames of a forest being loaded would only be dropped).
+  if (!thread_.joinable() && !stopped_) thread_ = std::thread([this] { CaptureLoop(); });
   std::unique_lock<std::mutex> lock(mutex_);
   frame_ready_.wait(lock, [this] { return slot_full_ || capture_ended_; });
   if (slot_full_) {
@@ -159,7 +161,15 @@ Status LiveFrameSource::Stop() {
   if (capture_ == nullptr) return Status::Ok();
   if (!stopped_) {
     Interrupt();
-    if (thread_.joinable()) thread_.join();
+    if (thread_.joinable()) {
+      thread_.join();
+    } else {  // never started: the recording (if any) closes empty, Next() ends at once
+      const Status closed =
+          recorder_.is_open() ? recorder_.Close().WithContext("recording") : Status::Ok();
+      std::lock_guard<std::mutex> lock(mutex_);
+      capture_ended_ = true;
+      capture_status_ = closed;
+    }
     stopped_ = true;
   }
   std::lock_guard<std::mutex> lock(mutex_);

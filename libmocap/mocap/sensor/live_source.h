@@ -82,7 +82,8 @@ class LiveFrameSource : public FrameSource {
   // Stops the capture (interrupting it) and closes the recording.
   ~LiveFrameSource() override;
 
-  // Starts capturing from `capture` at once (its frames are live from now on).
+  // Takes `capture` and opens the recording; capturing starts at the first Next() (when the
+  // consumer is ready: frames taken during its set-up would only be dropped).
   Status Open(std::unique_ptr<FrameSource> capture, const LiveFrameSourceOptions& options = {});
 
   // The newest captured frame not yet delivered, waiting for one; *end after the capture ended
@@ -126,7 +127,7 @@ class LiveFrameSource : public FrameSource {
   bool stopped_ = false;
 };
 
-// Replaces `*source` by a LiveFrameSource capturing from it, started now; when `paced`, its
+// Replaces `*source` by a LiveFrameSource capturing from it (from its first Next()); when `paced`, its
 // frames are first paced by a RealtimeReplaySource (a recording tracked as if live).
 Status StartLiveCapture(bool paced, const LiveFrameSourceOptions& options,
                         std::unique_ptr<FrameSource>* source);

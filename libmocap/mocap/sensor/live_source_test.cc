@@ -218,6 +218,26 @@ TEST(LiveFrameSource, IsCausalAndRefusesAForeignRecordingFolder) {
   EXPECT_TRUE(std::filesystem::exists(JoinPath(foreign, "notes.txt")));
 }
 
+// Nothing is captured (and so nothing dropped) before the consumer asks for its first frame: the
+// frames of the tracker's set-up (loading the detector) are not lost to the run.
+TEST(LiveFrameSource, CaptureStartsAtTheFirstNext) {
+  LiveFrameSource source;
+  ASSERT_TRUE(source.Open(std::make_unique<FakeRecording>(5, 1000)).ok());  // not paced
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(source.frames_captured(), 0);
+  MultiFrame frame;
+  bool end = false;
+  ASSERT_TRUE(source.Next(&frame, &end).ok());
+  EXPECT_FALSE(end);
+  EXPECT_GE(source.frames_captured(), 1);
+  LiveFrameSource never_started;
+  ASSERT_TRUE(never_started.Open(std::make_unique<FakeRecording>(5, 1000)).ok());
+  EXPECT_TRUE(never_started.Stop().ok());
+  ASSERT_TRUE(never_started.Next(&frame, &end).ok());
+  EXPECT_TRUE(end);
+  EXPECT_EQ(never_started.frames_captured(), 0);
+}
+
 TEST(LiveFrameSource, StopEndsAWaitingCapture) {
   LiveFrameSource source;
   ASSERT_TRUE(source.Open(Replayed(3, 3600LL * 1000000)).ok());  // frame 1 is due in an hour
