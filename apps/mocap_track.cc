@@ -92,9 +92,10 @@ int Run(int argc, char** argv) {
   if (usage.ok() && options.init == InitMode::kTruth) {  // tests only: a simulated sequence's truth
     options.truth_poses_path = JoinPath(JoinPath(inputs[0], "truth"), "poses.csv");
   }
-  if (usage.ok())
+  if (usage.ok()) {
     usage = ParseFrameRange(frames_text, &range.begin_frame, &range.end_frame)
                 .WithContext("--frames " + frames_text);
+  }
   if (usage.ok()) usage = ParseIndexList(cameras_text, &options.cameras).WithContext("--cameras");
   if (usage.ok()) {
     usage = ParseTermWeights(weights_text, &options.tracker.terms).WithContext("--weights");
@@ -110,7 +111,7 @@ int Run(int argc, char** argv) {
   if (status.ok()) status = LoadBody(body_spec, "", &body);
   std::unique_ptr<FrameSource> source;
   range.read_color = TrackingUsesColor(options.tracker) || !overlay_dir.empty();
-  // Last: a live capture starts here, and drops the frames it takes before tracking starts.
+  // A live capture starts with the first frame the tracker asks for (docs/live.md).
   if (status.ok()) status = live.OpenSource(inputs, rig_path, range, &source);
   if (live.is_live()) CatchInterrupt();
   if (!status.ok()) return ReportStatus(kTool, status);
