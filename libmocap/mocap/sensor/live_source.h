@@ -127,8 +127,8 @@ class LiveFrameSource : public FrameSource {
   bool stopped_ = false;
 };
 
-// Replaces `*source` by a LiveFrameSource capturing from it (from its first Next()); when `paced`, its
-// frames are first paced by a RealtimeReplaySource (a recording tracked as if live).
+// Replaces `*source` by a LiveFrameSource capturing from it (from its first Next()); when `paced`,
+// its frames are first paced by a RealtimeReplaySource (a recording tracked as if live).
 Status StartLiveCapture(bool paced, const LiveFrameSourceOptions& options,
                         std::unique_ptr<FrameSource>* source);
 

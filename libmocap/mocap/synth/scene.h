@@ -20,8 +20,9 @@ struct CameraRig;
 
 struct SceneOptions {
   // Each camera gets a wall facing it behind the subject, at least this far behind the subject's
-  // mean position and behind the point the cameras look at (metres). 1.5 m puts the back walls of builtin:two-kinect 4.0 m from the
-  // cameras, inside the Kinect's 4.5 m range, so the depth maps show them.
+  // mean position and behind the point the cameras look at (metres). 1.5 m puts the back walls of
+  // builtin:two-kinect 4.0 m from the cameras, inside the Kinect's 4.5 m range, so the depth maps
+  // show them.
   double wall_distance = 1.5;
   // ... and at least this far behind every position of the subject's root during the motion.
   double wall_margin = 0.8;

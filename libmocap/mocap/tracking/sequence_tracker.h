@@ -74,8 +74,8 @@ struct SequenceFrameReport {
   const TrackerFrameResult* result = nullptr;  // nullptr for a skipped frame
   Tracker* tracker = nullptr;                  // e.g. for Tracker::RenderOverlay
   std::string skip_reason;                     // why the frame has no joints (result == nullptr)
-  int frames_done = 0;  // frames read so far, this one and those a live source dropped included
-  int frames_total = -1;                       // the source's num_frames() (-1: unknown)
+  int frames_done = 0;    // frames read so far, this one and those a live source dropped included
+  int frames_total = -1;  // the source's num_frames() (-1: unknown)
   // Live sources: milliseconds from the frame's capture to its joints (-1: not live or skipped).
   double latency_ms = -1.0;
 };
