@@ -4,13 +4,11 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <mutex>
 
 #include <glog/logging.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include "mocap/body/skinning.h"
+#include "mocap/core/parallel.h"
 #include "mocap/core/rotation.h"
 
 namespace mocap {
@@ -75,16 +73,6 @@ void NormalEquations::Add(const NormalEquations& other) {
 
 namespace {
 
-// One arena per thread count, kept for the process (creating one per call would re-bind workers).
-tbb::task_arena* ArenaFor(int threads) {
-  static std::mutex mutex;
-  static std::map<int, std::unique_ptr<tbb::task_arena>> arenas;
-  std::lock_guard<std::mutex> lock(mutex);
-  std::unique_ptr<tbb::task_arena>& arena = arenas[threads];
-  if (!arena) arena = std::make_unique<tbb::task_arena>(threads);
-  return arena.get();
-}
-
 void PrepareScratch(int size, AccumulateScratch* scratch) {
   if (static_cast<int>(scratch->row.size()) != size) {
     scratch->row.assign(size, 0.0);
@@ -119,11 +107,7 @@ void ParallelAccumulator::Run(int count, int threads, NormalEquations* system, c
     const int end = static_cast<int>(static_cast<int64_t>(count) * (chunk + 1) / chunks);
     work(begin, end, &partial, &scratch_[chunk]);
   };
-  if (threads <= 1) {
-    for (int chunk = 0; chunk < chunks; ++chunk) run_chunk(chunk);
-  } else {
-    ArenaFor(threads)->execute([&] { tbb::parallel_for(0, chunks, run_chunk); });
-  }
+  ParallelForEach(chunks, threads, run_chunk);  // one thread: the chunks in turn
   for (int chunk = 0; chunk < chunks; ++chunk) {
     if (system->cost_only) {
       system->cost += partials_[chunk].cost;
