@@ -27,19 +27,13 @@ realtime_md=${REALTIME_MD-$root/docs/realtime_results.md}
 threads_list=${THREADS:-1 2}
 cmu=$data/motion/cmu
 
-# name | motion | shape | first motion frame: the clips of bench/tracking_results.sh.
-clips=(
-  "swing|builtin:swing|height=1.82,shoulder_width=1.08,torso_girth=1.05"
-  "turn-360|builtin:turn-360|height=1.62,hip_width=1.1,leg_length=0.95"
-  "squat-stand|builtin:squat-stand|height=1.70,belly=1.2,leg_girth=1.1"
-  "cmu-punch|$cmu/cc_002_05.bvh|height=1.78,arm_length=1.05,arm_girth=0.9"
-  "cmu-bend|$cmu/cc_002_06.bvh|height=1.90,shoulder_width=1.1,leg_length=1.05"
-  "cmu-hop|$cmu/max_131_03.bvh|height=1.66,torso_girth=0.92,head_size=1.05"
-  "cmu-playground|$cmu/mb_01_01.bvh|height=1.74,hip_width=0.92,arm_length=0.95,belly=0.9|1"
-)
+# shellcheck source=bench/dev_clips.sh
+source "$root/bench/dev_clips.sh"
 # name | mocap-track arguments (besides --threads)
+# limb-search-on: the offline default in live runs too (docs/live.md, "Lost limbs live").
 all_configs=(
   "default|"
+  "limb-search-on|--limb-search on"
 )
 selected_clips=${CLIPS:-swing turn-360 squat-stand cmu-punch cmu-bend cmu-hop cmu-playground}
 selected_configs=${CONFIGS:-default}

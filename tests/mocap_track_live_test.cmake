@@ -71,7 +71,7 @@ if(latency_p95_int GREATER bound)
 endif()
 
 # One JSON line per tracked frame on stdout, each with the 15 joints.
-string(REGEX MATCHALL "{\"frame\": [0-9]+[^\n]*\n" lines "${stream}")
+string(REGEX MATCHALL "{\"frame\":[0-9]+[^\n]*\n" lines "${stream}")
 list(LENGTH lines num_lines)
 if(NOT num_lines EQUAL frames)
   message(FATAL_ERROR "live: ${num_lines} stream lines for ${frames} tracked frames:\n${stream}")

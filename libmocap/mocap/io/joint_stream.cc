@@ -7,34 +7,20 @@
 
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <iostream>
 
 #include <glog/logging.h>
+#include <nlohmann/json.hpp>
 
 namespace mocap {
 namespace {
 
-void AppendNumber(double value, int digits, std::string* out) {
-  if (!std::isfinite(value)) {
-    *out += "null";
-    return;
-  }
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", digits, value);
-  *out += buffer;
-}
-
-// A JSON string of a joint name (names are ours, but quote what JSON needs quoted).
-void AppendString(const std::string& text, std::string* out) {
-  *out += '"';
-  for (char c : text) {
-    if (c == '"' || c == '\\') *out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    *out += c;
-  }
-  *out += '"';
+// Rounded to `digits` decimals (10 um for positions: a short message); null when not finite.
+nlohmann::ordered_json Rounded(double value, int digits) {
+  if (!std::isfinite(value)) return nullptr;
+  const double scale = std::pow(10.0, digits);
+  return std::round(value * scale) / scale;
 }
 
 }  // namespace
@@ -83,25 +69,17 @@ Status JointStream::Open(const std::string& spec, std::vector<std::string> joint
 std::string JointStream::Format(int frame, double time_s, double latency_ms,
                                 const std::vector<Eigen::Vector3d>& positions) const {
   CHECK_EQ(positions.size(), joint_names_.size());
-  std::string out;
-  out.reserve(64 + 48 * positions.size());
-  out += "{\"frame\": " + std::to_string(frame) + ", \"time\": ";
-  AppendNumber(time_s, 6, &out);
-  out += ", \"latency_ms\": ";
-  AppendNumber(latency_ms >= 0.0 ? latency_ms : NAN, 2, &out);
-  out += ", \"joints\": {";
+  nlohmann::ordered_json joints = nlohmann::ordered_json::object();
   for (size_t j = 0; j < positions.size(); ++j) {
-    if (j > 0) out += ", ";
-    AppendString(joint_names_[j], &out);
-    out += ": [";
-    for (int k = 0; k < 3; ++k) {
-      if (k > 0) out += ", ";
-      AppendNumber(positions[j][k], 5, &out);
-    }
-    out += ']';
+    joints[joint_names_[j]] = {Rounded(positions[j].x(), 5), Rounded(positions[j].y(), 5),
+                               Rounded(positions[j].z(), 5)};
   }
-  out += "}}";
-  return out;
+  const nlohmann::ordered_json message = {
+      {"frame", frame},
+      {"time", Rounded(time_s, 6)},
+      {"latency_ms", latency_ms >= 0.0 ? Rounded(latency_ms, 2) : nullptr},
+      {"joints", joints}};
+  return message.dump();
 }
 
 Status JointStream::Send(int frame, double time_s, double latency_ms,

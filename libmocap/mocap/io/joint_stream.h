@@ -4,8 +4,7 @@
 // frame, as a line on standard output or as one UDP datagram, so that a game engine, a plot or a
 // script can follow a live run:
 //
-//   {"frame": 12, "time": 0.4, "latency_ms": 41.2,
-//    "joints": {"head": [0.01, 1.62, 0.03], ...}}
+//   {"frame":12,"time":0.4,"latency_ms":41.2,"joints":{"head":[0.01,1.62,0.03],...}}
 //
 // Positions are world metres (DESIGN.md §3), in the joint order given to Open; "latency_ms" is
 // capture to joints, or null when the frames are not live.

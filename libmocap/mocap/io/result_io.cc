@@ -43,10 +43,6 @@ std::string Fixed(double value, int digits) {
 }
 
 // Readers of the typed keys; each returns an error naming the file and key.
-class SummaryParser;
-Status ParseTiming(const nlohmann::json& value, const std::string& key, const SummaryParser& parse,
-                   TrackingSummary::Timing* timing);
-
 class SummaryParser {
  public:
   SummaryParser(const nlohmann::json& json, std::string name)

@@ -44,6 +44,8 @@ int ForegroundInCaptureVolume(const std::vector<Camera>& cameras,
                               const std::vector<PreprocessedFrame>& observed) {
   const int num_cameras = static_cast<int>(cameras.size());
   const int needed = std::min(2, num_cameras);
+  std::vector<Eigen::Isometry3d> camera_from_world;  // inverted once, not per point
+  for (const Camera& camera : cameras) camera_from_world.push_back(camera.camera_from_world());
   int most = 0;
   for (int c = 0; c < num_cameras; ++c) {
     const PreprocessedFrame& frame = observed[c];
@@ -54,7 +56,7 @@ int ForegroundInCaptureVolume(const std::vector<Camera>& cameras,
       int seen = 1;  // by camera c
       for (int d = 0; d < num_cameras && seen < needed; ++d) {
         if (d == c) continue;
-        const Eigen::Vector3d in_d = cameras[d].camera_from_world() * world;
+        const Eigen::Vector3d in_d = camera_from_world[d] * world;
         Eigen::Vector2d pixel;
         const CameraIntrinsics& k = cameras[d].intrinsics;
         if (in_d.z() > 0.3 && k.Project(in_d, &pixel) && pixel.x() >= 0 && pixel.y() >= 0 &&
