@@ -1,5 +1,6 @@
 // mocap-calibrate SEQ --out RIG.yaml [--reference cam0] [--frames A:B]
-//                 [--joints cam0=FILE.csv,cam1=FILE.csv] [--detector FOREST] [--check FILE.png]
+//                 [--joints cam0=FILE.csv,cam1=FILE.csv] [--body BODY] [--detector FOREST]
+//                 [--check FILE.png]
 // Checkerboard-free calibration (DESIGN.md §1.1, docs/calibration.md): every camera registered to
 // the reference from the person's joints (RANSAC absolute orientation), refined by ICP on the
 // depth clouds, the world frame from the reference's floor and the person's hips. The joints
@@ -112,6 +113,11 @@ int Run(int argc, char** argv) {
   app.add_option("--joints", joints_text,
                  "per-camera joints in that camera's frame: cam0=FILE.csv,cam1=FILE.csv "
                  "(docs/calibration.md)");
+  std::string body_spec = "builtin:default";
+  app.add_option("--body", body_spec,
+                 "the subject's body (builtin:default or a body folder, e.g. from mocap-scan) for "
+                 "tracking each camera alone and the refinement by tracking; default the "
+                 "template");
   std::string detector_path;
   app.add_option("--detector", detector_path,
                  "body-part forest for tracking each camera alone when --joints is not given "
@@ -172,9 +178,11 @@ int Run(int argc, char** argv) {
                                                JoinPath(seq, "rig.yaml")));
     }
   }
-  // The shipped (or --detector) forest and the template body: for tracking each camera alone
-  // (without --joints) and for the refinement by tracking both. Without a forest and with
-  // --joints the refinement is skipped.
+  // The shipped (or --detector) forest and the body (the template, or the subject's with
+  // --body): for tracking each camera alone (without --joints) and for the refinement by
+  // tracking both. Without a forest and with --joints the refinement is skipped. With the
+  // template on a subject of another build, the refinement often tracks no frame without
+  // failure (docs/calibration.md, section 8); the subject's scanned body fixes that.
   if (detector_path.empty()) detector_path = FindShippedForest();
   if (detector_path.empty() && joints_text.empty()) {
     return ReportStatus(kTool, Status::Error("no --joints and no detector forest found (looked "
@@ -185,10 +193,10 @@ int Run(int argc, char** argv) {
   PartForest forest;
   BodyModel body;
   std::unique_ptr<PoseDetector> detector;
+  status = LoadBody(body_spec, "", &body);
+  if (!status.ok()) return ReportStatus(kTool, status);
   if (!detector_path.empty()) {
     status = forest.Read(detector_path);
-    if (!status.ok()) return ReportStatus(kTool, status);
-    status = LoadBody("builtin:default", "", &body);
     if (!status.ok()) return ReportStatus(kTool, status);
     detector = std::make_unique<PoseDetector>(&forest, &body);
   }
@@ -197,6 +205,9 @@ int Run(int argc, char** argv) {
   ProgressLine progress(kTool, "frames", 0, quiet);
   std::vector<JointTrack> joints(rig.cameras.size());
   std::vector<std::string> weak_stages;  // printed at the end, one line each
+  // Each camera's floor in its own frame from tracking it alone (unknown with --joints: then
+  // CalibrateRig fits them itself for the free-space check).
+  std::vector<Plane> floors;
   if (!joints_text.empty()) {
     std::vector<std::string> files;
     status = ParseJointFiles(joints_text, rig, &files);
@@ -219,6 +230,7 @@ int Run(int argc, char** argv) {
           TrackCameraJoints(&source, c, body, detector.get(), joint_options, &joints[c], &summary);
       if (!status.ok()) return ReportStatus(kTool, status);
       progress.EndStage();
+      floors.push_back(summary.floor_in_camera);
       std::cout << rig.cameras[c].camera.name << ": tracked alone, joints in "
                 << joints[c].num_frames() << " of " << summary.frames_tracked << " frames ("
                 << summary.reinitialised << " detections)\n";
@@ -235,7 +247,7 @@ int Run(int argc, char** argv) {
   const int num_cameras = static_cast<int>(rig.cameras.size());
   progress.Stage("registering cameras (joints, ICP, floor)", "cameras", num_cameras);
   progress.Update(0);
-  status = CalibrateRig(reader, joints, options, &calibrated, &report);
+  status = CalibrateRig(reader, joints, options, &calibrated, &report, floors);
   if (!status.ok()) return ReportStatus(kTool, status);
   weak_stages.insert(weak_stages.end(), report.weak_stages.begin(), report.weak_stages.end());
   report.weak_stages.clear();  // printed with the others below

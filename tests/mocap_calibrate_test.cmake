@@ -32,6 +32,7 @@ endfunction()
 
 expect(1 ${TMP}/missing_seq --out ${TMP}/rig.yaml ${JOINTS})
 expect(1 ${TMP}/seq --out ${TMP}/rig.yaml --detector ${TMP}/missing.forest)
+expect(1 ${TMP}/seq --out ${TMP}/rig.yaml ${JOINTS} --body ${TMP}/missing_body)
 expect(1 ${TMP}/seq --out ${TMP}/rig.yaml --joints cam0=${TMP}/seq/truth/joints_cam0.csv)
 expect(1 ${TMP}/seq --out ${TMP}/rig.yaml --joints cam0=${TMP}/none.csv,cam1=${TMP}/none.csv)
 expect(1 ${TMP}/seq --out ${TMP}/rig.yaml --joints cam0=a.csv,cam7=b.csv)
@@ -56,6 +57,10 @@ endforeach()
 # The report's ICP line: converged, and the estimate moved by a small amount from the skeleton's.
 if(NOT output MATCHES "cam1: ICP stage: [0-9]+ frames, ICP: [0-9]+ iterations \\(converged[^)]*\\)")
   message(FATAL_ERROR "no converged ICP stage in the report:\n${output}")
+endif()
+# The free-space check agrees with exact joints: the skeleton stage's pose is kept.
+if(NOT output MATCHES "cam1: free-space check: [0-9]+ frames; skeleton pose: [^\n]*; the skeleton pose is used")
+  message(FATAL_ERROR "no free-space check keeping the skeleton pose in the report:\n${output}")
 endif()
 file(READ ${TMP}/rig.yaml rig)
 string(FIND "${rig}" "world_from_camera" first)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "mocap/calibration/joint_pairs.h"
@@ -35,6 +36,79 @@ double AngleDeg(const Eigen::Matrix3d& rotation) {
   return VectorFromRotation(rotation).norm() * 180.0 / M_PI;
 }
 
+bool KnownPlane(const Plane& plane) { return plane.allFinite() && plane.head<3>().norm() > 0.5; }
+
+// The midpoint of the hips at row k of a track (the person's centre for the free-space check).
+Eigen::Vector3d Pelvis(const JointTrack& track, int k) {
+  const int left = track.JointIndex("left_hip"), right = track.JointIndex("right_hip");
+  return 0.5 * (track.positions[k][left] + track.positions[k][right]);
+}
+
+// Up to `count` frame numbers spread evenly over the frames both tracks have and both cameras
+// recorded depth for.
+std::vector<int> SpreadCommonFrames(const SequenceReader& reader, int camera, int reference,
+                                    const JointTrack& camera_track,
+                                    const JointTrack& reference_track, int count) {
+  std::vector<int> common;
+  for (int frame : camera_track.frames) {
+    if (reference_track.FindFrame(frame) >= 0 && reader.FindFrame(camera, frame) >= 0 &&
+        reader.FindFrame(reference, frame) >= 0) {
+      common.push_back(frame);
+    }
+  }
+  count = std::min<int>(count, static_cast<int>(common.size()));
+  std::vector<int> spread;
+  for (int k = 0; k < count; ++k) {
+    spread.push_back(
+        common[count > 1 ? static_cast<size_t>(k) * (common.size() - 1) / (count - 1) : 0]);
+  }
+  return spread;
+}
+
+// The free-space check of camera against reference over `frames`, each with both tracks' pelvis
+// as the person's centre.
+Status BuildFreeSpaceCheck(const SequenceReader& reader, int camera, int reference,
+                           const JointTrack& camera_track, const JointTrack& reference_track,
+                           const Plane& camera_floor, const Plane& reference_floor,
+                           const std::vector<int>& frames, const FreeSpaceOptions& options,
+                           std::unique_ptr<FreeSpaceCheck>* check) {
+  const CameraRig& rig = reader.rig();
+  *check = std::make_unique<FreeSpaceCheck>(rig.cameras[reference].camera.intrinsics,
+                                            rig.cameras[camera].camera.intrinsics, reference_floor,
+                                            camera_floor, options);
+  FloatImage reference_depth, camera_depth;
+  for (int frame : frames) {
+    MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, reference, frame, &reference_depth));
+    MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, camera, frame, &camera_depth));
+    MOCAP_RETURN_IF_ERROR((*check)->AddFrame(
+        reference_depth, camera_depth, Pelvis(reference_track, reference_track.FindFrame(frame)),
+        Pelvis(camera_track, camera_track.FindFrame(frame))));
+  }
+  return Status::Ok();
+}
+
+// A camera's floor from its up-facing pixels at one frame (for the free-space check when no
+// floor was given). Errors as FitFloorToPoints.
+Status FloorOfCamera(const SequenceReader& reader, int camera, int frame,
+                     const RigCalibrationOptions& options, Plane* floor) {
+  FloatImage depth;
+  MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, camera, frame, &depth));
+  std::vector<Eigen::Vector3d> points;
+  AppendUpFacingPoints(depth, reader.rig().cameras[camera].camera.intrinsics, options.floor,
+                       Eigen::Isometry3d::Identity(), &points);
+  return FitFloorToPoints(points, options.floor, options.min_floor_points, floor, nullptr,
+                          options.min_floor_spread_m);
+}
+
+std::string FreeSpaceText(const FreeSpaceScore& score) {
+  std::ostringstream text;
+  text.precision(3);
+  text << 100.0 * score.violation_fraction() << " % of the samples in the other view's free space"
+       << " (person " << 100.0 * score.person_violation_fraction() << " %), cost "
+       << FreeSpaceCost(score);
+  return text.str();
+}
+
 }  // namespace
 
 RigCalibrationOptions::RigCalibrationOptions() {
@@ -55,6 +129,15 @@ Status RigCalibrationOptions::Validate() const {
     return Status::Error("max_icp_change_deg and max_icp_change_m must be positive");
   }
   if (icp_frames < 0) return Status::Error("icp_frames must be >= 0");
+  if (free_space_frames < 0 || min_free_space_frames < 1) {
+    return Status::Error("free_space_frames must be >= 0 and min_free_space_frames >= 1");
+  }
+  if (!(max_skeleton_excess_cost >= 0) || !(max_icp_excess_cost >= 0)) {
+    return Status::Error("max_skeleton_excess_cost and max_icp_excess_cost must be >= 0");
+  }
+  MOCAP_RETURN_IF_ERROR(free_space.Validate());
+  MOCAP_RETURN_IF_ERROR(floor_search.Validate());
+  MOCAP_RETURN_IF_ERROR(free_space_refine.Validate());
   if (floor_frames < 1 || min_floor_points < 3 || !(min_floor_spread_m >= 0.0)) {
     return Status::Error(
         "floor_frames must be >= 1, min_floor_points >= 3, min_floor_spread_m >= 0");
@@ -76,8 +159,29 @@ std::string RigCalibrationReport::Text() const {
       continue;
     }
     text << camera.camera << ": skeleton stage: " << camera.skeleton_frames << " frames, "
-         << camera.skeleton.BriefReport() << "\n"
-         << camera.camera << ": ICP stage: ";
+         << (camera.skeleton_ok ? camera.skeleton.BriefReport() : std::string("failed")) << "\n";
+    if (camera.free_space_frames > 0) {
+      text << camera.camera << ": free-space check: " << camera.free_space_frames << " frames";
+      if (camera.skeleton_ok)
+        text << "; skeleton pose: " << FreeSpaceText(camera.skeleton_free_space);
+      if (camera.searched) {
+        text << "; floor search: " << FreeSpaceText(camera.search_free_space);
+        if (camera.skeleton_ok) {
+          const Eigen::Isometry3d apart =
+              camera.reference_from_camera_skeleton.inverse() * camera.reference_from_camera_search;
+          text << ", " << AngleDeg(apart.linear()) << " deg and "
+               << 1000.0 * apart.translation().norm() << " mm from the skeleton pose";
+        }
+        text << (camera.search_used ? "; the search's pose is used"
+                                    : "; the skeleton pose is used");
+      }
+      if (camera.search_used) {
+        text << ", refined by free space by " << camera.free_space_refine_deg << " deg, "
+             << 1000.0 * camera.free_space_refine_m << " mm";
+      }
+      text << "\n";
+    }
+    text << camera.camera << ": ICP stage: ";
     if (camera.icp_frames == 0) {
       text << "skipped\n";
       continue;
@@ -85,12 +189,17 @@ std::string RigCalibrationReport::Text() const {
     text << camera.icp_frames << " frames, " << camera.icp.BriefReport();
     if (camera.icp_accepted) {
       const Eigen::Isometry3d change =
-          camera.reference_from_camera_skeleton.inverse() * camera.reference_from_camera;
-      text << "; moved the skeleton estimate by " << AngleDeg(change.linear()) << " deg, "
-           << 1000.0 * change.translation().norm() << " mm\n";
+          camera.reference_from_camera_start.inverse() * camera.reference_from_camera;
+      text << "; moved the estimate by " << AngleDeg(change.linear()) << " deg, "
+           << 1000.0 * change.translation().norm() << " mm";
     } else {
-      text << "; not used (did not converge or moved too far): the skeleton estimate stands\n";
+      text << "; not used (did not converge, moved too far or against free space): the estimate "
+              "before it stands";
     }
+    if (camera.free_space_frames > 0) {
+      text << "; result: " << FreeSpaceText(camera.result_free_space);
+    }
+    text << "\n";
   }
   if (world_frame_index >= 0) {
     switch (floor_source) {
@@ -115,7 +224,7 @@ std::string RigCalibrationReport::Text() const {
 
 Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>& joints,
                     const RigCalibrationOptions& options, CameraRig* rig,
-                    RigCalibrationReport* report) {
+                    RigCalibrationReport* report, const std::vector<Plane>& camera_floors) {
   MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("calibration options"));
   const CameraRig& input = reader.rig();
   const int num_cameras = reader.num_cameras();
@@ -140,6 +249,29 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     if (tracks[c].num_frames() == 0) {
       return Status::Error("camera " + input.cameras[c].camera.name +
                            ": no joints in the frame range (the camera never sees the person?)");
+    }
+  }
+  if (!camera_floors.empty() && static_cast<int>(camera_floors.size()) != num_cameras) {
+    return Status::Error("expected floors for " + std::to_string(num_cameras) + " cameras, got " +
+                         std::to_string(camera_floors.size()));
+  }
+  // Each camera's floor for the free-space check: given, or fitted to its up-facing pixels at its
+  // first frame with joints; unknown (zero) when neither worked.
+  std::vector<Plane> floors(num_cameras, Plane::Zero());
+  const bool pelvis_known = [&] {
+    for (const JointTrack& track : tracks) {
+      if (track.JointIndex("left_hip") < 0 || track.JointIndex("right_hip") < 0) return false;
+    }
+    return true;
+  }();
+  if (options.free_space_frames > 0 && pelvis_known) {
+    for (int c = 0; c < num_cameras; ++c) {
+      if (!camera_floors.empty() && KnownPlane(camera_floors[c])) {
+        floors[c] = camera_floors[c] / camera_floors[c].head<3>().norm();
+      } else if (reader.FindFrame(c, tracks[c].frames[0]) >= 0 &&
+                 !FloorOfCamera(reader, c, tracks[c].frames[0], options, &floors[c]).ok()) {
+        floors[c] = Plane::Zero();
+      }
     }
   }
 
@@ -175,8 +307,84 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
             "; refitted with looser consensus (" + camera_report.skeleton.BriefReport() + ")");
       }
     }
-    if (!status.ok()) return status.WithContext(where + "skeleton stage");
-    camera_report.reference_from_camera_skeleton = estimate;
+    const Status skeleton_status = status;
+    camera_report.skeleton_ok = status.ok();
+    if (status.ok()) camera_report.reference_from_camera_skeleton = estimate;
+
+    // Free-space check: is the skeleton stage's pose consistent with what both cameras saw? With
+    // both floors known, the floor search looks for the pose that is, and stands in for a
+    // skeleton stage that failed or is clearly worse (a subject far from the template tracked by
+    // one camera alone gives skeletons that disagree, docs/calibration.md).
+    std::unique_ptr<FreeSpaceCheck> check;
+    const bool floors_known = KnownPlane(floors[c]) && KnownPlane(floors[ref]);
+    if (floors_known) {
+      const std::vector<int> check_frames =
+          SpreadCommonFrames(reader, c, ref, tracks[c], tracks[ref], options.free_space_frames);
+      if (static_cast<int>(check_frames.size()) >= options.min_free_space_frames) {
+        MOCAP_RETURN_IF_ERROR(BuildFreeSpaceCheck(reader, c, ref, tracks[c], tracks[ref], floors[c],
+                                                  floors[ref], check_frames, options.free_space,
+                                                  &check));
+        camera_report.free_space_frames = static_cast<int>(check_frames.size());
+      }
+    }
+    if (check != nullptr) {
+      if (camera_report.skeleton_ok) camera_report.skeleton_free_space = check->Score(estimate);
+      std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> anchors;
+      for (int k = 0; k < tracks[c].num_frames(); ++k) {
+        const int row = tracks[ref].FindFrame(tracks[c].frames[k]);
+        if (row >= 0) anchors.emplace_back(Pelvis(tracks[ref], row), Pelvis(tracks[c], k));
+      }
+      Eigen::Isometry3d found;
+      camera_report.searched = SearchRigOnFloor(*check, anchors, options.floor_search, &found,
+                                                &camera_report.search_free_space)
+                                   .ok();
+      if (camera_report.searched) {
+        camera_report.reference_from_camera_search = found;
+        camera_report.search_used =
+            !camera_report.skeleton_ok ||
+            FreeSpaceCost(camera_report.skeleton_free_space) >
+                FreeSpaceCost(camera_report.search_free_space) + options.max_skeleton_excess_cost;
+      }
+      if (camera_report.search_used) {
+        estimate = found;
+        report->weak_stages.push_back(
+            input.cameras[c].camera.name + ": skeleton stage: " +
+            (camera_report.skeleton_ok ? "its pose contradicts the depth (" +
+                                             FreeSpaceText(camera_report.skeleton_free_space) + ")"
+                                       : skeleton_status.message()) +
+            "; the free-space floor search's pose is used (" +
+            FreeSpaceText(camera_report.search_free_space) + ")");
+      }
+    }
+    if (!camera_report.skeleton_ok && !camera_report.search_used) {
+      return skeleton_status.WithContext(where + "skeleton stage");
+    }
+    if (camera_report.search_used) {
+      // The search held each camera's floor fixed (a floor from a wall or a grazing view is a
+      // degree or more off): the free-space refinement frees all six degrees of freedom, turning
+      // about the person. Only here: on the Kinect v1 simulator the cost's minima lie up to a
+      // degree from the true pose (docs/calibration.md), worse than a skeleton stage that agrees
+      // with the depth.
+      Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
+      int pivots = 0;
+      for (int k = 0; k < tracks[c].num_frames(); ++k) {
+        const int row = tracks[ref].FindFrame(tracks[c].frames[k]);
+        if (row >= 0) pivot += Pelvis(tracks[ref], row), ++pivots;
+      }
+      pivot /= std::max(1, pivots);
+      const Eigen::Isometry3d before = estimate;
+      MOCAP_RETURN_IF_ERROR(RefineByFreeSpace(*check, pivot, options.free_space_refine, &estimate,
+                                              &camera_report.result_free_space)
+                                .WithContext(where + "free-space refinement"));
+      const Eigen::Isometry3d change = before.inverse() * estimate;
+      camera_report.free_space_refine_deg = AngleDeg(change.linear());
+      camera_report.free_space_refine_m = change.translation().norm();
+    }
+    if (check != nullptr && !camera_report.search_used) {
+      camera_report.result_free_space = check->Score(estimate);
+    }
+    const Eigen::Isometry3d start = estimate;
+    camera_report.reference_from_camera_start = estimate;
     camera_report.reference_from_camera = estimate;
     reference_from_camera[c] = estimate;
     if (options.icp_frames == 0) continue;  // ICP stage skipped
@@ -213,23 +421,35 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     status = AlignPointToPlane(frames, options.icp, &estimate, &camera_report.icp);
     if (!status.ok()) {
       // Cameras far apart share too little of the scene (opposite, low cameras see little but
-      // the person): a weak stage, not a failed calibration; the skeleton estimate stands.
+      // the person): a weak stage, not a failed calibration; the estimate before it stands.
       camera_report.icp_accepted = false;
       report->weak_stages.push_back(input.cameras[c].camera.name + ": ICP stage: " +
-                                    status.message() + "; not used, the skeleton estimate stands");
+                                    status.message() + "; not used, the estimate before it stands");
       continue;
     }
-    const Eigen::Isometry3d change =
-        camera_report.reference_from_camera_skeleton.inverse() * estimate;
-    camera_report.icp_accepted = camera_report.icp.converged &&
-                                 AngleDeg(change.linear()) <= options.max_icp_change_deg &&
-                                 change.translation().norm() <= options.max_icp_change_m;
+    const Eigen::Isometry3d change = start.inverse() * estimate;
+    const bool moved_too_far = AngleDeg(change.linear()) > options.max_icp_change_deg ||
+                               change.translation().norm() > options.max_icp_change_m;
+    // Whole-view ICP can converge to a floor-dominated minimum that puts the person in the other
+    // camera's free space; the check catches it.
+    FreeSpaceScore icp_free_space;
+    if (check != nullptr) icp_free_space = check->Score(estimate);
+    const bool against_free_space =
+        camera_report.search_used &&
+        FreeSpaceCost(icp_free_space) >
+            FreeSpaceCost(camera_report.result_free_space) + options.max_icp_excess_cost;
+    camera_report.icp_accepted =
+        camera_report.icp.converged && !moved_too_far && !against_free_space;
     if (!camera_report.icp_accepted) {
-      estimate = camera_report.reference_from_camera_skeleton;
-      report->weak_stages.push_back(
-          input.cameras[c].camera.name +
-          ": ICP stage: " + (camera_report.icp.converged ? "moved too far" : "did not converge") +
-          ", not used; the skeleton estimate stands");
+      estimate = start;
+      report->weak_stages.push_back(input.cameras[c].camera.name + ": ICP stage: " +
+                                    (!camera_report.icp.converged ? std::string("did not converge")
+                                     : moved_too_far              ? std::string("moved too far")
+                                                     : "its pose contradicts the depth (" +
+                                                           FreeSpaceText(icp_free_space) + ")") +
+                                    ", not used; the estimate before it stands");
+    } else if (check != nullptr) {
+      camera_report.result_free_space = icp_free_space;
     }
     camera_report.reference_from_camera = estimate;
     reference_from_camera[c] = estimate;
@@ -350,8 +570,27 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
   status = WorldFromReference(floor, ref_track.positions[0][left], ref_track.positions[0][right],
                               options.world, &world_from_reference);
   if (!status.ok()) {
-    return status.WithContext("camera " + ref_name + ": world frame (frame " +
-                              std::to_string(frame) + ")");
+    // The person turned side-on or leant at the first frame: the heading (and the origin below
+    // the hips) from the first later frame whose hips give one. The heading is a convention of
+    // the world frame (DESIGN.md §3), not a measurement, so a later frame is as good.
+    const std::string first_try = status.message();
+    for (int k = 1; k < ref_track.num_frames() && !status.ok(); ++k) {
+      status =
+          WorldFromReference(floor, ref_track.positions[k][left], ref_track.positions[k][right],
+                             options.world, &world_from_reference);
+      if (status.ok()) {
+        report->heading_frame_index = ref_track.frames[k];
+        report->weak_stages.push_back("world frame: the hips of frame " + std::to_string(frame) +
+                                      " give no heading (" + first_try + "); heading from frame " +
+                                      std::to_string(ref_track.frames[k]));
+      }
+    }
+    if (!status.ok()) {
+      return Status::Error(first_try).WithContext("camera " + ref_name + ": world frame (frame " +
+                                                  std::to_string(frame) + " and every later one)");
+    }
+  } else {
+    report->heading_frame_index = frame;
   }
   for (const Eigen::Isometry3d& transform : reference_from_camera) {
     world_from_camera.push_back(world_from_reference * transform);

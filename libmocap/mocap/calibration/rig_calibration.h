@@ -2,9 +2,10 @@
 
 // The whole checkerboard-free calibration of a rig from a sequence (DESIGN.md §1.1,
 // docs/calibration.md): per camera, the skeleton stage (robust absolute orientation of its joints
-// onto the reference camera's), then point-to-plane ICP of its depth clouds onto the reference's
-// over several frames, then the world frame from the reference camera's floor and the person's
-// hips at the first used frame.
+// onto the reference camera's), checked against the depth by free space (and replaced by the
+// free-space floor search where it contradicts it), then point-to-plane ICP of its depth clouds
+// onto the reference's over several frames, then the world frame from the reference camera's
+// floor and the person's hips at the first used frame.
 
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 
 #include "mocap/geometry/absolute_orientation.h"
 #include "mocap/geometry/depth_cloud.h"
+#include "mocap/calibration/free_space.h"
 #include "mocap/calibration/icp.h"
 #include "mocap/calibration/world_frame.h"
 #include "mocap/core/status.h"
@@ -33,6 +35,24 @@ struct RigCalibrationOptions {
   // ICP over this many frames spread evenly over the frames both cameras have; 0 skips the ICP
   // stage (cameras that share little static scene: docs/calibration.md).
   int icp_frames = 6;
+  // The free-space check of each camera's pose (docs/calibration.md, section 8) over this many
+  // frames both cameras have joints in, spread over the range; 0 skips it. It needs both
+  // cameras' floors (CalibrateRig's camera_floors, else fitted to their up-facing pixels) and at
+  // least min_free_space_frames such frames (two frames of a person say too little about a turn
+  // about them). The floor search (SearchRigOnFloor) then finds the pose that violates free
+  // space least; it replaces the skeleton stage's when that one failed or its FreeSpaceCost
+  // exceeds the search's by more than max_skeleton_excess_cost. A replaced pose is refined by
+  // free space in all six degrees of freedom (RefineByFreeSpace about the person's mean pelvis),
+  // and the ICP result from it is kept only when it does not raise the cost by more than
+  // max_icp_excess_cost (gross slides: the cost's minima lie up to a degree or so from the true
+  // pose on Kinect v1 depth, so it does not judge finer than that).
+  int free_space_frames = 8;
+  int min_free_space_frames = 4;
+  FreeSpaceOptions free_space;
+  FloorSearchOptions floor_search;
+  FreeSpaceRefineOptions free_space_refine;
+  double max_skeleton_excess_cost = 0.15;
+  double max_icp_excess_cost = 0.1;
   DepthCloudOptions source_cloud;  // the camera being calibrated (stride 3 by default)
   DepthCloudOptions target_cloud;  // the reference (stride 2)
   IcpOptions icp;
@@ -75,7 +95,23 @@ struct CameraCalibrationReport {
   bool reference = false;
   int skeleton_frames = 0;  // frames with joints in this camera and the reference
   RansacOrientationSummary skeleton;
+  bool skeleton_ok = false;  // false when the skeleton stage failed (the search stood in)
   Eigen::Isometry3d reference_from_camera_skeleton = Eigen::Isometry3d::Identity();
+  // The free-space check: frames used (0 = not run), the skeleton stage's pose and the floor
+  // search's (searched = false when no floors were known or the search failed), and whether the
+  // search's pose replaced the skeleton's as the start of the ICP stage.
+  int free_space_frames = 0;
+  FreeSpaceScore skeleton_free_space;
+  bool searched = false;
+  FreeSpaceScore search_free_space;
+  Eigen::Isometry3d reference_from_camera_search = Eigen::Isometry3d::Identity();
+  bool search_used = false;
+  // How far RefineByFreeSpace moved the chosen pose (degrees, metres; 0 when not run).
+  double free_space_refine_deg = 0.0;
+  double free_space_refine_m = 0.0;
+  FreeSpaceScore result_free_space;  // of reference_from_camera (after the ICP stage)
+  // The pose the ICP stage started from (the skeleton's or the search's, refined by free space).
+  Eigen::Isometry3d reference_from_camera_start = Eigen::Isometry3d::Identity();
   int icp_frames = 0;
   IcpSummary icp;
   // False when the ICP result was not used: it did not converge, or it moved the skeleton
@@ -93,6 +129,9 @@ enum class WorldFloorSource {
 struct RigCalibrationReport {
   std::vector<CameraCalibrationReport> cameras;  // rig order
   int world_frame_index = -1;                    // the frame whose floor and hips fixed the world
+  // The frame whose hips gave the heading and origin: world_frame_index unless the person stood
+  // side-on there (then the first later frame that gives one, reported as a weak stage).
+  int heading_frame_index = -1;
   WorldFloorSource floor_source = WorldFloorSource::kReferenceFrame;
   int floor_inliers = 0;  // points on the floor found (not for kFeet)
   int floor_points = 0;   // points it was fitted to (up-facing ones for kReferenceFrame)
@@ -109,8 +148,13 @@ struct RigCalibrationReport {
 // *rig becomes reader.rig() with every world_from_camera set (has_extrinsics = true). Errors name
 // the camera and the stage: too few frames both cameras saw, a person who does not move,
 // no consensus, ICP without enough overlap, no floor in the reference view.
+// camera_floors (optional: empty, or one per camera with Plane::Zero() for unknown) are each
+// camera's floor in its own frame, normal up (CameraJointsSummary::floor_in_camera); with the
+// reference's and a camera's floor the free-space floor search can stand in for that camera's
+// skeleton stage.
 Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>& joints,
                     const RigCalibrationOptions& options, CameraRig* rig,
-                    RigCalibrationReport* report);
+                    RigCalibrationReport* report,
+                    const std::vector<Plane>& camera_floors = {});
 
 }  // namespace mocap

@@ -140,6 +140,94 @@ TEST_F(RigCalibrationTest, IcpMovingTooFarKeepsTheSkeletonEstimate) {
   EXPECT_NE(report.Text().find("not used"), std::string::npos) << report.Text();
 }
 
+// Camera 1's skeletons turned by 90 degrees about the vertical through the person (a tracker
+// that has the person's heading wrong the whole time): the joints agree perfectly among
+// themselves, so the skeleton stage finds full consensus for a pose 90 degrees off. The free-space
+// check sees that pose put the person where the reference sees empty space, and the floor search
+// (floors fitted by CalibrateRig itself, no floors given) finds the right one.
+TEST_F(RigCalibrationTest, ASkeletonStageThatContradictsTheDepthIsReplacedByTheFloorSearch) {
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(*dir_).ok());
+  const CameraRig& truth = reader.rig();
+  std::vector<JointTrack> joints = CameraJoints(reader, 3);
+  {
+    JointTrack world;
+    ASSERT_TRUE(reader.ReadTruth(&world).ok());
+    const int left = world.JointIndex("left_hip"), right = world.JointIndex("right_hip");
+    const Eigen::Vector3d pivot = 0.5 * (world.positions[0][left] + world.positions[0][right]);
+    Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+    turn.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    turn.translation() = pivot - turn.linear() * pivot;
+    const Eigen::Isometry3d world_to_1 = truth.cameras[1].camera.camera_from_world();
+    const Eigen::Isometry3d turned = world_to_1 * turn * truth.cameras[1].camera.world_from_camera;
+    for (auto& frame : joints[1].positions) {
+      for (Eigen::Vector3d& p : frame) p = turned * p;
+    }
+  }
+  CameraRig rig;
+  RigCalibrationReport report;
+  const Status status = CalibrateRig(reader, joints, RigCalibrationOptions(), &rig, &report);
+  ASSERT_TRUE(status.ok()) << status.message();
+  std::printf("%s", report.Text().c_str());
+  const CameraCalibrationReport& camera = report.cameras[1];
+  ASSERT_TRUE(camera.skeleton_ok);
+  EXPECT_GT(camera.skeleton.inlier_fraction, 0.5);
+  EXPECT_GT(camera.free_space_frames, 0);
+  ASSERT_TRUE(camera.searched);
+  EXPECT_TRUE(camera.search_used);
+  EXPECT_GT(camera.skeleton_free_space.violation_fraction(), 0.1);
+  const Eigen::Isometry3d true_0_from_1 =
+      truth.cameras[0].camera.camera_from_world() * truth.cameras[1].camera.world_from_camera;
+  const double skeleton_angle =
+      AngleDeg(camera.reference_from_camera_skeleton.linear(), true_0_from_1.linear());
+  const double angle = AngleDeg(camera.reference_from_camera.linear(), true_0_from_1.linear());
+  const double offset =
+      (camera.reference_from_camera.translation() - true_0_from_1.translation()).norm();
+  std::printf("skeleton stage %.1f deg off; result %.2f deg, %.1f mm\n", skeleton_angle, angle,
+              1000 * offset);
+  EXPECT_GT(skeleton_angle, 80.0);
+  EXPECT_LT(angle, 2.0);
+  EXPECT_LT(offset, 0.1);
+  bool named = false;
+  for (const std::string& weak : report.weak_stages) {
+    named |= weak.find("contradicts the depth") != std::string::npos;
+  }
+  EXPECT_TRUE(named) << report.Text();
+
+  // The same joints with the check off: the skeleton stage's wrong pose stands, unnoticed.
+  RigCalibrationOptions unchecked;
+  unchecked.free_space_frames = 0;
+  ASSERT_TRUE(CalibrateRig(reader, joints, unchecked, &rig, &report).ok());
+  EXPECT_FALSE(report.cameras[1].searched);
+  EXPECT_GT(AngleDeg(report.cameras[1].reference_from_camera.linear(), true_0_from_1.linear()),
+            10.0);
+}
+
+// The hips of the first frame give no heading (the person side-on): the world's heading comes from
+// the first later frame that gives one, and the report says so.
+TEST_F(RigCalibrationTest, NoHeadingAtTheFirstFrameTakesItFromALaterOne) {
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(*dir_).ok());
+  std::vector<JointTrack> joints = CameraJoints(reader, 3);
+  const int left = joints[0].JointIndex("left_hip"), right = joints[0].JointIndex("right_hip");
+  for (int k = 0; k < 3; ++k) {  // both hips at their midpoint in the reference's first frames
+    const Eigen::Vector3d mid =
+        0.5 * (joints[0].positions[k][left] + joints[0].positions[k][right]);
+    joints[0].positions[k][left] = joints[0].positions[k][right] = mid;
+  }
+  CameraRig rig;
+  RigCalibrationReport report;
+  const Status status = CalibrateRig(reader, joints, RigCalibrationOptions(), &rig, &report);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(report.world_frame_index, joints[0].frames[0]);
+  EXPECT_EQ(report.heading_frame_index, joints[0].frames[3]);
+  bool named = false;
+  for (const std::string& weak : report.weak_stages) {
+    named |= weak.find("give no heading") != std::string::npos;
+  }
+  EXPECT_TRUE(named) << report.Text();
+}
+
 TEST_F(RigCalibrationTest, BadInputGivesAClearError) {
   SequenceReader reader;
   ASSERT_TRUE(reader.Open(*dir_).ok());
@@ -152,10 +240,21 @@ TEST_F(RigCalibrationTest, BadInputGivesAClearError) {
   for (JointTrack& track : still) {
     for (auto& positions : track.positions) positions = track.positions[0];
   }
-  Status status = CalibrateRig(reader, still, RigCalibrationOptions(), &rig, &report);
+  // Without the free-space check that stops the skeleton stage; with it (the default) the floor
+  // search stands in, and the report names the skeleton stage's failure.
+  RigCalibrationOptions unchecked;
+  unchecked.free_space_frames = 0;
+  Status status = CalibrateRig(reader, still, unchecked, &rig, &report);
   ASSERT_FALSE(status.ok());
   EXPECT_NE(status.message().find("does not move"), std::string::npos) << status.message();
   EXPECT_NE(status.message().find("cam1"), std::string::npos) << status.message();
+  status = CalibrateRig(reader, still, RigCalibrationOptions(), &rig, &report);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_FALSE(report.cameras[1].skeleton_ok);
+  EXPECT_TRUE(report.cameras[1].search_used);
+  ASSERT_FALSE(report.weak_stages.empty());
+  EXPECT_NE(report.weak_stages[0].find("does not move"), std::string::npos)
+      << report.weak_stages[0];
 
   // A camera that never sees the person.
   std::vector<JointTrack> blind = joints;
@@ -165,7 +264,8 @@ TEST_F(RigCalibrationTest, BadInputGivesAClearError) {
   ASSERT_FALSE(status.ok());
   EXPECT_NE(status.message().find("never sees"), std::string::npos) << status.message();
 
-  // Too few frames in the range, a wrong number of tracks, a reference not in the rig.
+  // Too few frames in the range (for the skeleton stage, and below min_free_space_frames for the
+  // floor search to stand in), a wrong number of tracks, a reference not in the rig.
   RigCalibrationOptions few;
   few.begin_frame = 30;
   few.end_frame = 32;
