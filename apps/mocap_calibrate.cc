@@ -272,6 +272,7 @@ int Run(int argc, char** argv) {
       progress.Update(done);
     };
     RigRefinementSummary refined;
+    const CameraRig before_refinement = calibrated;
     status = RefineRigByTracking(&source, body, detector.get(), refine, &calibrated, &refined);
     progress.EndStage();
     if (status.code() == StatusCode::kNotFound) {
@@ -306,6 +307,38 @@ int Run(int argc, char** argv) {
         weak_stages.push_back("refinement by tracking: not converged after " +
                               std::to_string(refined.passes.size()) +
                               " passes (the last still moved the rig)");
+      }
+    }
+    // The refined rig checked against the depth like the earlier stages' (docs/calibration.md,
+    // section 8): with the template body on a subject of another build the refinement can walk a
+    // good rig away, and then the rig before it is kept.
+    if (!refined.passes.empty() && (status.ok() || status.code() == StatusCode::kNotFound)) {
+      std::vector<FreeSpaceScore> before, after;
+      status = ScoreRigByFreeSpace(reader, joints, before_refinement, options, &before, floors);
+      if (status.ok())
+        status = ScoreRigByFreeSpace(reader, joints, calibrated, options, &after, floors);
+      if (!status.ok()) return ReportStatus(kTool, status);
+      bool keep_before = false;
+      std::ostringstream costs;
+      costs.precision(3);
+      for (size_t c = 0; c < after.size(); ++c) {
+        if (before[c].tested == 0 || after[c].tested == 0) continue;
+        const double cost_before = FreeSpaceCost(before[c]), cost_after = FreeSpaceCost(after[c]);
+        costs << (costs.tellp() > 0 ? ", " : "") << calibrated.cameras[c].camera.name << " "
+              << cost_before << " -> " << cost_after;
+        keep_before |= cost_after > cost_before + options.max_refinement_excess_cost;
+      }
+      if (costs.tellp() > 0) {
+        std::cout << "free-space check of the refined rig: cost " << costs.str()
+                  << (keep_before ? "; not used, the rig before the refinement stands" : "")
+                  << "\n";
+      }
+      if (keep_before) {
+        calibrated = before_refinement;
+        weak_stages.push_back(
+            "refinement by tracking: its rig contradicts the depth (free-space "
+            "cost " +
+            costs.str() + "); the rig before it is kept");
       }
     }
   }

@@ -97,4 +97,8 @@ endif()
 if(CMAKE_MATCH_1 GREATER 2 OR CMAKE_MATCH_2 GREATER 50)
   message(FATAL_ERROR "the refinement moved cam1 by ${CMAKE_MATCH_1} deg, ${CMAKE_MATCH_2} mm")
 endif()
+# The refined rig is checked against the depth, and on the default subject it is kept.
+if(NOT output MATCHES "free-space check of the refined rig: cost cam1 [-0-9.e]+ -> [-0-9.e]+\n")
+  message(FATAL_ERROR "no kept free-space check of the refined rig in the report:\n${output}")
+endif()
 message(STATUS "${output}")

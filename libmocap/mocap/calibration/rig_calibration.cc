@@ -100,6 +100,33 @@ Status FloorOfCamera(const SequenceReader& reader, int camera, int frame,
                           options.min_floor_spread_m);
 }
 
+// Each camera's floor for the free-space check: given, or fitted to its up-facing pixels at its
+// first frame with joints; unknown (zero) when neither worked, when the check is off, or when a
+// track has no hips (no person centre).
+std::vector<Plane> FloorsForCheck(const SequenceReader& reader,
+                                  const std::vector<JointTrack>& tracks,
+                                  const std::vector<Plane>& camera_floors,
+                                  const RigCalibrationOptions& options) {
+  const int num_cameras = static_cast<int>(tracks.size());
+  std::vector<Plane> floors(num_cameras, Plane::Zero());
+  for (const JointTrack& track : tracks) {
+    if (track.num_frames() == 0 || track.JointIndex("left_hip") < 0 ||
+        track.JointIndex("right_hip") < 0) {
+      return floors;
+    }
+  }
+  if (options.free_space_frames == 0) return floors;
+  for (int c = 0; c < num_cameras; ++c) {
+    if (static_cast<int>(camera_floors.size()) == num_cameras && KnownPlane(camera_floors[c])) {
+      floors[c] = camera_floors[c] / camera_floors[c].head<3>().norm();
+    } else if (reader.FindFrame(c, tracks[c].frames[0]) >= 0 &&
+               !FloorOfCamera(reader, c, tracks[c].frames[0], options, &floors[c]).ok()) {
+      floors[c] = Plane::Zero();
+    }
+  }
+  return floors;
+}
+
 std::string FreeSpaceText(const FreeSpaceScore& score) {
   std::ostringstream text;
   text.precision(3);
@@ -132,8 +159,11 @@ Status RigCalibrationOptions::Validate() const {
   if (free_space_frames < 0 || min_free_space_frames < 1) {
     return Status::Error("free_space_frames must be >= 0 and min_free_space_frames >= 1");
   }
-  if (!(max_skeleton_excess_cost >= 0) || !(max_icp_excess_cost >= 0)) {
-    return Status::Error("max_skeleton_excess_cost and max_icp_excess_cost must be >= 0");
+  if (!(max_skeleton_excess_cost >= 0) || !(max_icp_excess_cost >= 0) ||
+      !(max_refinement_excess_cost >= 0)) {
+    return Status::Error(
+        "max_skeleton_excess_cost, max_icp_excess_cost and max_refinement_excess_cost must be "
+        ">= 0");
   }
   MOCAP_RETURN_IF_ERROR(free_space.Validate());
   MOCAP_RETURN_IF_ERROR(floor_search.Validate());
@@ -255,25 +285,7 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
     return Status::Error("expected floors for " + std::to_string(num_cameras) + " cameras, got " +
                          std::to_string(camera_floors.size()));
   }
-  // Each camera's floor for the free-space check: given, or fitted to its up-facing pixels at its
-  // first frame with joints; unknown (zero) when neither worked.
-  std::vector<Plane> floors(num_cameras, Plane::Zero());
-  const bool pelvis_known = [&] {
-    for (const JointTrack& track : tracks) {
-      if (track.JointIndex("left_hip") < 0 || track.JointIndex("right_hip") < 0) return false;
-    }
-    return true;
-  }();
-  if (options.free_space_frames > 0 && pelvis_known) {
-    for (int c = 0; c < num_cameras; ++c) {
-      if (!camera_floors.empty() && KnownPlane(camera_floors[c])) {
-        floors[c] = camera_floors[c] / camera_floors[c].head<3>().norm();
-      } else if (reader.FindFrame(c, tracks[c].frames[0]) >= 0 &&
-                 !FloorOfCamera(reader, c, tracks[c].frames[0], options, &floors[c]).ok()) {
-        floors[c] = Plane::Zero();
-      }
-    }
-  }
+  const std::vector<Plane> floors = FloorsForCheck(reader, tracks, camera_floors, options);
 
   std::vector<Eigen::Isometry3d> reference_from_camera(num_cameras, Eigen::Isometry3d::Identity());
   for (int c = 0; c < num_cameras; ++c) {
@@ -600,6 +612,37 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
   for (int c = 0; c < num_cameras; ++c) {
     rig->cameras[c].camera.world_from_camera = world_from_camera[c];
     rig->cameras[c].has_extrinsics = true;
+  }
+  return Status::Ok();
+}
+
+Status ScoreRigByFreeSpace(const SequenceReader& reader, const std::vector<JointTrack>& joints,
+                           const CameraRig& rig, const RigCalibrationOptions& options,
+                           std::vector<FreeSpaceScore>* scores,
+                           const std::vector<Plane>& camera_floors) {
+  MOCAP_RETURN_IF_ERROR(options.Validate().WithContext("calibration options"));
+  const int num_cameras = reader.num_cameras();
+  if (static_cast<int>(joints.size()) != num_cameras ||
+      static_cast<int>(rig.cameras.size()) != num_cameras || options.reference >= num_cameras) {
+    return Status::Error("free-space score: joints, rig and sequence disagree on the cameras");
+  }
+  std::vector<JointTrack> tracks;
+  for (const JointTrack& track : joints) {
+    tracks.push_back(FramesInRange(track, options.begin_frame, options.end_frame));
+  }
+  const std::vector<Plane> floors = FloorsForCheck(reader, tracks, camera_floors, options);
+  const int ref = options.reference;
+  scores->assign(num_cameras, FreeSpaceScore());
+  for (int c = 0; c < num_cameras; ++c) {
+    if (c == ref || !KnownPlane(floors[c]) || !KnownPlane(floors[ref])) continue;
+    const std::vector<int> frames =
+        SpreadCommonFrames(reader, c, ref, tracks[c], tracks[ref], options.free_space_frames);
+    if (static_cast<int>(frames.size()) < options.min_free_space_frames) continue;
+    std::unique_ptr<FreeSpaceCheck> check;
+    MOCAP_RETURN_IF_ERROR(BuildFreeSpaceCheck(reader, c, ref, tracks[c], tracks[ref], floors[c],
+                                              floors[ref], frames, options.free_space, &check));
+    (*scores)[c] = check->Score(rig.cameras[ref].camera.camera_from_world() *
+                                rig.cameras[c].camera.world_from_camera);
   }
   return Status::Ok();
 }

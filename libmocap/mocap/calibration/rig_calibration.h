@@ -53,6 +53,11 @@ struct RigCalibrationOptions {
   FreeSpaceRefineOptions free_space_refine;
   double max_skeleton_excess_cost = 0.15;
   double max_icp_excess_cost = 0.1;
+  // For the refinement by tracking (after CalibrateRig, in mocap-calibrate): with the template
+  // body on a subject of another build its per-frame camera corrections can be biased, and passes
+  // that do not converge walk the rig away (a 0.14-degree rig walked to 3.3 degrees). A refined rig
+  // that raises a camera's FreeSpaceCost by more than this is not used.
+  double max_refinement_excess_cost = 0.1;
   DepthCloudOptions source_cloud;  // the camera being calibrated (stride 3 by default)
   DepthCloudOptions target_cloud;  // the reference (stride 2)
   IcpOptions icp;
@@ -156,5 +161,17 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
                     const RigCalibrationOptions& options, CameraRig* rig,
                     RigCalibrationReport* report,
                     const std::vector<Plane>& camera_floors = {});
+
+// The free-space score of every camera of `rig` against options.reference (their relative poses
+// in `rig`), with the floors, frames and person centres CalibrateRig's check uses; (*scores)[c]
+// is empty (tested = 0) for the reference and where the check cannot run. For comparing rigs of
+// one sequence, e.g. before and after the refinement by tracking (mocap-calibrate keeps the one
+// before when the refinement raised a camera's FreeSpaceCost by more than
+// max_refinement_excess_cost). Errors: joints, rig and sequence with different cameras, unreadable
+// frames.
+Status ScoreRigByFreeSpace(const SequenceReader& reader, const std::vector<JointTrack>& joints,
+                           const CameraRig& rig, const RigCalibrationOptions& options,
+                           std::vector<FreeSpaceScore>* scores,
+                           const std::vector<Plane>& camera_floors = {});
 
 }  // namespace mocap

@@ -203,6 +203,37 @@ TEST_F(RigCalibrationTest, ASkeletonStageThatContradictsTheDepthIsReplacedByTheF
             10.0);
 }
 
+// ScoreRigByFreeSpace tells a rig from one with camera 1 turned by 4 degrees about the person
+// (what mocap-calibrate uses to refuse a refinement by tracking that walked the rig away).
+TEST_F(RigCalibrationTest, TheFreeSpaceScoreOfARigTellsATurnedCameraApart) {
+  SequenceReader reader;
+  ASSERT_TRUE(reader.Open(*dir_).ok());
+  const CameraRig& truth = reader.rig();
+  const std::vector<JointTrack> joints = CameraJoints(reader, 3);
+  std::vector<FreeSpaceScore> scores;
+  ASSERT_TRUE(ScoreRigByFreeSpace(reader, joints, truth, RigCalibrationOptions(), &scores).ok());
+  ASSERT_EQ(scores.size(), 2u);
+  EXPECT_EQ(scores[0].tested, 0);  // the reference
+  EXPECT_GT(scores[1].tested, 10000);
+  CameraRig turned = truth;
+  Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+  turn.linear() = Eigen::AngleAxisd(4.0 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  turned.cameras[1].camera.world_from_camera = turn * truth.cameras[1].camera.world_from_camera;
+  std::vector<FreeSpaceScore> turned_scores;
+  ASSERT_TRUE(
+      ScoreRigByFreeSpace(reader, joints, turned, RigCalibrationOptions(), &turned_scores).ok());
+  std::printf("free-space cost: true rig %.3f, cam1 turned 4 deg %.3f\n", FreeSpaceCost(scores[1]),
+              FreeSpaceCost(turned_scores[1]));
+  EXPECT_GT(FreeSpaceCost(turned_scores[1]),
+            FreeSpaceCost(scores[1]) + RigCalibrationOptions().max_refinement_excess_cost);
+  // The check off: nothing scored. Mismatched cameras: an error.
+  RigCalibrationOptions off;
+  off.free_space_frames = 0;
+  ASSERT_TRUE(ScoreRigByFreeSpace(reader, joints, truth, off, &scores).ok());
+  EXPECT_EQ(scores[1].tested, 0);
+  EXPECT_FALSE(ScoreRigByFreeSpace(reader, {joints[0]}, truth, off, &scores).ok());
+}
+
 // The hips of the first frame give no heading (the person side-on): the world's heading comes from
 // the first later frame that gives one, and the report says so.
 TEST_F(RigCalibrationTest, NoHeadingAtTheFirstFrameTakesItFromALaterOne) {
