@@ -1,12 +1,12 @@
 #pragma once
 
-// Free-space consistency of a camera pair (docs/calibration.md, "Free-space check"): a depth
+// Free-space consistency of a camera pair (docs/calibration.md, section 8): a depth
 // camera that measures depth d along a pixel's ray has seen that the space in front of d is
 // empty. Under the right relative pose, no point another camera measured can lie there (up to
 // depth noise): it is on the surface this camera sees, behind it (occluded), or outside its view.
 // Under a wrong pose, the other camera's person and walls land in this camera's free space. The
 // check needs nothing of the person's shape or skeleton, so it holds for any subject, and it
-// scores a rig by the share of points that violate free space, both ways.
+// scores a rig by the share of points that violate free space, both ways (FreeSpaceCost).
 //
 // SearchRigOnFloor uses it where the skeleton stage is not trusted: with each camera's floor known
 // (up and height), a relative pose has three degrees of freedom left (a turn about the vertical
@@ -34,10 +34,10 @@ struct FreeSpaceOptions {
   // Samples in an upright cylinder about a frame's person centre (AddFrame) are the person's:
   // within person_radius_m of its axis (along the floor's normal), person_min_height_m to
   // person_max_height_m above the floor (0.15 m: the floor's noisy depth around the feet, up to
-  // 5 cm off at 2.5 m, is not the person). Both
-  // cameras saw the person, so a person sample that lands outside the other camera's image or
-  // where it measured nothing counts as a violation too: otherwise a pose that turns the other
-  // camera's points out of view would have nothing left to violate.
+  // 5 cm off at 2.5 m, is not the person). Both cameras saw the person, so a person sample that
+  // lands behind the other camera or outside its image counts as a violation too: otherwise a
+  // pose that turns the other camera's points out of view would have nothing left to violate.
+  // Where the other camera measured nothing (a projector shadow, out of range) no sample counts.
   double person_radius_m = 0.8;
   double person_min_height_m = 0.15;
   double person_max_height_m = 2.3;
@@ -55,7 +55,9 @@ struct FreeSpaceOptions {
 };
 
 struct FreeSpaceScore {
-  int64_t tested = 0;      // sample points that fell where the other camera measured depth
+  // Sample points that fell where the other camera measured depth, and the person's samples it
+  // cannot have seen (counted as violations).
+  int64_t tested = 0;
   int64_t violations = 0;  // of those, in front of the measured surface (in its free space)
   int64_t agreeing = 0;    // of those, on the measured surface (within the tolerance)
   // Over the agreeing samples, the sum of 1 - (d / band)^2 with d the difference to the pixel's
@@ -119,8 +121,9 @@ class FreeSpaceCheck {
   std::vector<std::pair<View, View>> frames_;  // (reference, camera)
 };
 
-// The cost SearchRigOnFloor and RefineByFreeSpace minimise (lower is better; about -0.4 for a
-// right pose on Kinect v1 depth, above 0.2 for poses several degrees off): the violation fraction
+// The cost SearchRigOnFloor and RefineByFreeSpace minimise (lower is better; on the Kinect v1
+// simulator about -0.4 for the right pose, -0.3 for one turned 2 degrees about the person, -0.1
+// for 5 degrees, 0.3 for 90): the violation fraction
 // of all samples plus that of the person's, minus half the mean agreement of the agreeing samples
 // (how closely they agree, not how many: rewarding overlap pulled the pose towards wherever more
 // of one view lands on the other's surfaces). 3 when fewer than min_tested samples were tested.
