@@ -313,17 +313,18 @@ int Run(int argc, char** argv) {
     // section 8): with the template body on a subject of another build the refinement can walk a
     // good rig away, and then the rig before it is kept.
     if (!refined.passes.empty() && (status.ok() || status.code() == StatusCode::kNotFound)) {
-      std::vector<FreeSpaceScore> before, after;
-      status = ScoreRigByFreeSpace(reader, joints, before_refinement, options, &before, floors);
-      if (status.ok())
-        status = ScoreRigByFreeSpace(reader, joints, calibrated, options, &after, floors);
+      // The rig before it was scored by CalibrateRig's own check (result_free_space: the same
+      // floors, frames and person centres).
+      std::vector<FreeSpaceScore> after;
+      status = ScoreRigByFreeSpace(reader, joints, calibrated, options, &after, floors);
       if (!status.ok()) return ReportStatus(kTool, status);
       bool keep_before = false;
       std::ostringstream costs;
       costs.precision(3);
       for (size_t c = 0; c < after.size(); ++c) {
-        if (before[c].tested == 0 || after[c].tested == 0) continue;
-        const double cost_before = FreeSpaceCost(before[c]), cost_after = FreeSpaceCost(after[c]);
+        const FreeSpaceScore& before = report.cameras[c].result_free_space;
+        if (before.tested == 0 || after[c].tested == 0) continue;
+        const double cost_before = FreeSpaceCost(before), cost_after = FreeSpaceCost(after[c]);
         costs << (costs.tellp() > 0 ? ", " : "") << calibrated.cameras[c].camera.name << " "
               << cost_before << " -> " << cost_after;
         keep_before |= cost_after > cost_before + options.max_refinement_excess_cost;

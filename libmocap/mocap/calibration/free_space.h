@@ -123,7 +123,7 @@ class FreeSpaceCheck {
 
 // The cost SearchRigOnFloor and RefineByFreeSpace minimise (lower is better; on the Kinect v1
 // simulator about -0.4 for the right pose, -0.3 for one turned 2 degrees about the person, -0.1
-// for 5 degrees, 0.3 for 90): the violation fraction
+// for 5 degrees, 0.05-0.7 for 10-180 degrees; calibration/free_space_test prints them): the violation fraction
 // of all samples plus that of the person's, minus half the mean agreement of the agreeing samples
 // (how closely they agree, not how many: rewarding overlap pulled the pose towards wherever more
 // of one view lands on the other's surfaces). 3 when fewer than min_tested samples were tested.

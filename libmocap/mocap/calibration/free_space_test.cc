@@ -6,6 +6,7 @@
 #include "mocap/calibration/free_space.h"
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -116,8 +117,16 @@ TEST_F(FreeSpaceTest, TheTruePoseViolatesFreeSpaceFarLessThanTurnedOnes) {
   EXPECT_LT(truth.violation_fraction(), 0.03);
   EXPECT_LT(truth.person_violation_fraction(), 0.08);
   EXPECT_GT(truth.agreeing, truth.tested / 2);
+  std::printf("true pose: %.2f %% violations (person %.2f %%), cost %.3f\n",
+              100 * truth.violation_fraction(), 100 * truth.person_violation_fraction(),
+              FreeSpaceCost(truth));
+  for (double deg : {2.0, 5.0}) {  // the near turns docs/calibration.md quotes
+    std::printf("turned %.0f deg: cost %.3f\n", deg, FreeSpaceCost(check->Score(Turned(deg))));
+  }
   for (double deg : {-180.0, -90.0, -45.0, -10.0, 10.0, 45.0, 90.0}) {
     const FreeSpaceScore turned = check->Score(Turned(deg));
+    std::printf("turned %.0f deg: %.2f %% violations, cost %.3f\n", deg,
+                100 * turned.violation_fraction(), FreeSpaceCost(turned));
     EXPECT_GT(turned.violation_fraction(), 0.08) << deg << " deg";
     EXPECT_GT(FreeSpaceCost(turned), FreeSpaceCost(truth) + 0.2) << deg << " deg";
   }
@@ -147,6 +156,8 @@ TEST_F(FreeSpaceTest, TheFloorSearchFindsThePoseFromTheFloorsAndRoughPersonCentr
   FreeSpaceScore score;
   const Status status = SearchRigOnFloor(*check, anchors, {}, &found, &score);
   ASSERT_TRUE(status.ok()) << status.message();
+  std::printf("floor search: %.2f deg, %.1f mm from the true pose\n", AngleDeg(found, truth_),
+              1000 * DistanceM(found, truth_));
   EXPECT_LT(AngleDeg(found, truth_), 2.5);
   EXPECT_LT(DistanceM(found, truth_), 0.12);
   EXPECT_LT(score.person_violation_fraction(), 0.05);
@@ -160,6 +171,16 @@ TEST_F(FreeSpaceTest, TheRefinementBringsATurnedPoseBackNearTheTruth) {
   FreeSpaceScore score;
   const Eigen::Vector3d pivot = reference_world_.inverse() * Pelvis(0);
   ASSERT_TRUE(RefineByFreeSpace(*check, pivot, {}, &pose, &score).ok());
+  std::printf("refined from 5 deg: %.2f deg, %.1f mm from the true pose\n", AngleDeg(pose, truth_),
+              1000 * DistanceM(pose, truth_));
+  // Where the cost's own minimum lies: refined from the true pose itself (printed, not asserted
+  // beyond the bound below; docs/calibration.md quotes it).
+  Eigen::Isometry3d from_truth = truth_;
+  FreeSpaceScore from_truth_score;
+  ASSERT_TRUE(RefineByFreeSpace(*check, pivot, {}, &from_truth, &from_truth_score).ok());
+  std::printf("refined from the true pose: %.2f deg, %.1f mm from it\n",
+              AngleDeg(from_truth, truth_), 1000 * DistanceM(from_truth, truth_));
+  EXPECT_LT(AngleDeg(from_truth, truth_), 2.0);
   // The cost's own optimum on Kinect v1 depth lies about a degree from the truth
   // (docs/calibration.md): within 2 degrees and 12 cm, from 5 degrees and 7 cm.
   EXPECT_LT(AngleDeg(pose, truth_), 2.0);

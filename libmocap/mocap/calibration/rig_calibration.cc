@@ -44,6 +44,17 @@ Eigen::Vector3d Pelvis(const JointTrack& track, int k) {
   return 0.5 * (track.positions[k][left] + track.positions[k][right]);
 }
 
+// Up to `count` of `frames`, spread evenly from the first to the last.
+std::vector<int> SpreadEvenly(const std::vector<int>& frames, int count) {
+  count = std::min<int>(count, static_cast<int>(frames.size()));
+  std::vector<int> spread;
+  for (int k = 0; k < count; ++k) {
+    spread.push_back(
+        frames[count > 1 ? static_cast<size_t>(k) * (frames.size() - 1) / (count - 1) : 0]);
+  }
+  return spread;
+}
+
 // Up to `count` frame numbers spread evenly over the frames both tracks have and both cameras
 // recorded depth for.
 std::vector<int> SpreadCommonFrames(const SequenceReader& reader, int camera, int reference,
@@ -56,13 +67,7 @@ std::vector<int> SpreadCommonFrames(const SequenceReader& reader, int camera, in
       common.push_back(frame);
     }
   }
-  count = std::min<int>(count, static_cast<int>(common.size()));
-  std::vector<int> spread;
-  for (int k = 0; k < count; ++k) {
-    spread.push_back(
-        common[count > 1 ? static_cast<size_t>(k) * (common.size() - 1) / (count - 1) : 0]);
-  }
-  return spread;
+  return SpreadEvenly(common, count);
 }
 
 // The free-space check of camera against reference over `frames`, each with both tracks' pelvis
@@ -414,12 +419,12 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
       return Status::Error(where + "ICP stage: no depth frame shared with " + ref_name +
                            " in the range");
     }
-    const int count = std::min<int>(options.icp_frames, static_cast<int>(common.size()));
+    const std::vector<int> icp_frames = SpreadEvenly(common, options.icp_frames);
+    const int count = static_cast<int>(icp_frames.size());
     std::vector<IcpFrame> frames(count);
     FloatImage depth;
     for (int k = 0; k < count; ++k) {
-      const int frame =
-          common[count > 1 ? static_cast<size_t>(k) * (common.size() - 1) / (count - 1) : 0];
+      const int frame = icp_frames[k];
       MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, c, frame, &depth));
       MOCAP_RETURN_IF_ERROR(DepthCloud(depth, input.cameras[c].camera.intrinsics,
                                        options.source_cloud, &frames[k].source_points,
@@ -500,11 +505,10 @@ Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>&
       }
       spread.push_back(sequence_frame.index);
     }
-    const int count = std::min<int>(options.floor_frames, static_cast<int>(spread.size()));
+    const std::vector<int> floor_frames = SpreadEvenly(spread, options.floor_frames);
+    const int count = static_cast<int>(floor_frames.size());
     points.clear();
-    for (int k = 0; k < count; ++k) {
-      const int index =
-          spread[count > 1 ? static_cast<size_t>(k) * (spread.size() - 1) / (count - 1) : 0];
+    for (int index : floor_frames) {
       for (int c = 0; c < num_cameras; ++c) {
         if (reader.FindFrame(c, index) < 0) continue;
         MOCAP_RETURN_IF_ERROR(ReadDepthMetres(reader, c, index, &depth));
