@@ -9,6 +9,9 @@
 #include "mocap/body/template_body.h"
 #include "mocap/core/rotation.h"
 #include "mocap/detection/part_forest.h"
+#include "mocap/detection/pose_detector.h"
+#include "mocap/io/motion_csv.h"
+#include "mocap/io/rig_io.h"
 #include "mocap/io/sequence.h"
 #include "mocap/sensor/frame_source.h"
 #include "mocap/synth/simulator.h"
@@ -45,6 +48,59 @@ TEST(WorldFromFloorTest, FloorAtZeroUpAlongTheNormalCameraAboveTheOrigin) {
   EXPECT_NEAR(axis.x(), 0.0, 1e-12);
   EXPECT_GT(axis.z(), 0.9);
   EXPECT_NEAR(axis.y(), -std::sin(pitch), 1e-12);
+}
+
+// A camera 1.8 m from a person who stays in place (a wave), 0.6 m high and looking up: it sees the
+// wall 1.5 m behind the person and hardly any floor. The learned background holds the torso, and
+// the detection's background-free foreground (the capture cylinder of a single camera is centred
+// 2.5 m ahead, 1.2 m wide) holds the wall as its largest part: the body was fitted to the wall,
+// 1.7 m behind the person, on the robustness bench's near, low camera. Tracked alone, the camera
+// must give the person's joints.
+TEST(TrackCameraJointsTest, ANearCameraTracksAStillPersonNotTheWallBehind) {
+  TemplateBodyOptions body_options;
+  body_options.target_vertices = 6000;
+  BodyModel body;
+  ASSERT_TRUE(MakeTemplateBody(BodyShape(), body_options, &body).ok());
+  Motion motion;
+  ASSERT_TRUE(MakeBuiltinMotion("wave", body.skeleton, &motion).ok());
+  CameraRig rig = TwoKinectRig();
+  rig.cameras.resize(1);
+  rig.cameras[0].camera.world_from_camera =
+      MakeLookAtCamera(Eigen::Vector3d(0.0, 0.6, 1.8), Eigen::Vector3d(0.0, 1.0, 0.0));
+  SimulatorOptions options;
+  options.frames = 30;
+  options.write_color = false;
+  const std::string dir = testing::MakeTempDir("near_camera") + "/seq";
+  Status status = SimulateSequence(body, motion, rig, options, dir);
+  ASSERT_TRUE(status.ok()) << status.message();
+
+  SequenceFrameSource source;
+  ASSERT_TRUE(source.Open(dir).ok());
+  PartForest forest;
+  status = forest.Read(testing::SourceDir() + "/data/detector/parts.forest");
+  ASSERT_TRUE(status.ok()) << status.message();
+  PoseDetector detector(&forest, &body);
+  JointTrack joints;
+  CameraJointsSummary summary;
+  status = TrackCameraJoints(&source, 0, body, &detector, CameraJointsOptions(), &joints, &summary);
+  ASSERT_TRUE(status.ok()) << status.message();
+  ASSERT_GE(joints.num_frames(), 25);
+
+  JointTrack truth;
+  ASSERT_TRUE(ReadJointsCsv(dir + "/truth/joints.csv", &truth).ok());
+  const Eigen::Isometry3d camera_from_world = rig.cameras[0].camera.world_from_camera.inverse();
+  double sum = 0.0;
+  for (int k = 0; k < joints.num_frames(); ++k) {
+    const int row = truth.FindFrame(joints.frames[k]);
+    ASSERT_GE(row, 0);
+    const Eigen::Vector3d pelvis = 0.5 * (joints.positions[k][joints.JointIndex("left_hip")] +
+                                          joints.positions[k][joints.JointIndex("right_hip")]);
+    const Eigen::Vector3d true_pelvis =
+        camera_from_world * (0.5 * (truth.positions[row][truth.JointIndex("left_hip")] +
+                                    truth.positions[row][truth.JointIndex("right_hip")]));
+    sum += (pelvis - true_pelvis).norm();
+  }
+  EXPECT_LT(sum / joints.num_frames(), 0.08);
 }
 
 // The refinement by tracking on two cameras facing each other (180 degrees, 2.6 m, 0.8 m high:

@@ -288,6 +288,12 @@ void Preprocessor::SelectComponents(const FloatImage& depth, PreprocessedFrame* 
   const float jump = static_cast<float>(options_.max_depth_jump_m);
   const float jump_relative = static_cast<float>(options_.max_depth_jump_relative);
   const Span span = span_;
+  const uint8_t* preferred = nullptr;
+  if (preferred_pixels_ != nullptr) {
+    CHECK(preferred_pixels_->width() == width && preferred_pixels_->height() == height)
+        << "SetPreferredPixels: a mask of another size";
+    preferred = preferred_pixels_->data();
+  }
   for (int start_y = span.y0; start_y < span.y1; ++start_y) {
     for (int start_x = span.x0; start_x < span.x1; ++start_x) {
       const int start = start_y * width + start_x;
@@ -305,6 +311,7 @@ void Preprocessor::SelectComponents(const FloatImage& depth, PreprocessedFrame* 
         const int y = index / width;
         const float z = depth.data()[index];
         ++component.pixels;
+        if (preferred != nullptr && preferred[index]) ++component.preferred;
         component.sum += PointAt(x, y, z).cast<double>();
         const float max_step = jump + jump_relative * z;
         const int neighbours[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
@@ -323,7 +330,7 @@ void Preprocessor::SelectComponents(const FloatImage& depth, PreprocessedFrame* 
   const double area_scale = static_cast<double>(width) * height / (640.0 * 480.0);
   const int min_pixels =
       std::max(1, static_cast<int>(std::lround(options_.min_component_pixels * area_scale)));
-  int main = -1;
+  int main = -1, most_preferred = -1;
   for (int i = 0; i < static_cast<int>(components_.size()); ++i) {
     const Component& c = components_[i];
     if (c.pixels < min_pixels) continue;
@@ -331,7 +338,12 @@ void Preprocessor::SelectComponents(const FloatImage& depth, PreprocessedFrame* 
       continue;
     }
     if (main < 0 || c.pixels > components_[main].pixels) main = i;
+    if (c.preferred >= min_pixels &&
+        (most_preferred < 0 || c.preferred > components_[most_preferred].preferred)) {
+      most_preferred = i;
+    }
   }
+  if (most_preferred >= 0) main = most_preferred;
   frame->foreground.Resize(width, height, 0);
   if (main < 0) return;
   const Eigen::Vector3d main_centre = components_[main].sum / components_[main].pixels;

@@ -126,6 +126,15 @@ class Preprocessor {
   void SetExpectedRegion(const Eigen::Vector3d& centre_in_camera, double radius_m);
   void ClearExpectedRegion() { has_expected_region_ = false; }
 
+  // Prefers, as the person's component, the one holding the most pixels of `mask` (the camera's
+  // size, nonzero = preferred; e.g. the foreground found with the learned background: what
+  // moved). With a mask the choice is the component (of at least min_component_pixels, within
+  // the expected region if one is set) with the most mask pixels, when it has at least
+  // min_component_pixels of them; otherwise, as without a mask, the largest. The mask is not
+  // copied: it must outlive the Process calls until ClearPreferredPixels.
+  void SetPreferredPixels(const LabelImage* mask) { preferred_pixels_ = mask; }
+  void ClearPreferredPixels() { preferred_pixels_ = nullptr; }
+
   // Restricts the per-pixel passes (temporal filter, candidates, components, normals) to a
   // rectangle of pixels (both corners inclusive, clipped to the image; e.g. PixelBoundsOfPoints
   // of the predicted body with a margin): outside it nothing is the person, the depth is the
@@ -175,6 +184,7 @@ class Preprocessor {
   bool has_expected_region_ = false;
   Eigen::Vector3d expected_centre_ = Eigen::Vector3d::Zero();
   double expected_radius_ = 0.0;
+  const LabelImage* preferred_pixels_ = nullptr;  // SetPreferredPixels
 
   // Per-frame buffers, reused.
   FloatImage metres_;
@@ -182,6 +192,7 @@ class Preprocessor {
   std::vector<int32_t> stack_;
   struct Component {
     int pixels = 0;
+    int preferred = 0;  // of them, in preferred_pixels_
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     bool keep = false;
   };

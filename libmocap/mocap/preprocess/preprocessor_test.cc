@@ -456,6 +456,56 @@ TEST(PreprocessorTest, SmallBlobsAndOtherObjectsAreRemoved) {
   EXPECT_EQ(CountForegroundOn(frame.foreground, hits, kPerson), 0);
 }
 
+// Without a background a wall is the largest component; the pixels of what moved (a few of the
+// person's, as the learned background's foreground gives them) pick the person instead.
+TEST(PreprocessorTest, PreferredPixelsPickTheComponentThatHoldsThem) {
+  std::mt19937 rng(12);
+  const Camera camera = TestCamera();
+  Scene scene;
+  DepthImage depth;
+  LabelImage hits;
+  Render(scene, camera, 1.0, &rng, &depth, &hits);
+  PreprocessOptions options;
+  options.floor = FloorSource::kExtrinsics;
+  Preprocessor preprocessor(camera, options);
+  PreprocessedFrame frame;
+  ASSERT_TRUE(preprocessor.Process(depth, &frame).ok());
+  ASSERT_EQ(CountForegroundOn(frame.foreground, hits, kPerson), 0);  // the wall won
+
+  // The person's pixels in the top quarter of its rows (the arms and head of a person whose
+  // torso the background holds).
+  int top = hits.height(), bottom = 0;
+  for (int y = 0; y < hits.height(); ++y) {
+    for (int x = 0; x < hits.width(); ++x) {
+      if (hits(x, y) == kPerson) top = std::min(top, y), bottom = std::max(bottom, y);
+    }
+  }
+  LabelImage moved(hits.width(), hits.height(), 0);
+  int num_moved = 0;
+  for (int y = top; y <= top + (bottom - top) / 4; ++y) {
+    for (int x = 0; x < hits.width(); ++x) {
+      if (hits(x, y) == kPerson) moved(x, y) = 1, ++num_moved;
+    }
+  }
+  ASSERT_GT(num_moved, 100);
+  preprocessor.SetPreferredPixels(&moved);
+  preprocessor.ResetTemporalFilter();
+  ASSERT_TRUE(preprocessor.Process(depth, &frame).ok());
+  EXPECT_GT(IoU(frame.foreground, hits, kPerson), 0.9);
+  EXPECT_EQ(CountForegroundOn(frame.foreground, hits, kBackWall), 0);
+
+  // Fewer preferred pixels than a component needs (25 at 320 x 240): the largest again.
+  LabelImage few(hits.width(), hits.height(), 0);
+  for (int i = 0, found = 0; i < static_cast<int>(moved.size()) && found < 20; ++i) {
+    if (moved.data()[i]) few.data()[i] = 1, ++found;
+  }
+  preprocessor.SetPreferredPixels(&few);
+  preprocessor.ResetTemporalFilter();
+  ASSERT_TRUE(preprocessor.Process(depth, &frame).ok());
+  EXPECT_EQ(CountForegroundOn(frame.foreground, hits, kPerson), 0);
+  preprocessor.ClearPreferredPixels();
+}
+
 // Angle in degrees between unit vectors.
 double AngleDeg(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
   return std::acos(std::clamp<double>(a.dot(b), -1.0, 1.0)) * 180.0 / M_PI;

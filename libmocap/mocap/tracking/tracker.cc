@@ -838,19 +838,23 @@ Status Tracker::PreprocessForDetection(const std::vector<const DepthImage*>& dep
     const Status set =
         preprocessor.SetBackground(learned ? backgrounds_[c] : FloatImage(k.width, k.height, 0.0f));
     CHECK(set.ok()) << set.message();  // the size was checked in SetBackground
-    if (learned_background) {
-      preprocessor.ClearExpectedRegion();
-    } else {
-      preprocessor.ClearExpectedRegion();
-    }
+    preprocessor.ClearExpectedRegion();
     const DepthImage* depth = depths[c];
     if (!learned_background) {
       masked_depth_ = *depths[c];
       KeepInsideCaptureCylinder(cameras_[c], capture_centre_, options_.detection_region_radius_m,
                                 &masked_depth_);
       depth = &masked_depth_;
+      // The person is the component that holds what moved (the foreground with the learned
+      // background, DetectAndInitialise), not the largest: for a camera near the person the
+      // wall behind lies inside the cylinder too, and outgrows the person.
+      const bool has_learned = c < static_cast<int>(backgrounds_.size()) &&
+                               !backgrounds_[c].empty() &&
+                               c < static_cast<int>(learned_observations_.size());
+      if (has_learned) preprocessor.SetPreferredPixels(&learned_observations_[c].foreground);
     }
     const Status status = preprocessor.Process(*depth, &observations_[c]);
+    preprocessor.ClearPreferredPixels();
     if (!status.ok()) return status.WithContext("camera " + cameras_[c].name);
   }
   return Status::Ok();
@@ -859,21 +863,27 @@ Status Tracker::PreprocessForDetection(const std::vector<const DepthImage*>& dep
 Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths,
                                     TrackerFrameResult* result) {
   const auto start = std::chrono::steady_clock::now();
-  // Candidates from two foregrounds: without any background, the largest component within
-  // detection_region_radius_m of the point the cameras look at (everything off the floor and
-  // nearer than the walls), and with the learned backgrounds as they are (the largest
-  // component). The learned background holds the person wherever they stood still through most
-  // of the sequence, and the first misses a person away from the centre or next to clutter;
-  // each candidate is then scored against the first foreground, which holds all of a person in
-  // the middle of the rig, so the scores compare.
+  // Candidates from two foregrounds: without any background, the component within
+  // detection_region_radius_m of the point the cameras look at (everything off the floor) that
+  // holds the most of the second foreground, else the largest; and with the learned backgrounds
+  // as they are (the largest component: what moved). The learned background holds the person
+  // wherever they stood still through most of the sequence, and the first misses a person away
+  // from the centre or next to clutter; each candidate is then scored against the first
+  // foreground, which holds all of a person in the middle of the rig, so the scores compare.
+  // The one with the learned backgrounds is made first, since it picks the first's component.
   std::vector<BodyPose> candidates;
   Status last_error = Status::Ok();
+  if (!backgrounds_.empty()) {
+    MOCAP_RETURN_IF_ERROR(PreprocessForDetection(depths, true));
+    // Copies, not swaps: the energy terms hold pointers to observations_'s elements.
+    learned_observations_ = observations_;
+  }
   MOCAP_RETURN_IF_ERROR(PreprocessForDetection(depths, false));
   reference_observations_ = observations_;
   for (int attempt = 0; attempt < 2; ++attempt) {
     if (attempt == 1) {
       if (backgrounds_.empty()) break;
-      MOCAP_RETURN_IF_ERROR(PreprocessForDetection(depths, true));
+      observations_ = learned_observations_;
     }
     // Nobody in the capture volume: not worth the forest and the candidates' solves (a rejected
     // detection costs ~15 tracked frames; a person walking out of view would pay it every frame).

@@ -53,9 +53,10 @@ struct TrackerOptions {
   // Background learning (LearnBackgrounds): frames sampled evenly over the sequence.
   BackgroundModelOptions background;
   // Prediction of the frame's starting state: a least-squares polynomial over the last 5 states;
-  // kNone starts from the previous state and drops the temporal term. Linear by default (the paper's quadratic extrapolates a still limb's jitter 2-4-fold and
-  // carried arms off on the robustness bench: 42.0 -> 29.2 mm mean there, 2.9 -> 3.5 mm on the
-  // gentle clips; docs/tracking.md "Prediction").
+  // kNone starts from the previous state and drops the temporal term. Linear by default (the
+  // paper's quadratic extrapolates a still limb's jitter 2-4-fold and carried arms off on the
+  // robustness bench: 42.0 -> 29.2 mm mean there, 2.9 -> 3.5 mm on the gentle clips;
+  // docs/tracking.md "Prediction").
   TemporalModel temporal = TemporalModel::kLinear;
   int prediction_window = 5;
   // PolynomialPredictorOptions::states_per_order of the prediction.
@@ -279,6 +280,9 @@ class Tracker {
   Status PreprocessForDetection(const std::vector<const DepthImage*>& depths,
                                 bool learned_background);
   std::vector<PreprocessedFrame> reference_observations_;
+  // The detection's foreground with the learned backgrounds (what moved; it picks the person's
+  // component of the background-free foreground).
+  std::vector<PreprocessedFrame> learned_observations_;
   std::vector<std::unique_ptr<Preprocessor>> detection_preprocessors_;
   DepthImage masked_depth_;
   PoseDetector* pose_detector_ = nullptr;
