@@ -194,6 +194,32 @@ void LimbDofs(Limb limb, int* first, int* count) {
   *count = 6;
 }
 
+Limb PartnerLimb(Limb limb) {
+  switch (limb) {
+    case Limb::kLeftArm:
+      return Limb::kRightArm;
+    case Limb::kRightArm:
+      return Limb::kLeftArm;
+    case Limb::kLeftLeg:
+      return Limb::kRightLeg;
+    case Limb::kRightLeg:
+      return Limb::kLeftLeg;
+  }
+  return limb;
+}
+
+void MirrorPartnerLimb(const Skeleton& skeleton, Limb limb, BodyPose* pose) {
+  int first = 0, count = 0, partner_first = 0;
+  LimbDofs(limb, &first, &count);
+  LimbDofs(PartnerLimb(limb), &partner_first, &count);
+  for (int k = 0; k < count; ++k) {
+    const std::string& name = skeleton.dof(first + k).name;
+    const bool twist = name.size() >= 5 && name.compare(name.size() - 5, 5, "twist") == 0;
+    (*pose)[first + k] = (twist ? -1.0 : 1.0) * (*pose)[partner_first + k];
+  }
+  skeleton.ClampToLimits(pose);
+}
+
 Status LimbCheckOptions::Validate() const {
   if (!(max_free_fraction > 0.0 && max_free_fraction <= 1.0) || min_rendered_pixels < 0) {
     return Status::Error(

@@ -56,6 +56,13 @@ const char* LimbName(Limb limb);  // "left_arm", ...
 // shoulder or hip, elbow or knee, wrist or ankle).
 std::array<Part, 3> LimbParts(Limb limb);
 void LimbDofs(Limb limb, int* first, int* count);
+// The other side's limb of the same kind (left arm <-> right arm, left leg <-> right leg).
+Limb PartnerLimb(Limb limb);
+// Sets `limb`'s DoFs in *pose to its partner's, mirrored across the body's sagittal plane:
+// flexions and abductions as they are (skeleton.h mirrors their axes, so a positive value swings
+// either limb forward or outward), twists negated; then clamps them to the limb's limits. A lost
+// limb often mirrors its partner: hands held together, both arms up, legs side by side.
+void MirrorPartnerLimb(const Skeleton& skeleton, Limb limb, BodyPose* pose);
 
 struct LimbCheckOptions {
   bool enabled = true;
@@ -131,6 +138,8 @@ struct LimbSearchOptions {
   // solved with the full energy, and the best kept when better than the tracked state.
   int local_candidates = 2;
   int global_candidates = 1;
+  // The partner limb's pose mirrored (MirrorPartnerLimb) is solved as one more candidate.
+  bool mirror_candidate = true;
   // A limb is also searched for when it is weakly held: less than weak_support of its distal
   // parts' pixels supported and more than weak_free seen through.
   double weak_support = 0.4;
@@ -138,9 +147,12 @@ struct LimbSearchOptions {
   // A solved candidate replaces the tracked limb when its distal parts are not lost and the
   // limb's gain (its exclusively supported share up plus its free share down, all its parts) is
   // at least min_gain with the mean effective ratio at most max_ratio_loss lower, or at least
-  // min_gain_with_ratio with the ratio up by min_ratio_gain. The best gain is kept.
+  // min_gain_with_ratio with the ratio up by min_ratio_gain. Of those, the one that explains the
+  // views best (the highest mean effective ratio) is kept. max_ratio_loss was 0.01 while the
+  // largest gain was kept; with the ratio choosing, 0 (the robustness bench's figures in
+  // docs/tracking.md, "Lost limbs").
   double min_gain = 0.25;
-  double max_ratio_loss = 0.01;
+  double max_ratio_loss = 0.0;
   double min_gain_with_ratio = 0.1;
   double min_ratio_gain = 0.02;
   // Solver iterations per candidate.

@@ -711,6 +711,14 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
     const double tracked_free = LimbFraction(limb, Evidence::kFree, /*distal=*/false);
     const double tracked_exclusive = LimbFraction(limb, Evidence::kExclusive, /*distal=*/false);
     candidates.clear();
+    if (search.mirror_candidate) {
+      // The partner's pose mirrored: at a start from a detection that lost one arm, the hands
+      // held together were found this way and by no grid (docs/tracking.md, "Lost limbs").
+      BodyPose mirrored = BodyPoseOfState(tracked);
+      MirrorPartnerLimb(body_.skeleton, limb, &mirrored);
+      candidates.push_back(tracked);
+      candidates.back().head<kNumBodyDofs>() = mirrored;
+    }
     limb_search_->Candidates(context_, rest_support_, limb, tracked, search.local,
                              search.local_candidates, &candidates);
     limb_search_->Candidates(context_, rest_support_, limb, tracked, search.global,
@@ -720,7 +728,7 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
     const PoseHistory history = context_.history;
     context_.history.Clear();
     Eigen::VectorXd best_state = tracked;
-    double best_gain = 0.0;
+    double best_ratio = 0.0;
     bool found = false;
     for (const Eigen::VectorXd& candidate : candidates) {
       context_.SetState(candidate);
@@ -737,14 +745,15 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
       // Better: the limb (all its parts) explains much more of the person that the rest of the
       // body does not, and is seen through less, the whole body explaining the views (nearly)
       // as well; or somewhat better with the views clearly better explained. Its distal parts
-      // must not be lost.
+      // must not be lost. Of the better ones, the one that explains the views best is kept
+      // (the largest gain alone chose wrong arms that the ratio did not favour).
       const double gain = (exclusive - tracked_exclusive) - (free - tracked_free);
       const bool better =
           distal_free < options_.limb_check.max_free_fraction &&
           ((gain >= search.min_gain && ratio >= tracked_ratio - search.max_ratio_loss) ||
            (gain >= search.min_gain_with_ratio && ratio >= tracked_ratio + search.min_ratio_gain));
-      if (better && gain > best_gain) {
-        best_gain = gain;
+      if (better && (!found || ratio > best_ratio)) {
+        best_ratio = ratio;
         best_state = context_.state;
         found = true;
       }

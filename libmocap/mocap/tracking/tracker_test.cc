@@ -228,6 +228,52 @@ TEST(TrackerTest, FeedsColourToTheRgbTerm) {
 // forward, off the person: the arm's distal parts are seen through (the wall behind them is in
 // view), so the limb is lost although the whole-body ratio stays high. Without the limb search
 // the solver does not bring it back; with it the arm is searched for alone and found.
+// The partner limb mirrored across the template's sagittal plane (x = 0 at rest): every joint
+// of the limb lands at its partner's mirror image, for arms and legs, with all their DoFs off
+// rest (a wrong sign on a twist moves the wrist by centimetres).
+TEST(LimbCheckTest, MirrorPartnerLimbGivesTheMirrorImage) {
+  const Skeleton& skeleton = energy_test::SharedTestBody().skeleton;
+  BodyPose pose = skeleton.RestPose();
+  const double arm[] = {0.7, 0.4, 0.5, 1.1, 0.3, 0.4};   // shoulder 3, elbow 2, wrist 1
+  const double leg[] = {0.6, 0.2, 0.3, 0.9, 0.15, -0.3};  // hip 3, knee 2, ankle 1
+  int first = 0, count = 0;
+  LimbDofs(Limb::kRightArm, &first, &count);
+  for (int k = 0; k < count; ++k) pose[first + k] = arm[k];
+  LimbDofs(Limb::kRightLeg, &first, &count);
+  for (int k = 0; k < count; ++k) pose[first + k] = leg[k];
+  skeleton.ClampToLimits(&pose);
+  ASSERT_TRUE(skeleton.WithinLimits(pose));
+  MirrorPartnerLimb(skeleton, Limb::kLeftArm, &pose);
+  MirrorPartnerLimb(skeleton, Limb::kLeftLeg, &pose);
+  PosedSkeleton posed;
+  posed.Compute(skeleton, pose);
+  const Eigen::Vector3d centre = posed.joint_position(Part::kPelvis);
+  auto mirrored = [&](Part part) {
+    Eigen::Vector3d p = posed.joint_position(part);
+    p.x() = 2.0 * centre.x() - p.x();
+    return p;
+  };
+  const std::pair<Part, Part> pairs[] = {{Part::kLeftForearm, Part::kRightForearm},
+                                         {Part::kLeftHand, Part::kRightHand},
+                                         {Part::kLeftShank, Part::kRightShank},
+                                         {Part::kLeftFoot, Part::kRightFoot}};
+  for (const auto& [left, right] : pairs) {
+    EXPECT_LT((posed.joint_position(left) - mirrored(right)).norm(), 1e-3) << PartName(left);
+  }
+  // The far end of the hand and foot (their sites) too: the wrist and ankle DoFs.
+  for (const Site& site : skeleton.sites()) {
+    if (site.part != Part::kRightHand && site.part != Part::kRightFoot) continue;
+    const Part left = site.part == Part::kRightHand ? Part::kLeftHand : Part::kLeftFoot;
+    Eigen::Vector3d rest = site.rest_position;
+    rest.x() = 2.0 * skeleton.rest_joint_centre(Part::kPelvis).x() - rest.x();
+    Eigen::Vector3d image = posed.SitePosition(site);
+    image.x() = 2.0 * centre.x() - image.x();
+    EXPECT_LT((posed.world_from_rest(left) * rest - image).norm(), 1e-3) << site.name;
+  }
+  EXPECT_EQ(PartnerLimb(Limb::kLeftArm), Limb::kRightArm);
+  EXPECT_EQ(PartnerLimb(Limb::kRightLeg), Limb::kLeftLeg);
+}
+
 TEST(TrackerTest, FindsALostArmAlone) {
   const BodyModel& body = energy_test::SharedTestBody();
   const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
