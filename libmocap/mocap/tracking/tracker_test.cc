@@ -234,7 +234,7 @@ TEST(TrackerTest, FeedsColourToTheRgbTerm) {
 TEST(LimbCheckTest, MirrorPartnerLimbGivesTheMirrorImage) {
   const Skeleton& skeleton = energy_test::SharedTestBody().skeleton;
   BodyPose pose = skeleton.RestPose();
-  const double arm[] = {0.7, 0.4, 0.5, 1.1, 0.3, 0.4};   // shoulder 3, elbow 2, wrist 1
+  const double arm[] = {0.7, 0.4, 0.5, 1.1, 0.3, 0.4};    // shoulder 3, elbow 2, wrist 1
   const double leg[] = {0.6, 0.2, 0.3, 0.9, 0.15, -0.3};  // hip 3, knee 2, ankle 1
   int first = 0, count = 0;
   LimbDofs(Limb::kRightArm, &first, &count);
