@@ -241,12 +241,13 @@ Status LimbSearchOptions::Validate() const {
     }
   }
   if (points_per_part < 1 || local_candidates < 0 || global_candidates < 0 ||
-      local_candidates + global_candidates < 1 || iterations < 1 || retry_frames < 0 ||
-      !(trigger_unexplained_m2 >= 0.0) || !(min_gain >= 0.0) || !(max_ratio_loss >= 0.0) ||
-      !(min_gain_with_ratio >= 0.0) || !(min_ratio_gain >= 0.0) || !(coarse_radius_m >= 0.0) ||
-      !(coarse_tolerance_m > 0.0)) {
+      local_candidates + global_candidates < 1 || iterations < 1 || mirror_iterations < 1 ||
+      mirror_local_candidates < 0 || retry_frames < 0 || !(trigger_unexplained_m2 >= 0.0) ||
+      !(min_gain >= 0.0) || !(max_ratio_loss >= 0.0) || !(min_gain_with_ratio >= 0.0) ||
+      !(min_ratio_gain >= 0.0) || !(coarse_radius_m >= 0.0) || !(coarse_tolerance_m > 0.0)) {
     return Status::Error(
-        "limb search: need points_per_part, candidates, iterations >= 1, retry_frames >= 0");
+        "limb search: need points_per_part, candidates, iterations, mirror_iterations >= 1, "
+        "mirror_local_candidates, retry_frames >= 0");
   }
   return Status::Ok();
 }

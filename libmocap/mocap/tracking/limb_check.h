@@ -138,8 +138,13 @@ struct LimbSearchOptions {
   // solved with the full energy, and the best kept when better than the tracked state.
   int local_candidates = 2;
   int global_candidates = 1;
-  // The partner limb's pose mirrored (MirrorPartnerLimb) is solved as one more candidate.
+  // The partner limb's pose mirrored (MirrorPartnerLimb) is solved as one more candidate, with
+  // mirror_iterations solver iterations (it starts from the partner's pose, which can be far
+  // from this limb's), and the mirror_local_candidates best poses of the local grid around its
+  // solution are solved too.
   bool mirror_candidate = true;
+  int mirror_iterations = 12;
+  int mirror_local_candidates = 1;
   // A limb is also searched for when it is weakly held: less than weak_support of its distal
   // parts' pixels supported and more than weak_free seen through.
   double weak_support = 0.4;

@@ -686,6 +686,8 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
   SolverOptions solver = options_.solver;
   solver.max_iterations = search.iterations;
   solver.coarse_render_stride = 0;  // the search's few iterations stay at the fine stride
+  SolverOptions mirror_solver = solver;
+  mirror_solver.max_iterations = search.mirror_iterations;
   std::vector<Eigen::VectorXd> candidates;
   const UnexplainedNearLimbs unexplained = unexplained_;
   for (int l = 0; l < kNumLimbs; ++l) {
@@ -730,12 +732,21 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
     Eigen::VectorXd best_state = tracked;
     double best_ratio = 0.0;
     bool found = false;
-    for (const Eigen::VectorXd& candidate : candidates) {
+    // By index: the mirrored candidate (the first) appends the local grid around its solution.
+    for (size_t index = 0; index < candidates.size(); ++index) {
+      const Eigen::VectorXd candidate = candidates[index];
+      const bool mirrored = search.mirror_candidate && index == 0;
       context_.SetState(candidate);
       context_.predicted_state = candidate;
       SolverSummary summary;
-      MOCAP_RETURN_IF_ERROR(
-          SolvePose(solver, term_pointers_, body_renderer_.get(), &context_, &summary));
+      MOCAP_RETURN_IF_ERROR(SolvePose(mirrored ? mirror_solver : solver, term_pointers_,
+                                      body_renderer_.get(), &context_, &summary));
+      if (mirrored && search.mirror_local_candidates > 0) {
+        const Eigen::VectorXd solved = context_.state;
+        limb_search_->Candidates(context_, rest_support_, limb, solved, search.local,
+                                 search.mirror_local_candidates, &candidates);
+        context_.SetState(solved);
+      }
       MOCAP_RETURN_IF_ERROR(CheckFit(stride, /*render=*/true, &trial, &rest_support_));
       if (trial.failure.failed) continue;
       const double distal_free = LimbFraction(limb, Evidence::kFree, /*distal=*/true);

@@ -2,6 +2,7 @@
 #include "mocap/tracking/sequence_tracker.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -350,6 +351,60 @@ TEST(TrackerTest, FindsALostArmAlone) {
 // The heading check: a body started facing away, with the true heading as its rival, is
 // switched to the rival within heading_check_frames; started right with the facing-away rival,
 // it stays; without the check, the facing-away start is kept (and is wrong).
+// Both hands held together in front of the chest, the left arm started hanging by the side (a
+// detection's typical miss): the grids around the hanging arm and over the whole range do not
+// find it in one frame, the right arm mirrored does.
+TEST(TrackerTest, FindsALostArmByItsPartnerMirrored) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  const Skeleton& skeleton = body.skeleton;
+  BodyPose truth = skeleton.RestPose();
+  for (const char* side : {"left", "right"}) {
+    const std::string prefix = side;
+    truth[skeleton.DofIndex(prefix + "_shoulder_flexion")] = 1.2;
+    truth[skeleton.DofIndex(prefix + "_shoulder_abduction")] = -0.35;
+    truth[skeleton.DofIndex(prefix + "_elbow_flexion")] = 0.9;
+  }
+  skeleton.ClampToLimits(&truth);
+  std::vector<DepthImage> depths = RenderDepths(body, truth, cameras);
+  std::vector<FloatImage> walls;
+  for (DepthImage& depth : depths) {
+    walls.emplace_back(depth.width(), depth.height(), 4.0f);
+    for (int y = 0; y < depth.height(); ++y) {
+      for (int x = 0; x < depth.width(); ++x) {
+        if (depth(x, y) == 0) depth(x, y) = 4000;
+      }
+    }
+  }
+  const std::vector<Eigen::Vector3d> true_sites = Sites(body, truth);
+  const std::vector<std::string>& names = EvaluationJointNames();
+  const int left_wrist =
+      static_cast<int>(std::find(names.begin(), names.end(), "left_wrist") - names.begin());
+  BodyPose start = truth;
+  for (const char* dof :
+       {"left_shoulder_flexion", "left_shoulder_abduction", "left_elbow_flexion"}) {
+    start[skeleton.DofIndex(dof)] = skeleton.RestPose()[skeleton.DofIndex(dof)];
+  }
+  for (bool mirror : {false, true}) {
+    SCOPED_TRACE(::testing::Message() << "mirrored candidate " << mirror);
+    TrackerOptions options;
+    options.limb_search.mirror_candidate = mirror;
+    std::unique_ptr<Tracker> tracker;
+    ASSERT_TRUE(Tracker::Create(body, cameras, options, &tracker).ok());
+    for (int c = 0; c < 2; ++c) ASSERT_TRUE(tracker->SetBackground(c, walls[c]).ok());
+    tracker->Initialise(start);
+    TrackerFrameResult result;
+    ASSERT_TRUE(tracker->Track(0.0, {&depths[0], &depths[1]}, &result).ok());
+    const double wrist_error = (result.joints[left_wrist] - true_sites[left_wrist]).norm();
+    std::printf("mirrored candidate %d: left wrist %.1f mm off\n", mirror, 1000 * wrist_error);
+    if (mirror) {
+      EXPECT_LT(wrist_error, 0.03);
+    } else {
+      EXPECT_GT(wrist_error, 0.1);
+    }
+  }
+}
+
 TEST(TrackerTest, HeadingCheckSwitchesToTheRivalThatExplainsTheViews) {
   const BodyModel& body = energy_test::SharedTestBody();
   const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
