@@ -755,9 +755,9 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
       const double ratio = MeanRatio(trial.effective_ratio);
       // Better: the limb (all its parts) explains much more of the person that the rest of the
       // body does not, and is seen through less, the whole body explaining the views at least
-      // as well (max_ratio_loss 0); or somewhat better with the views clearly better explained. Its distal parts
-      // must not be lost. Of the better ones, the one that explains the views best is kept
-      // (the largest gain alone chose wrong arms that the ratio did not favour).
+      // as well (max_ratio_loss 0); or somewhat better with the views clearly better explained.
+      // Its distal parts must not be lost. Of the better ones, the one that explains the views
+      // best is kept (the largest gain alone chose wrong arms that the ratio did not favour).
       const double gain = (exclusive - tracked_exclusive) - (free - tracked_free);
       const bool better =
           distal_free < options_.limb_check.max_free_fraction &&
