@@ -87,6 +87,21 @@ std::vector<Eigen::Vector3d> Sites(const BodyModel& body, const BodyPose& pose) 
   return sites;
 }
 
+// A wall wall_depth_m from each camera wherever its depth shows nothing (the body stands in
+// front of it), and that wall as each camera's learned background.
+std::vector<FloatImage> PutWallBehind(double wall_depth_m, std::vector<DepthImage>* depths) {
+  std::vector<FloatImage> walls;
+  for (DepthImage& depth : *depths) {
+    walls.emplace_back(depth.width(), depth.height(), static_cast<float>(wall_depth_m));
+    for (int y = 0; y < depth.height(); ++y) {
+      for (int x = 0; x < depth.width(); ++x) {
+        if (depth(x, y) == 0) depth(x, y) = static_cast<uint16_t>(1000 * wall_depth_m);
+      }
+    }
+  }
+  return walls;
+}
+
 double MeanError(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
   double sum = 0.0;
   for (size_t k = 0; k < a.size(); ++k) sum += (a[k] - b[k]).norm();
@@ -285,21 +300,11 @@ TEST(TrackerTest, FindsALostArmAlone) {
 
   // The person in front of a wall 1.5 m behind them; the wall is the learned background.
   std::vector<DepthImage> depths = RenderDepths(body, truth, cameras);
-  std::vector<FloatImage> walls;
-  const double wall_depth_m = 4.0;  // the cameras are 2.5 m from the body
-  for (DepthImage& depth : depths) {
-    walls.emplace_back(depth.width(), depth.height(), static_cast<float>(wall_depth_m));
-    for (int y = 0; y < depth.height(); ++y) {
-      for (int x = 0; x < depth.width(); ++x) {
-        if (depth(x, y) == 0) depth(x, y) = static_cast<uint16_t>(1000 * wall_depth_m);
-      }
-    }
-  }
+  const std::vector<FloatImage> walls = PutWallBehind(4.0, &depths);  // cameras 2.5 m away
   const std::vector<Eigen::Vector3d> true_sites = Sites(body, truth);
   const std::vector<std::string>& names = EvaluationJointNames();
-  const int left_wrist =
-      static_cast<int>(std::find(names.begin(), names.end(), "left_wrist") - names.begin());
-  ASSERT_LT(left_wrist, static_cast<int>(names.size()));
+  const int left_wrist = EvaluationJointIndex("left_wrist");
+  ASSERT_GE(left_wrist, 0);
   auto has = [](const std::vector<Limb>& limbs, Limb limb) {
     return std::find(limbs.begin(), limbs.end(), limb) != limbs.end();
   };
@@ -324,8 +329,7 @@ TEST(TrackerTest, FindsALostArmAlone) {
       TrackerFrameResult result;
       ASSERT_TRUE(tracker->Track(0.0, {&depths[0], &depths[1]}, &result).ok());
       const double wrist_error = (result.joints[left_wrist] - true_sites[left_wrist]).norm();
-      const int right_wrist =
-          static_cast<int>(std::find(names.begin(), names.end(), "right_wrist") - names.begin());
+      const int right_wrist = EvaluationJointIndex("right_wrist");
       ASSERT_EQ(result.joint_confidence.size(), names.size());
       if (!search) {
         // The solver alone leaves the arm off the person, and the check says so; so does the
@@ -367,19 +371,10 @@ TEST(TrackerTest, FindsALostArmByItsPartnerMirrored) {
   }
   skeleton.ClampToLimits(&truth);
   std::vector<DepthImage> depths = RenderDepths(body, truth, cameras);
-  std::vector<FloatImage> walls;
-  for (DepthImage& depth : depths) {
-    walls.emplace_back(depth.width(), depth.height(), 4.0f);
-    for (int y = 0; y < depth.height(); ++y) {
-      for (int x = 0; x < depth.width(); ++x) {
-        if (depth(x, y) == 0) depth(x, y) = 4000;
-      }
-    }
-  }
+  const std::vector<FloatImage> walls = PutWallBehind(4.0, &depths);
   const std::vector<Eigen::Vector3d> true_sites = Sites(body, truth);
-  const std::vector<std::string>& names = EvaluationJointNames();
-  const int left_wrist =
-      static_cast<int>(std::find(names.begin(), names.end(), "left_wrist") - names.begin());
+  const int left_wrist = EvaluationJointIndex("left_wrist");
+  ASSERT_GE(left_wrist, 0);
   BodyPose start = truth;
   for (const char* dof :
        {"left_shoulder_flexion", "left_shoulder_abduction", "left_elbow_flexion"}) {
