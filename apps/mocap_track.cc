@@ -2,7 +2,8 @@
 //             [--body builtin:default|BODY_DIR] [--cameras 0,1] [--temporal none|linear|quadratic]
 //             [--init auto|truth] [--frames A:B] [--threads N] [--overlay DIR]
 //             [--overlay-video FILE.mp4] [--weights NAME=W,...] [--limb-search auto|on|off]
-//             [--heading-check N] [--replay-realtime] [--record SEQ] [--stream stdout|udp:PORT]
+//             [--heading-check N] [--turn-search on|off] [--replay-realtime] [--record SEQ]
+//             [--stream stdout|udp:PORT]
 // Tracks the body through a sequence folder, OpenNI2 recordings or live devices (DESIGN.md §5, §7;
 // docs/tracking.md, docs/live.md) with the library's sequence driver, and writes the result
 // folder atomically.
@@ -32,7 +33,7 @@ int Run(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string out, rig_path, body_spec = "builtin:default", cameras_text, frames_text;
   std::string temporal_name = "linear", init_name = "auto", weights_text, overlay_dir;
-  std::string overlay_video, limb_search = "auto", stream_spec;
+  std::string overlay_video, limb_search = "auto", turn_search = "on", stream_spec;
   SequenceTrackerOptions options;
   TrackLiveOptions live;
   ShowDefaultsInHelp(app);
@@ -75,6 +76,10 @@ int Run(int argc, char** argv) {
   app.add_option("--heading-check", options.tracker.heading_check_frames,
                  "frames a near-tied rival heading is solved alongside (0 = no heading check)")
       ->check(CLI::Range(0, 100));
+  app.add_option("--turn-search", turn_search,
+                 "when the fit explains less than half of the views, try the body turned about "
+                 "its pelvis (docs/tracking.md, \"Turns\")")
+      ->check(CLI::IsMember({"on", "off"}));
   bool quiet = false;
   AddQuietFlag(app, &quiet);
   int exit_code = kExitOk;
@@ -88,6 +93,7 @@ int Run(int argc, char** argv) {
   // limb (docs/live.md, "Lost limbs live"); on otherwise.
   options.tracker.limb_search.enabled =
       limb_search == "on" || (limb_search == "auto" && !live.is_live());
+  if (turn_search == "off") options.tracker.turn_search_angles.clear();
   Status usage = live.CheckUsage(inputs, options.init == InitMode::kTruth);
   if (usage.ok() && options.init == InitMode::kTruth) {  // tests only: a simulated sequence's truth
     options.truth_poses_path = JoinPath(JoinPath(inputs[0], "truth"), "poses.csv");

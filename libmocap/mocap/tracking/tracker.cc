@@ -8,6 +8,7 @@
 #include <glog/logging.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include "mocap/core/parallel.h"
 #include "mocap/core/rotation.h"
@@ -125,6 +126,15 @@ Status TrackerOptions::Validate() const {
   }
   if (min_person_pixels < 0 || !(min_detection_ratio >= 0.0 && min_detection_ratio <= 1.0)) {
     return Status::Error("min_person_pixels must be >= 0 and min_detection_ratio in [0, 1]");
+  }
+  if (!(turn_search_below_ratio >= 0.0 && turn_search_below_ratio <= 1.0) ||
+      !(turn_search_margin >= 0.0) || turn_search_retry_frames < 0) {
+    return Status::Error(
+        "turn_search_below_ratio must be in [0, 1], turn_search_margin and "
+        "turn_search_retry_frames >= 0");
+  }
+  for (double angle : turn_search_angles) {
+    if (!std::isfinite(angle)) return Status::Error("turn_search_angles must be finite");
   }
   if (heading_check_frames < 0 || heading_early_frames < 1 || detection_polish_solves < 0 ||
       !(heading_tie_margin >= 0.0 && heading_tie_margin <= 1.0) ||
@@ -523,6 +533,12 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   MOCAP_RETURN_IF_ERROR(
       CheckFit(check_stride, /*render=*/check_stride != options_.solver.render_stride, result));
   result->times.render += MillisecondsSince(check_start);
+  // A body that explains less than half of the views may have turned away from its track.
+  if (!result->failure.failed && !options_.turn_search_angles.empty()) {
+    const auto turn_start = std::chrono::steady_clock::now();
+    MOCAP_RETURN_IF_ERROR(SearchTurns(check_stride, result));
+    result->turn_ms = MillisecondsSince(turn_start);
+  }
   // A lost limb (its distal parts seen through, or a pose of it that explains the views much
   // better) is searched for alone, the rest of the body held.
   if (!result->failure.failed && limb_search_ != nullptr) {
@@ -531,6 +547,7 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
     result->limb_search_ms = MillisecondsSince(search_start);
   }
   for (int& wait : limb_retry_wait_) wait = std::max(0, wait - 1);
+  turn_retry_wait_ = std::max(0, turn_retry_wait_ - 1);
 
   result->state = context_.state;
   result->camera_corrections.resize(cameras_.size());
@@ -783,6 +800,57 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
     result->searched_limbs = searched;
     result->recovered_limbs = recovered;
   }
+  return Status::Ok();
+}
+
+Status Tracker::SearchTurns(int stride, TrackerFrameResult* result) {
+  if (turn_retry_wait_ > 0 ||
+      MeanRatio(result->effective_ratio) >= options_.turn_search_below_ratio) {
+    return Status::Ok();
+  }
+  result->turn_searched = true;
+  const Eigen::VectorXd tracked = context_.state;
+  const Eigen::Matrix3d root = RotationFromVector(tracked.segment<3>(3));
+  double best_ratio = MeanRatio(result->effective_ratio) + options_.turn_search_margin;
+  Eigen::VectorXd best_state = tracked;
+  bool found = false;
+  // Solved without the history, whose priors would pull the body back to the tracked heading.
+  const PoseHistory history = context_.history;
+  context_.history.Clear();
+  TrackerFrameResult trial;
+  for (double angle : options_.turn_search_angles) {
+    Eigen::VectorXd start = tracked;
+    start.segment<3>(3) =
+        VectorFromRotation(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitY()) * root);
+    context_.SetState(start);
+    context_.predicted_state = start;
+    SolverSummary summary;
+    MOCAP_RETURN_IF_ERROR(
+        SolvePose(options_.solver, term_pointers_, body_renderer_.get(), &context_, &summary));
+    MOCAP_RETURN_IF_ERROR(CheckFit(stride, /*render=*/true, &trial));
+    const double ratio = MeanRatio(trial.effective_ratio);
+    if (!trial.failure.failed && ratio > best_ratio) {
+      best_ratio = ratio;
+      best_state = context_.state;
+      found = true;
+    }
+  }
+  context_.history = history;
+  context_.SetState(best_state);
+  if (found) {
+    // A jump: the prediction restarts here, like after a heading switch.
+    predictor_.Reset();
+    context_.history.Clear();
+    result->heading_switched = true;
+  } else {
+    turn_retry_wait_ = options_.turn_search_retry_frames;
+  }
+  // The check of the state kept (the candidates' renders replaced the check maps).
+  const bool searched = result->turn_searched;
+  const bool switched = result->heading_switched;
+  MOCAP_RETURN_IF_ERROR(CheckFit(stride, /*render=*/true, result));
+  result->turn_searched = searched;
+  result->heading_switched = switched;
   return Status::Ok();
 }
 

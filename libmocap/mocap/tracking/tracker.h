@@ -5,6 +5,7 @@
 // (effective ratio per camera of the final render against the observed foreground).
 
 #include <array>
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -122,6 +123,18 @@ struct TrackerOptions {
   double heading_tie_margin = 0.03;
   double heading_switch_margin = 0.01;
   double heading_clear_margin = 0.05;
+  // The body turned (docs/tracking.md, "Turns"): when the fit explains less than
+  // turn_search_below_ratio of the views (mean effective ratio over the cameras; a good fit
+  // reaches 0.75-0.9), the tracked state turned about the vertical through its pelvis by each of
+  // turn_search_angles (radians) is solved without the history, and the best replaces the
+  // tracked state when its ratio is higher by turn_search_margin. A body lost in a fast turn
+  // lags it by a quarter turn or so while each camera stays well above the failure detector's
+  // 15 %. After a search that found nothing the next waits turn_search_retry_frames. An empty
+  // list turns it off.
+  double turn_search_below_ratio = 0.5;
+  std::vector<double> turn_search_angles = {M_PI / 4, -M_PI / 4, M_PI / 2, -M_PI / 2, M_PI};
+  double turn_search_margin = 0.05;
+  int turn_search_retry_frames = 5;
   // Threads of the body renders (over image rows) and of the depth and extra terms'
   // normal equations (fixed chunks summed in order: results do not depend on scheduling);
   // 1 = single-threaded.
@@ -169,6 +182,10 @@ struct TrackerFrameResult {
   bool heading_checked = false;
   bool heading_switched = false;
   double heading_ms = 0.0;
+  // The turn search (TrackerOptions::turn_search_angles) ran this frame, taking turn_ms, and
+  // replaced the tracked state by a turned one (also a heading switch).
+  bool turn_searched = false;
+  double turn_ms = 0.0;
 };
 
 // The terms `options` configures for a tracker of `num_cameras` cameras (built-in and
@@ -265,6 +282,8 @@ class Tracker {
   void RenderRestOfBody(Limb limb, int stride);
   // Searches each lost limb of *result (LimbSearch) and keeps a better pose; rechecks.
   Status RecoverLimbs(int stride, TrackerFrameResult* result);
+  // The turn search: replaces the state by a turned one that explains the views clearly better.
+  Status SearchTurns(int stride, TrackerFrameResult* result);
   // The seen-through (free), supported or exclusively supported share of a limb's pixels (only
   // its distal parts' when `distal`) in the last CheckFit.
   enum class Evidence { kFree, kSupported, kExclusive };
@@ -322,6 +341,7 @@ class Tracker {
   std::vector<RenderMaps> rest_maps_;
   SupportMaps rest_support_;
   std::array<int, kNumLimbs> limb_retry_wait_{};
+  int turn_retry_wait_ = 0;
   // The heading check's rival hypothesis: its last solved state and the effective ratios summed
   // over the frames it was solved, the tracked body's beside.
   struct HeadingRival {

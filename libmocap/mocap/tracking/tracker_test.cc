@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "mocap/body/skinning.h"
+#include "mocap/core/rotation.h"
 #include "mocap/energy/testing/energy_test_scene.h"
 #include "mocap/io/file_util.h"
 #include "mocap/io/motion_csv.h"
@@ -352,6 +353,50 @@ TEST(TrackerTest, FindsALostArmAlone) {
   }
 }
 
+// A body lost in a fast turn: the tracked state faces a quarter turn away from the person, and
+// the fit explains less than half of the views while each camera stays above the failure
+// detector's 15 %. The turn search solves the tracked body turned about its pelvis and keeps the
+// turn that explains the views; without it the solver stays near the tracked heading.
+TEST(TrackerTest, TurnSearchFollowsABodyThatTurnedAway) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  const Skeleton& skeleton = body.skeleton;
+  // Arms reaching forward, so that front and back differ in depth.
+  BodyPose facing = skeleton.RestPose();
+  facing[skeleton.DofIndex("left_shoulder_flexion")] = 1.0;
+  facing[skeleton.DofIndex("right_shoulder_flexion")] = 0.6;
+  facing[skeleton.DofIndex("right_elbow_flexion")] = 0.8;
+  skeleton.ClampToLimits(&facing);
+  BodyPose truth = facing;
+  truth.segment<3>(3) = VectorFromRotation(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()) *
+                                           RotationFromVector(facing.segment<3>(3)));
+  std::vector<DepthImage> depths = RenderDepths(body, truth, cameras);
+  const std::vector<FloatImage> walls = PutWallBehind(4.0, &depths);
+  const std::vector<Eigen::Vector3d> true_sites = Sites(body, truth);
+  for (bool search : {false, true}) {
+    SCOPED_TRACE(::testing::Message() << "turn search " << search);
+    TrackerOptions options;
+    if (!search) options.turn_search_angles.clear();
+    std::unique_ptr<Tracker> tracker;
+    ASSERT_TRUE(Tracker::Create(body, cameras, options, &tracker).ok());
+    for (int c = 0; c < 2; ++c) ASSERT_TRUE(tracker->SetBackground(c, walls[c]).ok());
+    tracker->Initialise(facing);
+    TrackerFrameResult result;
+    ASSERT_TRUE(tracker->Track(0.0, {&depths[0], &depths[1]}, &result).ok());
+    const double error = MeanError(result.joints, true_sites);
+    std::printf("turn search %d: %.1f mm mean joint error, mean effective ratio %.2f\n", search,
+                1000 * error, (result.effective_ratio[0] + result.effective_ratio[1]) / 2);
+    EXPECT_FALSE(result.failure.failed) << result.failure.reason;
+    EXPECT_EQ(result.turn_searched, search);
+    EXPECT_EQ(result.heading_switched, search);
+    if (search) {
+      EXPECT_LT(error, 0.02);
+    } else {
+      EXPECT_GT(error, 0.1);
+    }
+  }
+}
+
 // The heading check: a body started facing away, with the true heading as its rival, is
 // switched to the rival within heading_check_frames; started right with the facing-away rival,
 // it stays; without the check, the facing-away start is kept (and is wrong).
@@ -443,6 +488,9 @@ TEST(TrackerTest, HeadingCheckSwitchesToTheRivalThatExplainsTheViews) {
     SCOPED_TRACE(test.name);
     TrackerOptions options;
     options.heading_check_frames = test.check_frames;
+    // The check alone: the turn search would also find the half turn (a body facing away
+    // explains less than half of the views; TurnSearchFollowsABodyThatTurnedAway).
+    options.turn_search_angles.clear();
     std::unique_ptr<Tracker> tracker;
     ASSERT_TRUE(Tracker::Create(body, cameras, options, &tracker).ok());
     tracker->Initialise(*test.start, *test.rival);
