@@ -182,8 +182,8 @@ struct TrackerFrameResult {
   bool heading_checked = false;
   bool heading_switched = false;
   double heading_ms = 0.0;
-  // The turn search (TrackerOptions::turn_search_angles) ran this frame, taking turn_ms, and
-  // replaced the tracked state by a turned one (also a heading switch).
+  // The turn search (TrackerOptions::turn_search_angles) ran this frame, taking turn_ms; when it
+  // replaced the tracked state by a turned one, heading_switched is set too.
   bool turn_searched = false;
   double turn_ms = 0.0;
 };
