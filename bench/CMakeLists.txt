@@ -1,6 +1,6 @@
 # Benchmarks: Google Benchmark binaries in build/bin (never timed assertions in tests).
 foreach(bench render_bench body_pictures energy_bench part_forest_bench detection_bench
-    detection_pictures scan_eval preprocess_bench)
+    detection_pictures scan_eval preprocess_bench joint_samples)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${bench}.cc)
     add_executable(${bench} ${bench}.cc)
     target_compile_options(${bench} PRIVATE ${MOCAP_WARNING_FLAGS})
@@ -15,4 +15,7 @@ endforeach()
 if(TARGET energy_bench)
   # The energy tests' scene (generated body, two-Kinect rig, rendered observations).
   target_sources(energy_bench PRIVATE ${PROJECT_SOURCE_DIR}/libmocap/mocap/energy/testing/energy_test_scene.cc)
+endif()
+if(TARGET joint_samples)
+  target_link_libraries(joint_samples PRIVATE CLI11::CLI11)
 endif()

@@ -12,8 +12,16 @@ endforeach()
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/retarget_builtin_maps.inc
      CONTENT "${retarget_inc}" @ONLY)
 
+# The template's joint offsets (data/joints/template_joint_offsets.csv, template_joints.h), compiled
+# in the same way.
+set(joint_offsets_file ${PROJECT_SOURCE_DIR}/data/joints/template_joint_offsets.csv)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${joint_offsets_file})
+file(READ ${joint_offsets_file} joint_offsets_text)
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/template_joint_offsets.inc
+     CONTENT "R\"mocap_csv(${joint_offsets_text})mocap_csv\"\n" @ONLY)
+
 mocap_add_module(NAME body
-  SRCS skeleton.cc body_model.cc skinning.cc body_shape.cc mesh_check.cc mesh_tools.cc template_body.cc motion.cc builtin_motions.cc retarget.cc body_io.cc makehuman_import.cc
+  SRCS skeleton.cc body_model.cc skinning.cc body_shape.cc mesh_check.cc mesh_tools.cc template_body.cc template_joints.cc motion.cc builtin_motions.cc retarget.cc body_io.cc makehuman_import.cc
   PUBLIC_LINK mocap_core mocap_io
   PRIVATE_LINK TBB::tbb yaml-cpp nlohmann_json::nlohmann_json)
 target_include_directories(mocap_body PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
@@ -28,6 +36,7 @@ mocap_add_test(MODULE body NAME retarget_test SRCS retarget_test.cc LINK mocap_b
 mocap_add_test(MODULE body NAME body_shape_test SRCS body_shape_test.cc LINK mocap_body)
 mocap_add_test(MODULE body NAME mesh_check_test SRCS mesh_check_test.cc LINK mocap_body)
 mocap_add_test(MODULE body NAME template_body_test SRCS template_body_test.cc LINK mocap_body)
+mocap_add_test(MODULE body NAME template_joints_test SRCS template_joints_test.cc LINK mocap_body)
 mocap_add_test(MODULE body NAME mesh_tools_test SRCS mesh_tools_test.cc LINK mocap_body)
 # Our motion BVH files load in three.js's BVHLoader (see io/bvh_threejs_test; skips without node).
 if(MOCAP_BUILD_TESTS)

@@ -17,6 +17,7 @@
 
 #include "mocap/body/mesh_check.h"
 #include "mocap/body/mesh_tools.h"
+#include "mocap/body/template_joints.h"
 #include "mocap/core/limits.h"
 
 namespace mocap {
@@ -246,6 +247,11 @@ double BoxDistance(const Eigen::AlignedBox3d& box, const Vector3d& p) {
   return (box.min() - p).cwiseMax(p - box.max()).cwiseMax(0.0).norm();
 }
 
+// The parts whose joint planes the labels follow (BodySdf::rig_joints).
+constexpr Part kPlaneParts[] = {Part::kLeftForearm, Part::kLeftHand,     Part::kLeftShank,
+                                Part::kLeftFoot,    Part::kRightForearm, Part::kRightHand,
+                                Part::kRightShank,  Part::kRightFoot};
+
 // The whole body: parts united in tree order, each with its own blend radius.
 class BodySdf {
  public:
@@ -254,6 +260,13 @@ class BodySdf {
   double waist_height = 0.0;       // of the waist joint: the pelvis / abdomen label boundary
   double upper_back_height = 0.0;  // of the upper-back joint: the abdomen / chest boundary
   double hip_height = 0.0;         // of the hip joints: thigh labels end above it
+  // With the rig's joints (TemplateBodyOptions::rig_joints), which move the elbows, wrists, knees
+  // and ankles off the seams of the limb primitives: per child part, the plane through its joint
+  // normal to the parent's bone; its label is held back on the parent's side, the parent's
+  // beyond it, so that the blend is at the joint again. The thighs also blend wider (below).
+  bool rig_joints = false;
+  std::array<Vector3d, kNumParts> plane_points{};
+  std::array<Vector3d, kNumParts> plane_normals{};  // unit, from the parent's side to the child's
 
   double Evaluate(const Vector3d& p) const {
     double d = PartValue(0, p);
@@ -286,6 +299,16 @@ class BodySdf {
     // The side of the hip above the hip joints moves with the pelvis, not with the thigh.
     for (const Part thigh : {Part::kLeftThigh, Part::kRightThigh}) {
       (*d)[PartIndex(thigh)] += 0.5 * std::max(0.0, y - hip_height);
+    }
+    if (rig_joints) {
+      for (const Part child : kPlaneParts) {
+        const int c = PartIndex(child);
+        Part parent = child;
+        ParentPart(child, &parent);
+        const double along = (p - plane_points[c]).dot(plane_normals[c]);
+        (*d)[c] += 0.5 * std::max(0.0, -along);
+        (*d)[PartIndex(parent)] += 0.5 * std::max(0.0, along);
+      }
     }
   }
 
@@ -327,7 +350,35 @@ Part Mirrored(Part part) {
   return part;
 }
 
-Anatomy BuildAnatomy(const BodyShape& shape) {
+// The joints (reference units; the field is scaled by `s`) moved by the template joint offsets.
+// A joint the offset would take near or out of the surface (the wrist of the thinnest arms) goes
+// only as far as keeps at least half its depth.
+void MoveJointsToRigPlaces(const BodyShape& shape, double s, const BodySdf& sdf,
+                           std::array<Vector3d, kNumParts>* joints, Vector3d* head_centre) {
+  BodyShape reference = shape;
+  reference.height = kReferenceHeight;
+  std::array<Vector3d, kNumParts> moved = *joints;
+  Vector3d moved_head = *head_centre;
+  TemplateJointOffsets::Builtin().Apply(reference, &moved, &moved_head);
+  auto keep_depth = [&](const Vector3d& from, const Vector3d& to) {
+    const double depth = sdf.Evaluate(s * from);  // negative inside
+    double t = 1.0;
+    for (int it = 0; it < 20 && sdf.Evaluate(s * (from + t * (to - from))) > 0.5 * depth; ++it) {
+      t *= 0.7;
+    }
+    return Vector3d(from + t * (to - from));
+  };
+  for (int p = 0; p < kNumParts; ++p) {
+    if (PartFromIndex(p) != Part::kPelvis) moved[p] = keep_depth((*joints)[p], moved[p]);
+  }
+  // The root midway between the hips, as TemplateJointOffsets::Apply puts it.
+  moved[PartIndex(Part::kPelvis)] =
+      0.5 * (moved[PartIndex(Part::kLeftThigh)] + moved[PartIndex(Part::kRightThigh)]);
+  *head_centre = keep_depth(*head_centre, moved_head);
+  *joints = moved;
+}
+
+Anatomy BuildAnatomy(const BodyShape& shape, bool rig_joints) {
   Anatomy anatomy;
   auto& parts = anatomy.sdf.parts;
   auto& joints = anatomy.joints;
@@ -505,9 +556,20 @@ Anatomy BuildAnatomy(const BodyShape& shape) {
     part.ComputeBounds();
   }
   anatomy.sdf.cull_margin *= s;
+  // The joints where a rig would put them (in the reference body's units here: the offsets for
+  // the reference height), before the torso's label heights are taken from them.
+  if (rig_joints) MoveJointsToRigPlaces(shape, s, anatomy.sdf, &joints, &anatomy.head_centre);
   anatomy.sdf.waist_height = s * joints[PartIndex(Part::kAbdomen)].y();
   anatomy.sdf.upper_back_height = s * joints[PartIndex(Part::kChest)].y();
   anatomy.sdf.hip_height = s * joints[PartIndex(Part::kLeftThigh)].y();
+  anatomy.sdf.rig_joints = rig_joints;
+  for (const Part child : kPlaneParts) {
+    Part parent = child;
+    ParentPart(child, &parent);
+    const int c = PartIndex(child);
+    anatomy.sdf.plane_points[c] = s * joints[c];
+    anatomy.sdf.plane_normals[c] = (joints[c] - joints[PartIndex(parent)]).normalized();
+  }
   for (Vector3d& joint : joints) joint *= s;
   anatomy.head_centre *= s;
   return anatomy;
@@ -592,9 +654,12 @@ void ComputeWeights(const BodySdf& sdf, const Eigen::Matrix3Xd& vertices,
     sdf.LabelDistances(vertices.col(v), &d);
     const double nearest = *std::min_element(d.begin(), d.end());
     // Weight falls smoothly from 1 for the nearest part to 0 for parts a band farther away, so
-    // two parts share a vertex half and half where their fields are equal: at the joint.
+    // two parts share a vertex half and half where their fields are equal: at the joint. The
+    // rig's hip joints sit 2.6 cm further back than the anatomy's, which squeezed the groin to
+    // 0.02 of its length at 60 degrees of hip flexion; the thighs blend over three bands (0.13).
     for (int i = 0; i < kNumParts; ++i) {
-      const double t = (d[i] - nearest) / band;
+      const bool thigh = i == PartIndex(Part::kLeftThigh) || i == PartIndex(Part::kRightThigh);
+      const double t = (d[i] - nearest) / (thigh && sdf.rig_joints ? 3.0 * band : band);
       w[v][i] = t >= 1.0 ? 0.0 : (1.0 - t) * (1.0 - t) * (1.0 + 2.0 * t);
     }
     w[v] /= w[v].sum();
@@ -674,7 +739,7 @@ Status MakeTemplateBody(const BodyShape& shape, const TemplateBodyOptions& optio
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
   };
 
-  const Anatomy anatomy = BuildAnatomy(shape);
+  const Anatomy anatomy = BuildAnatomy(shape, options.rig_joints);
   const double s = shape.height / kReferenceHeight;
   // Marching tetrahedra gives about 5x the target at this spacing, enough for quadric
   // decimation to place the vertices where the curvature is; the projection onto the implicit

@@ -22,6 +22,11 @@ struct TemplateBodyOptions {
   int relax_iterations = 4;
   // Worker threads for the implicit-surface sampling; 0 uses TBB's default.
   int num_threads = 0;
+  // Joint centres where a MakeHuman cmu_mb rig would put them in a body of this build
+  // (template_joints.h, docs/body_template.md "Joints"); false: where the anatomy's proportions
+  // put them (the definition before the offsets, kept for comparisons). The part labels and
+  // skinning blends of the torso and hips follow the joints either way.
+  bool rig_joints = true;
 
   // target_vertices in [1000, 100000], the other fields finite and non-negative.
   Status Validate() const;

@@ -196,7 +196,11 @@ TEST(DepthTermTest, HeldTriangleDepthMatchesARerender) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> uniform(-1, 1);
   Eigen::VectorXd step(scene.context.layout.size());
-  for (int k = 0; k < step.size(); ++k) step[k] = 5e-4 * uniform(rng);
+  // The step is small enough that the second-order change of a held plane seen at a grazing
+  // angle stays below the tolerance (5e-4 with 3e-5 failed at one pixel of thousands once the
+  // template's joints moved, docs/body_template.md "Joints"); a wrong Jacobian row still shows,
+  // its error falling only as fast as the step.
+  for (int k = 0; k < step.size(); ++k) step[k] = 2.5e-4 * uniform(rng);
   scene.context.SetState(scene.context.state + step);
   const ResidualRecorder moved = Record(&term, scene.context);
   ASSERT_EQ(moved.residuals.size(), base.residuals.size());
@@ -204,7 +208,7 @@ TEST(DepthTermTest, HeldTriangleDepthMatchesARerender) {
   int same_triangle = 0, agree = 0;
   for (size_t i = 0; i < base.residuals.size(); ++i) {
     const double predicted = base.residuals[i] + base.rows[i].dot(step);
-    EXPECT_NEAR(moved.residuals[i], predicted, 3e-5) << "pixel " << i;
+    EXPECT_NEAR(moved.residuals[i], predicted, 1.5e-5) << "pixel " << i;
     const DepthTerm::Sample& sample = term.samples()[i];
     const CameraData& camera = scene.context.cameras[sample.camera];
     const int width = camera.camera.intrinsics.width;

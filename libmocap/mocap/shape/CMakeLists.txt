@@ -11,3 +11,5 @@ mocap_add_test(MODULE shape NAME rest_pose_test SRCS rest_pose_test.cc LINK moca
 mocap_add_test(MODULE shape NAME scan_cloud_test SRCS scan_cloud_test.cc LINK mocap_shape)
 mocap_add_test(MODULE shape NAME turn_frames_test SRCS turn_frames_test.cc
   LINK mocap_shape mocap_io mocap_body mocap_synth)
+mocap_add_test(MODULE shape NAME template_joints_makehuman_test
+  SRCS template_joints_makehuman_test.cc LINK mocap_shape)
