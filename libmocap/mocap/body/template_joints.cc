@@ -88,7 +88,8 @@ Status TemplateJointOffsets::Parse(const std::string& text, const std::string& s
       continue;
     }
     if (cells.size() != 3 + kNumFields) {
-      return error("a row has " + std::to_string(3 + kNumFields) + " cells");
+      return error("a row has " + std::to_string(3 + kNumFields) + " cells, this one " +
+                   std::to_string(cells.size()));
     }
     int row = -1;
     for (const auto& [name, index] : rows) {
