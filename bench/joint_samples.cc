@@ -26,7 +26,6 @@
 #include "mocap/body/body_shape.h"
 #include "mocap/body/makehuman_import.h"
 #include "mocap/body/skeleton.h"
-#include "mocap/body/skinning.h"
 #include "mocap/body/template_body.h"
 #include "mocap/shape/scan_cloud.h"
 #include "mocap/shape/shape_fit.h"
@@ -82,27 +81,6 @@ std::vector<SubjectSpec> Subjects(int count, uint64_t seed) {
   return specs;
 }
 
-// The whole rest surface as a scan cloud (every vertex with its normal), seen by a camera in
-// front and one behind so that the confidence and yaw logic have their inputs.
-mocap::ScanCloud RestCloud(const mocap::BodyModel& body) {
-  Eigen::Matrix3Xd normals;
-  mocap::ComputeVertexNormals(body.rest_vertices, body.triangles, &normals);
-  mocap::ScanCloud cloud;
-  cloud.camera_centres = {Eigen::Vector3d(0, 1.0, 2.5), Eigen::Vector3d(0, 1.0, -2.5)};
-  const int n = body.num_vertices();
-  cloud.points.resize(3, n);
-  cloud.normals.resize(3, n);
-  for (int v = 0; v < n; ++v) {
-    cloud.points.col(v) = body.rest_vertices.col(v);
-    cloud.normals.col(v) = normals.col(v).normalized();
-    const int camera = normals(2, v) >= 0.0 ? 0 : 1;
-    cloud.camera.push_back(camera);
-    cloud.depth_sigma.push_back(0.002f);
-    cloud.cos_incidence.push_back(1.0f);
-  }
-  return cloud;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -134,7 +112,7 @@ int main(int argc, char** argv) {
                    status.message().c_str());
       return 1;
     }
-    const mocap::ScanCloud cloud = RestCloud(subject);
+    const mocap::ScanCloud cloud = mocap::RestSurfaceCloud(subject);
     mocap::ShapeFitOptions options;
     mocap::ShapeFitSummary fit;
     mocap::BodyShape start;

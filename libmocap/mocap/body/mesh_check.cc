@@ -1,6 +1,7 @@
 #include "mocap/body/mesh_check.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <numeric>
 #include <sstream>
@@ -181,6 +182,20 @@ Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Ve
   }
   const double denom = 1.0 / (va + vb + vc);
   return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+double WindingNumber(const Eigen::Matrix3Xd& vertices, const Eigen::Matrix3Xi& triangles,
+                     const Eigen::Vector3d& p) {
+  double total = 0.0;
+  for (int t = 0; t < triangles.cols(); ++t) {
+    const Eigen::Vector3d a = vertices.col(triangles(0, t)) - p;
+    const Eigen::Vector3d b = vertices.col(triangles(1, t)) - p;
+    const Eigen::Vector3d c = vertices.col(triangles(2, t)) - p;
+    const double la = a.norm(), lb = b.norm(), lc = c.norm();
+    total += 2.0 * std::atan2(a.dot(b.cross(c)),
+                              la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la);
+  }
+  return total / (4.0 * M_PI);
 }
 
 }  // namespace mocap

@@ -40,4 +40,9 @@ MeshTopologyReport AnalyseMeshTopology(const Eigen::Matrix3Xd& vertices,
 Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                        const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
+// Generalised winding number of p (Jacobson et al. 2013; solid angles by Van Oosterom and
+// Strackee): 1 inside a closed, outward-oriented mesh, 0 outside. For inside tests of joints.
+double WindingNumber(const Eigen::Matrix3Xd& vertices, const Eigen::Matrix3Xi& triangles,
+                     const Eigen::Vector3d& p);
+
 }  // namespace mocap

@@ -17,18 +17,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Generalised winding number: 1 inside a closed outward mesh, 0 outside.
 double WindingNumber(const BodyModel& body, const Eigen::Vector3d& p) {
-  double total = 0.0;
-  for (int t = 0; t < body.num_triangles(); ++t) {
-    const Eigen::Vector3d a = body.rest_vertices.col(body.triangles(0, t)) - p;
-    const Eigen::Vector3d b = body.rest_vertices.col(body.triangles(1, t)) - p;
-    const Eigen::Vector3d c = body.rest_vertices.col(body.triangles(2, t)) - p;
-    const double la = a.norm(), lb = b.norm(), lc = c.norm();
-    total += 2.0 * std::atan2(a.dot(b.cross(c)),
-                              la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la);
-  }
-  return total / (4.0 * kPi);
+  return mocap::WindingNumber(body.rest_vertices, body.triangles, p);
 }
 
 // Distance from points to a mesh, through a uniform grid of triangle bounding boxes.

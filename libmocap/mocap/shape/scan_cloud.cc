@@ -5,6 +5,7 @@
 
 #include <glog/logging.h>
 #include <Eigen/Eigenvalues>
+#include "mocap/body/skinning.h"
 #include "mocap/io/sequence.h"
 #include "mocap/preprocess/temporal_filter.h"
 
@@ -142,6 +143,21 @@ Status FuseStillFrames(const SequenceReader& reader, const std::vector<int>& fra
     AverageDepths(frames, options, &averaged[c]);
   }
   return FuseAveragedDepths(cameras, averaged, options, cloud).WithContext(reader.dir());
+}
+
+ScanCloud RestSurfaceCloud(const BodyModel& body) {
+  Eigen::Matrix3Xd normals;
+  ComputeVertexNormals(body.rest_vertices, body.triangles, &normals);
+  ScanCloud cloud;
+  cloud.camera_centres = {Eigen::Vector3d(0, 1.0, 2.5), Eigen::Vector3d(0, 1.0, -2.5)};
+  cloud.points = body.rest_vertices;
+  cloud.normals = normals.colwise().normalized();
+  for (int v = 0; v < body.num_vertices(); ++v) {
+    cloud.camera.push_back(normals(2, v) >= 0.0 ? 0 : 1);
+    cloud.depth_sigma.push_back(0.002f);
+    cloud.cos_incidence.push_back(1.0f);
+  }
+  return cloud;
 }
 
 }  // namespace mocap

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "mocap/body/body_model.h"
 #include "mocap/core/camera.h"
 #include "mocap/core/image.h"
 #include "mocap/core/status.h"
@@ -69,5 +70,10 @@ Status FuseStillFrames(const SequenceReader& reader, const std::vector<int>& fra
 Status FuseAveragedDepths(const std::vector<Camera>& cameras,
                           const std::vector<DepthImage>& averaged, const ScanCloudOptions& options,
                           ScanCloud* cloud);
+
+// Every rest vertex of a body with its normal, as a scan cloud seen all round (a camera 2.5 m in
+// front and one behind, 2 mm depth sigma, head-on incidence): for fitting the template to the
+// surface of a body of another topology (bench/joint_samples, tests).
+ScanCloud RestSurfaceCloud(const BodyModel& body);
 
 }  // namespace mocap

@@ -11,27 +11,12 @@
 #include "mocap/body/makehuman_import.h"
 #include "mocap/body/skinning.h"
 #include "mocap/body/template_body.h"
+#include "mocap/shape/scan_cloud.h"
 #include "mocap/shape/shape_fit.h"
 #include "mocap/testing/testing.h"
 
 namespace mocap {
 namespace {
-
-// Every vertex of the rest surface with its normal, as bench/joint_samples makes it.
-ScanCloud RestCloud(const BodyModel& body) {
-  Eigen::Matrix3Xd normals;
-  ComputeVertexNormals(body.rest_vertices, body.triangles, &normals);
-  ScanCloud cloud;
-  cloud.camera_centres = {Eigen::Vector3d(0, 1.0, 2.5), Eigen::Vector3d(0, 1.0, -2.5)};
-  cloud.points = body.rest_vertices;
-  cloud.normals = normals.colwise().normalized();
-  for (int v = 0; v < body.num_vertices(); ++v) {
-    cloud.camera.push_back(normals(2, v) >= 0.0 ? 0 : 1);
-    cloud.depth_sigma.push_back(0.002f);
-    cloud.cos_incidence.push_back(1.0f);
-  }
-  return cloud;
-}
 
 // Mean distance over the 15 evaluation joints between a template's rest joints and the
 // subject's, the subject's carried into the template's rest frame by the fitted pose (each joint
@@ -77,7 +62,7 @@ TEST(TemplateJointsMakeHuman, JointsLandNearerAnUnseenSubjectsRig) {
   ShapeFitSummary fit;
   BodyShape start;
   start.height = import.height;
-  status = FitShapeAndPose(RestCloud(subject), start, options, &fit);
+  status = FitShapeAndPose(RestSurfaceCloud(subject), start, options, &fit);
   ASSERT_TRUE(status.ok()) << status.message();
   BodyModel fitted;
   status = MakeShapeTemplate(fit.shape, options.coarse_vertices, 0, &fitted);
