@@ -48,19 +48,26 @@ struct PoseDetection {
 class PoseDetector {
  public:
   PoseDetector(const PartForest* forest, const BodyModel* body, PoseDetectorOptions options = {});
+  virtual ~PoseDetector() = default;
 
   // One depth image (metres, 0 = none) and person mask per camera, the cameras' calibration in
   // `cameras`. Errors: sizes that differ from a camera's, too few labelled points or proposals
   // for a fit (e.g. nobody in view).
-  Status Detect(const std::vector<Camera>& cameras, const std::vector<const FloatImage*>& depths,
-                const std::vector<const LabelImage*>& foregrounds, PoseDetection* detection);
+  virtual Status Detect(const std::vector<Camera>& cameras,
+                        const std::vector<const FloatImage*>& depths,
+                        const std::vector<const LabelImage*>& foregrounds,
+                        PoseDetection* detection);
 
   // The labels of camera c from the last Detect (PartIndex per pixel on the stride grid).
   const LabelImage& labels(int camera) const { return labels_[camera]; }
 
+ protected:
+  // For detectors of other kinds (and test doubles) that override Detect without a forest.
+  PoseDetector() = default;
+
  private:
-  const PartForest* forest_;
-  const BodyModel* body_;
+  const PartForest* forest_ = nullptr;
+  const BodyModel* body_ = nullptr;
   PoseDetectorOptions options_;
   PartCentres rest_centres_;
   std::vector<std::unique_ptr<PartClassifier>> classifiers_;

@@ -159,6 +159,10 @@ std::string TrackingSummary::BriefReport() const {
     out << ", " << heading_switch_frames.size() << " heading switch"
         << (heading_switch_frames.size() == 1 ? "" : "es");
   }
+  if (!kept_track_frames.empty()) {
+    out << ", " << kept_track_frames.size() << " detection"
+        << (kept_track_frames.size() == 1 ? "" : "s") << " the track beat";
+  }
   if (effective_ratio && !effective_ratio->empty()) {
     out << "; effective ratio";
     for (size_t c = 0; c < effective_ratio->size(); ++c) {
@@ -195,6 +199,7 @@ std::string TrackingSummary::ToJson() const {
   json["lost_limb_frames"] = lost_limb_frames;
   json["limb_recovery_frames"] = limb_recovery_frames;
   json["heading_switch_frames"] = heading_switch_frames;
+  json["kept_track_frames"] = kept_track_frames;
   Json ratios = Json::array();
   for (double ratio : effective_ratio.value_or(std::vector<double>()))
     ratios.push_back(Finite(ratio));
@@ -260,6 +265,7 @@ Status ParseTrackingSummary(const std::string& text, const std::string& name,
   MOCAP_RETURN_IF_ERROR(parse.Frames("lost_limb_frames", &out.lost_limb_frames));
   MOCAP_RETURN_IF_ERROR(parse.Frames("limb_recovery_frames", &out.limb_recovery_frames));
   MOCAP_RETURN_IF_ERROR(parse.Frames("heading_switch_frames", &out.heading_switch_frames));
+  MOCAP_RETURN_IF_ERROR(parse.Frames("kept_track_frames", &out.kept_track_frames));
   MOCAP_RETURN_IF_ERROR(parse.Names("cameras", &out.cameras));
   if (parse.Has("effective_ratio")) {
     std::vector<double> ratios;

@@ -48,6 +48,9 @@ struct TrackingSummary {
   std::vector<int> limb_recovery_frames;
   // Frames at which the heading check switched to a rival heading (docs/tracking.md, "Heading").
   std::vector<int> heading_switch_frames;
+  // Frames at which the detector ran but the track explained the views better than every
+  // detection and went on (docs/tracking.md, "The track as a candidate").
+  std::vector<int> kept_track_frames;
   std::vector<std::string> cameras;
   std::optional<std::vector<double>> effective_ratio;  // per camera, mean over frames
   std::string temporal;

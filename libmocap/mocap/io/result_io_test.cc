@@ -32,6 +32,7 @@ ResultFolder SmallResult() {
   summary.reinit_frames = std::vector<int>{4};
   summary.skipped_frames = {{2, "nobody found: too few labelled points"}};
   summary.failed_frames = {4};
+  summary.kept_track_frames = {1, 2};
   summary.cameras = {"cam0", "cam1"};
   summary.effective_ratio = std::vector<double>{0.91, 0.875};
   summary.temporal = "quadratic";
@@ -70,6 +71,9 @@ TEST(ResultIoTest, RoundTrip) {
   EXPECT_EQ(s.skipped_frames[0].frame, 2);
   EXPECT_EQ(s.skipped_frames[0].reason, "nobody found: too few labelled points");
   EXPECT_EQ(s.failed_frames, std::vector<int>{4});
+  EXPECT_EQ(s.kept_track_frames, (std::vector<int>{1, 2}));
+  EXPECT_NE(s.BriefReport().find("2 detections the track beat"), std::string::npos)
+      << s.BriefReport();
   EXPECT_EQ(s.cameras, written.summary.cameras);
   EXPECT_EQ(*s.effective_ratio, *written.summary.effective_ratio);
   EXPECT_DOUBLE_EQ(s.ms_per_frame->p95, 55.25);

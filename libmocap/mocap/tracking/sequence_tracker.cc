@@ -338,6 +338,7 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
           summary.limb_recovery_frames.push_back(frame.index);
         }
         if (frame_result.heading_switched) summary.heading_switch_frames.push_back(frame.index);
+        if (frame_result.detection_kept_track) summary.kept_track_frames.push_back(frame.index);
         if (frame_result.detected && had_state) summary.reinit_frames->push_back(frame.index);
         statistics.Add(frame_result);
       }

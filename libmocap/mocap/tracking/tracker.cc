@@ -407,7 +407,7 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   *result = TrackerFrameResult();
   if (pose_detector_ != nullptr && (!initialised_ || reinitialise_)) {
     for (const DepthImage* depth : depths) CHECK(depth != nullptr);
-    const Status detected = DetectAndInitialise(depths, result);
+    const Status detected = DetectAndInitialise(time, depths, result);
     // Nobody found (or only a poor fit): nothing trustworthy to report; the next frame tries
     // again. Another error with a tracked state: carry on from the last state.
     if (!detected.ok() && (!initialised_ || detected.code() == StatusCode::kNotFound)) {
@@ -416,21 +416,7 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   }
   if (backgrounds_pending_) ApplyBackgrounds();
 
-  // Prediction of the frame's state: the polynomial over the previous states, or the previous
-  // state itself (order 0 over one state) with kNone.
-  Eigen::VectorXd start = start_state_;
-  if (predictor_.history_size() > 0) {
-    if (options_.temporal == TemporalModel::kNone) {
-      start = context_.history.states.back();
-    } else {
-      predictor_.Predict(time, &start);
-    }
-  }
-  {
-    BodyPose pose = BodyPoseOfState(start);
-    body_.skeleton.ClampToLimits(&pose);
-    start.head<kNumBodyDofs>() = pose;
-  }
+  Eigen::VectorXd start = PredictedState(time);
 
   // Preprocess every camera, looking for the person near the predicted pelvis, and only at the
   // pixels that can see the predicted body or its margin.
@@ -481,6 +467,7 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
       context_.history.Clear();
       rival_ = HeadingRival();
       if (pose_detector_ != nullptr) reinitialise_ = true;
+      redetecting_ = false;
       return Status::NotFound("nobody in view (at most " + std::to_string(most) +
                               " foreground pixels in a camera, " + std::to_string(min_pixels) +
                               " needed)");
@@ -592,13 +579,16 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
       ++rival_.tracked_frames;
     }
   }
-  if (result->detected) frames_since_detection_ = 0;
+  // The re-detection window counts from the detection that started the track: restarted by
+  // every re-detection, a track whose views never reach min_detected_ratio (a rig or body the
+  // detector was not made for) was re-detected on every frame.
+  if (result->detected && !redetecting_) frames_since_detection_ = 0;
   ++frames_since_detection_;
   double mean_ratio = 0.0;
   for (double ratio : result->effective_ratio) mean_ratio += ratio / num_cameras();
-  reinitialise_ = pose_detector_ != nullptr &&
-                  (result->failure.failed || (frames_since_detection_ <= options_.redetect_frames &&
-                                              mean_ratio < options_.min_detected_ratio));
+  redetecting_ = !result->failure.failed && frames_since_detection_ <= options_.redetect_frames &&
+                 mean_ratio < options_.min_detected_ratio;
+  reinitialise_ = pose_detector_ != nullptr && (result->failure.failed || redetecting_);
   Status added = predictor_.Add(time, context_.state);
   if (!added.ok()) return added.WithContext("prediction");
   context_.history.Push(time, context_.state, options_.prediction_window + 1);
@@ -948,9 +938,37 @@ Status Tracker::PreprocessForDetection(const std::vector<const DepthImage*>& dep
   return Status::Ok();
 }
 
-Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths,
+Eigen::VectorXd Tracker::PredictedState(double time) {
+  // The polynomial over the previous states, or the previous state itself (order 0 over one
+  // state) with kNone.
+  Eigen::VectorXd state = start_state_;
+  if (predictor_.history_size() > 0) {
+    if (options_.temporal == TemporalModel::kNone) {
+      state = context_.history.states.back();
+    } else {
+      predictor_.Predict(time, &state);
+    }
+  }
+  BodyPose pose = BodyPoseOfState(state);
+  body_.skeleton.ClampToLimits(&pose);
+  state.head<kNumBodyDofs>() = pose;
+  return state;
+}
+
+Status Tracker::DetectAndInitialise(double time, const std::vector<const DepthImage*>& depths,
                                     TrackerFrameResult* result) {
   const auto start = std::chrono::steady_clock::now();
+  // A body tracked the frame before (a re-initialisation, not a start): its prediction competes
+  // with the detections. Taken before the detection's preprocessing and solves change the
+  // context; the history is kept for the track to go on with.
+  const bool track_competes = options_.track_competes_with_detection && initialised_ &&
+                              predictor_.history_size() > 0 && context_.history.size() > 0;
+  Eigen::VectorXd track_state;
+  PoseHistory track_history;
+  if (track_competes) {
+    track_state = PredictedState(time);
+    track_history = context_.history;
+  }
   // Candidates from two foregrounds: without any background, the component within
   // detection_region_radius_m of the point the cameras look at (everything off the floor) that
   // holds the most of the second foreground, else the largest; and with the learned backgrounds
@@ -1040,6 +1058,13 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
     ++result->detection_candidates;
     solved.emplace_back(ratio, context_.state);
   }
+  // The track, solved and scored the same way (without its history, like the candidates), last.
+  const size_t track_index = solved.size();
+  if (track_competes) {
+    double ratio = 0.0;
+    MOCAP_RETURN_IF_ERROR(solve_and_score(track_state, &ratio));
+    solved.emplace_back(ratio, context_.state);
+  }
   // A near tie between headings: the best and the candidates facing more than 90 degrees another
   // way within heading_tie_margin of it are solved further before one is chosen. From a
   // detection one solve is often short of converged, and at such a tie that decides. (Without a
@@ -1071,7 +1096,19 @@ Status Tracker::DetectAndInitialise(const std::vector<const DepthImage*>& depths
       solved[k].second = context_.state;
     }
   }
-  const size_t chosen = best_of(solved);
+  size_t chosen = best_of(solved);
+  // On a tie the track stays: a re-initialisation that explains no more is no better.
+  if (track_competes && solved[track_index].first >= solved[chosen].first) chosen = track_index;
+  if (track_competes && chosen == track_index) {
+    // No detection explains the views better than the track: it goes on from its prediction,
+    // with its history, as if the detector had not run.
+    context_.history = track_history;
+    result->detection_kept_track = true;
+    result->detection_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return Status::Ok();
+  }
+  if (track_competes) solved.pop_back();  // not a rival heading
   const double best_ratio = solved[chosen].first;
   const Eigen::VectorXd best_state = solved[chosen].second;
   if (best_ratio < options_.min_detection_ratio) {

@@ -86,11 +86,16 @@ struct TrackerOptions {
   // preprocesses the whole image.
   double preprocess_region_margin_m = 0.3;
   // After a detection, while the tracked frames' mean effective ratio over the cameras stays
-  // below this, the detector runs again on the next frame, for at most redetect_frames frames:
-  // a poor first detection (wrong heading, limbs swapped) is replaced as soon as a better one
-  // comes, rather than tracked until it fails outright.
+  // below this, the detector runs again on the next frame, for at most redetect_frames frames
+  // counted from that detection (the re-detections do not restart the count): a poor first
+  // detection (wrong heading, limbs swapped) is replaced as soon as a better one comes, rather
+  // than tracked until it fails outright.
   double min_detected_ratio = 0.5;
   int redetect_frames = 10;
+  // A re-initialisation of a body that was tracked the frame before also solves the track's own
+  // prediction, scored like the detector's candidates: a detection replaces the track only when
+  // it explains more of the views (docs/tracking.md, "The track as a candidate").
+  bool track_competes_with_detection = true;
   // Detection: the best detection_candidates fits of each of the two foregrounds tried are
   // solved; the background-free foreground keeps only what stands within this horizontal
   // radius of the point the cameras look at.
@@ -176,6 +181,9 @@ struct TrackerFrameResult {
   // after a failed frame), with this many candidate poses tried.
   bool detected = false;
   int detection_candidates = 0;
+  // The detector ran but the track's own prediction explained the views better than every
+  // detection (TrackerOptions::track_competes_with_detection): the frame went on tracking.
+  bool detection_kept_track = false;
   double detection_ms = 0.0;  // detection and the candidates' solves
   // The heading check (TrackerOptions::heading_check_frames): a rival heading was solved this
   // frame (taking heading_ms), and the tracker switched to it at this frame.
@@ -289,9 +297,13 @@ class Tracker {
   enum class Evidence { kFree, kSupported, kExclusive };
   double LimbFraction(Limb limb, Evidence evidence, bool distal) const;
 
-  // Runs the detector on the frame and Initialise()s from its best candidate.
-  Status DetectAndInitialise(const std::vector<const DepthImage*>& depths,
+  // Runs the detector on the frame and Initialise()s from its best candidate, unless the track's
+  // prediction for `time` (when there is a track) explains the views better.
+  Status DetectAndInitialise(double time, const std::vector<const DepthImage*>& depths,
                              TrackerFrameResult* result);
+  // The state the frame at `time` starts from: the prediction over the history, or the last
+  // state (TemporalModel::kNone), or start_state_ without a history; within the joint limits.
+  Eigen::VectorXd PredictedState(double time);
   // Preprocesses every camera for detection: with the learned backgrounds (no search region),
   // or with none and the search region around capture_centre_.
   // min_person_pixels for this resolution (it is given at 640 x 480).
@@ -307,6 +319,9 @@ class Tracker {
   PoseDetector* pose_detector_ = nullptr;
   Eigen::Vector3d capture_centre_ = Eigen::Vector3d::Zero();  // where the cameras look
   bool reinitialise_ = false;  // the last frame failed (or fitted poorly after a detection)
+  // reinitialise_ was set by a poor fit after a detection, not by a failure or a start: such a
+  // re-detection does not restart frames_since_detection_.
+  bool redetecting_ = false;
   int frames_since_detection_ = 1 << 30;
 
   std::vector<FloatImage> backgrounds_;  // as set; empty = none

@@ -9,6 +9,7 @@
 
 #include "mocap/body/skinning.h"
 #include "mocap/core/rotation.h"
+#include "mocap/detection/pose_detector.h"
 #include "mocap/energy/testing/energy_test_scene.h"
 #include "mocap/io/file_util.h"
 #include "mocap/io/motion_csv.h"
@@ -511,6 +512,124 @@ TEST(TrackerTest, HeadingCheckSwitchesToTheRivalThatExplainsTheViews) {
       EXPECT_GE(checked, std::min(options.heading_early_frames, test.check_frames));
       EXPECT_LE(checked, test.check_frames);
       EXPECT_LT(last_error, 0.02);
+    }
+  }
+}
+
+// A detector that proposes the poses it was given, one per call in turn (the last from then
+// on), and counts its calls.
+class FixedPoseDetector : public PoseDetector {
+ public:
+  explicit FixedPoseDetector(std::vector<BodyPose> poses) : poses_(std::move(poses)) {}
+  Status Detect(const std::vector<Camera>& /*cameras*/,
+                const std::vector<const FloatImage*>& /*depths*/,
+                const std::vector<const LabelImage*>& /*foregrounds*/,
+                PoseDetection* detection) override {
+    *detection = PoseDetection();
+    detection->candidates = {poses_[std::min<size_t>(calls_, poses_.size() - 1)]};
+    detection->costs = {0.0};
+    ++calls_;
+    return Status::Ok();
+  }
+  int calls() const { return calls_; }
+
+ private:
+  std::vector<BodyPose> poses_;
+  int calls_ = 0;
+};
+
+// A still, asymmetric pose (one elbow bent, the other arm out, one knee bent), rendered into
+// both cameras for `frames` frames; `near` is a detection of it a little off.
+struct StillScene {
+  explicit StillScene(int frames) {
+    const Skeleton& skeleton = body.skeleton;
+    truth = skeleton.RestPose();
+    truth[skeleton.DofIndex("left_elbow_flexion")] = 1.0;
+    truth[skeleton.DofIndex("right_shoulder_abduction")] = 0.9;
+    truth[skeleton.DofIndex("left_knee_flexion")] = 0.5;
+    skeleton.ClampToLimits(&truth);
+    near = truth;
+    near[0] += 0.02;
+    near[skeleton.DofIndex("left_elbow_flexion")] -= 0.1;
+    depths.assign(frames, RenderDepths(body, truth, cameras));
+  }
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  BodyPose truth, near;
+  std::vector<std::vector<DepthImage>> depths;
+};
+
+// After a detection whose views stay below min_detected_ratio the detector runs again, for at
+// most redetect_frames frames counted from that detection: re-detections do not restart the
+// count (they did, and a track whose views never reached the ratio was re-detected on every
+// frame of a bench cell).
+TEST(TrackerTest, ReDetectionsStopRedetectFramesAfterTheDetection) {
+  StillScene scene(8);
+  TrackerOptions options;
+  options.min_detected_ratio = 1.0;  // no fit reaches it: every frame asks for another
+  options.redetect_frames = 3;
+  options.track_competes_with_detection = false;  // every re-detection re-initialises
+  std::unique_ptr<Tracker> tracker;
+  ASSERT_TRUE(Tracker::Create(scene.body, scene.cameras, options, &tracker).ok());
+  FixedPoseDetector detector({scene.near});
+  tracker->SetDetector(&detector);
+  std::vector<int> detected;
+  for (int i = 0; i < 8; ++i) {
+    TrackerFrameResult result;
+    ASSERT_TRUE(tracker->Track(i / 30.0, {&scene.depths[i][0], &scene.depths[i][1]}, &result).ok());
+    if (result.detected) detected.push_back(i);
+    EXPECT_LT(MeanError(result.joints, Sites(scene.body, scene.truth)), 0.02) << "frame " << i;
+  }
+  EXPECT_EQ(detected, (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_EQ(detector.calls(), 4);
+}
+
+// A re-initialisation of a tracked body solves the track's prediction too, and a detection
+// replaces the track only when it explains more of the views. Here the re-detections propose
+// the body a quarter turn away: with the track competing it stays right; without, the frame
+// starts from the wrong detection and stays wrong (the turn search and the heading check, which
+// would find the turn, are off).
+TEST(TrackerTest, AReDetectionReplacesTheTrackOnlyWhenItExplainsMore) {
+  StillScene scene(4);
+  BodyPose away = scene.near;
+  const Eigen::AngleAxisd turned(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()) *
+                                 RotationFromVector(scene.near.segment<3>(3)));
+  away.segment<3>(3) = turned.angle() * turned.axis();
+  const std::vector<Eigen::Vector3d> true_sites = Sites(scene.body, scene.truth);
+  for (bool competes : {true, false}) {
+    SCOPED_TRACE(::testing::Message() << "track competes " << competes);
+    TrackerOptions options;
+    options.min_detected_ratio = 1.0;
+    options.redetect_frames = 3;
+    options.track_competes_with_detection = competes;
+    options.turn_search_angles.clear();
+    options.heading_check_frames = 0;
+    std::unique_ptr<Tracker> tracker;
+    ASSERT_TRUE(Tracker::Create(scene.body, scene.cameras, options, &tracker).ok());
+    FixedPoseDetector detector({scene.near, away});
+    tracker->SetDetector(&detector);
+    int detected = 0, kept = 0;
+    double error = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      TrackerFrameResult result;
+      ASSERT_TRUE(
+          tracker->Track(i / 30.0, {&scene.depths[i][0], &scene.depths[i][1]}, &result).ok());
+      EXPECT_FALSE(result.detected && result.detection_kept_track);
+      detected += result.detected;
+      kept += result.detection_kept_track;
+      error = MeanError(result.joints, true_sites);
+      std::printf("track competes %d, frame %d: %.1f mm, detected %d, kept the track %d\n",
+                  competes, i, 1000 * error, result.detected, result.detection_kept_track);
+    }
+    EXPECT_EQ(detector.calls(), 4);
+    if (competes) {
+      EXPECT_EQ(detected, 1);  // the start only
+      EXPECT_EQ(kept, 3);
+      EXPECT_LT(error, 0.02);
+    } else {
+      EXPECT_EQ(detected, 4);
+      EXPECT_EQ(kept, 0);
+      EXPECT_GT(error, 0.1);
     }
   }
 }
