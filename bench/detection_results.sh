@@ -5,12 +5,14 @@
 #
 #   bench/detection_results.sh [WORK_DIR]   (default /tmp/mocap-results: the sequences that
 #                                            bench/tracking_results.sh synthesises; run it first)
-# Environment: BIN (build/bin), EVERY (10), STRIDE (the detector's default when unset).
+# Environment: BIN (build/bin), EVERY (10), STRIDE (the detector's default when unset), FOREST
+# (data/detector/parts.forest).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 work=${1:-/tmp/mocap-results}
 bin=${BIN:-build/bin}
 every=${EVERY:-10}
+forest=${FOREST:-data/detector/parts.forest}
 clips=(swing cmu-punch turn-360 cmu-bend squat-stand cmu-hop cmu-playground)
 [ -x "$bin/detection_bench" ] || { echo "detection_results: $bin/detection_bench missing" >&2; exit 1; }
 errors=() times=() names=()
@@ -18,7 +20,7 @@ for clip in "${clips[@]}"; do
   seq_dir=$work/seq/$clip
   [ -f "$seq_dir/truth/joints.csv" ] || { echo "skip $clip: $seq_dir missing" >&2; continue; }
   # shellcheck disable=SC2086
-  line=$("$bin/detection_bench" "$seq_dir" "$every" data/detector/parts.forest ${STRIDE:-})
+  line=$("$bin/detection_bench" "$seq_dir" "$every" "$forest" ${STRIDE:-})
   echo "$line" >&2
   names+=("$clip")
   errors+=("$(sed -E 's/.*mean joint error ([0-9.]+) mm.*/\1/' <<<"$line")")

@@ -1,5 +1,6 @@
 #include "mocap/body/template_joints.h"
 
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <vector>
@@ -27,14 +28,6 @@ Part LeftCounterpart(Part part) {
   return right_arm || right_leg ? PartFromIndex(i - 3) : part;
 }
 
-std::vector<std::string> SplitCells(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream stream(line);
-  std::string cell;
-  while (std::getline(stream, cell, ',')) cells.push_back(cell);
-  return cells;
-}
-
 }  // namespace
 
 const TemplateJointOffsets& TemplateJointOffsets::Builtin() {
@@ -59,56 +52,60 @@ Status TemplateJointOffsets::Parse(const std::string& text, const std::string& s
   }
   rows.push_back({"head_centre", kHeadCentreRow});
 
+  // '#' comment lines become blank lines, which CsvReader skips, so that the line numbers of its
+  // messages stay those of the text.
+  std::string uncommented;
+  bool has_content = false;
+  {
+    std::stringstream stream(text);
+    std::string line;
+    while (std::getline(stream, line)) {
+      if (line.empty() || line[0] != '#') {
+        has_content = has_content || line.find_first_not_of(" \t\r") != std::string::npos;
+        uncommented += line;
+      }
+      uncommented += '\n';
+    }
+  }
+  if (!has_content) return Status::Error(source + ": no header");
+  CsvReader csv;
+  MOCAP_RETURN_IF_ERROR(csv.OpenText(source, std::move(uncommented)));
+  const std::vector<std::string>& header = csv.header();
+  if (header.size() != 3 + kNumFields || header[0] != "joint" || header[1] != "axis" ||
+      header[2] != "intercept") {
+    return csv.Error("the header must be joint,axis,intercept and the nine shape fields");
+  }
+  for (int k = 0; k < kNumFields; ++k) {
+    if (header[3 + k] != BodyShapeFields()[k + 1].name) {
+      return csv.Error("column " + std::to_string(4 + k) + " must be " +
+                       BodyShapeFields()[k + 1].name + ", not " + header[3 + k]);
+    }
+  }
+
   TemplateJointOffsets result;
   std::vector<std::array<bool, 3>> seen(kNumParts + 1, {false, false, false});
-  std::stringstream stream(text);
-  std::string line;
-  int number = 0;
-  bool header = false;
-  auto error = [&](const std::string& what) {
-    return Status::Error(source + ":" + std::to_string(number) + ": " + what);
-  };
-  while (std::getline(stream, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    const std::vector<std::string> cells = SplitCells(line);
-    if (!header) {
-      if (cells.size() != 3 + kNumFields || cells[0] != "joint" || cells[1] != "axis" ||
-          cells[2] != "intercept") {
-        return error("the header must be joint,axis,intercept and the nine shape fields");
-      }
-      for (int k = 0; k < kNumFields; ++k) {
-        if (cells[3 + k] != BodyShapeFields()[k + 1].name) {
-          return error("column " + std::to_string(4 + k) + " must be " +
-                       BodyShapeFields()[k + 1].name + ", not " + cells[3 + k]);
-        }
-      }
-      header = true;
-      continue;
-    }
-    if (cells.size() != 3 + kNumFields) {
-      return error("a row has " + std::to_string(3 + kNumFields) + " cells, this one " +
-                   std::to_string(cells.size()));
-    }
+  for (bool end = false;;) {
+    MOCAP_RETURN_IF_ERROR(csv.Next(&end));
+    if (end) break;
+    const std::string& joint = csv.field(0);
+    const std::string& axis_name = csv.field(1);
     int row = -1;
     for (const auto& [name, index] : rows) {
-      if (cells[0] == name) row = index;
+      if (joint == name) row = index;
     }
-    if (row < 0) return error("unknown joint " + cells[0]);
-    const int axis = cells[1] == "x" ? 0 : cells[1] == "y" ? 1 : cells[1] == "z" ? 2 : -1;
-    if (axis < 0) return error("axis must be x, y or z, not " + cells[1]);
-    if (seen[row][axis]) return error(cells[0] + " " + cells[1] + " is listed twice");
+    if (row < 0) return csv.Error("unknown joint " + joint);
+    const int axis = axis_name == "x" ? 0 : axis_name == "y" ? 1 : axis_name == "z" ? 2 : -1;
+    if (axis < 0) return csv.Error("axis must be x, y or z, not " + axis_name);
+    if (seen[row][axis]) return csv.Error(joint + " " + axis_name + " is listed twice");
     seen[row][axis] = true;
     for (int k = 0; k < 1 + kNumFields; ++k) {
       double value = 0.0;
-      if (!ParseDouble(cells[2 + k], &value) || !std::isfinite(value)) {
-        return error("'" + cells[2 + k] + "' is not a finite number");
+      if (!ParseDouble(csv.field(2 + k), &value) || !std::isfinite(value)) {
+        return csv.Error("'" + csv.field(2 + k) + "' is not a finite number");
       }
       result.models_[row](axis, k) = value;
     }
   }
-  if (!header) return Status::Error(source + ": no header");
   for (const auto& [name, index] : rows) {
     for (int axis = 0; axis < 3; ++axis) {
       if (!seen[index][axis]) {
