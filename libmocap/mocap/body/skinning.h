@@ -1,5 +1,7 @@
 #pragma once
 
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "mocap/body/body_model.h"
@@ -11,7 +13,9 @@ namespace mocap {
 // T_i = posed.world_from_rest(part i). The weights are divided by their sum (float weights are
 // never exactly normalised), so the rest pose reproduces the rest mesh. Resizes *vertices only
 // when its size differs. The body's sizes must agree (BodyModel::Validate).
-void SkinVertices(const BodyModel& body, const PosedSkeleton& posed, Eigen::Matrix3Xd* vertices);
+// With `threads` > 1, ranges of vertices on up to that many threads (the same result).
+void SkinVertices(const BodyModel& body, const PosedSkeleton& posed, Eigen::Matrix3Xd* vertices,
+                  int threads = 1);
 
 // One skinned vertex.
 Eigen::Vector3d SkinVertex(const BodyModel& body, const PosedSkeleton& posed, int vertex);
@@ -30,5 +34,26 @@ void SkinnedVertexJacobian(const BodyModel& body, const PosedSkeleton& posed, in
 // length; a vertex in no (non-degenerate) triangle gets (0, 0, 0). Resizes only when needed.
 void ComputeVertexNormals(const Eigen::Matrix3Xd& vertices, const Eigen::Matrix3Xi& triangles,
                           Eigen::Matrix3Xd* normals);
+
+// Per vertex, the triangles it is a corner of, in increasing order (a triangle twice where it
+// uses the vertex twice): what the parallel ComputeVertexNormals gathers from.
+struct VertexTriangles {
+  std::vector<int> begin;  // vertex v's triangles are triangles[begin[v] .. begin[v + 1])
+  std::vector<int> triangles;
+  Eigen::Matrix3Xi mesh;  // the triangles it was built for
+  void Build(const Eigen::Matrix3Xi& mesh_triangles, int num_vertices);
+  // Whether it was built for these triangles (compared whole: ~10 us for a body).
+  bool Matches(const Eigen::Matrix3Xi& mesh_triangles, int num_vertices) const {
+    return static_cast<int>(begin.size()) == num_vertices + 1 &&
+           mesh.cols() == mesh_triangles.cols() && mesh == mesh_triangles;
+  }
+};
+
+// The same normals bit for bit, on up to `threads` threads: the triangles' normals in parallel
+// into *triangle_normals (scratch, resized when needed), then each vertex sums its triangles' in
+// the order the serial version adds them.
+void ComputeVertexNormals(const Eigen::Matrix3Xd& vertices, const Eigen::Matrix3Xi& triangles,
+                          const VertexTriangles& vertex_triangles, int threads,
+                          Eigen::Matrix3Xd* triangle_normals, Eigen::Matrix3Xd* normals);
 
 }  // namespace mocap

@@ -289,5 +289,43 @@ TEST(Skinning, MeshNormalsOfSkinnedBodyAreUnit) {
   }
 }
 
+// The parallel skinning and normals give the serial results bit for bit, on a mesh with shared,
+// repeated (degenerate triangles) and unused vertices.
+TEST(Skinning, ThreadsGiveTheSameVerticesAndNormalsBitForBit) {
+  const BodyModel body = MakeBody();
+  std::mt19937 rng(11);
+  PosedSkeleton posed;
+  posed.Compute(body.skeleton, RandomPose(body.skeleton, &rng));
+  Eigen::Matrix3Xd serial, parallel;
+  SkinVertices(body, posed, &serial);
+  for (int threads : {2, 4}) {
+    SkinVertices(body, posed, &parallel, threads);
+    EXPECT_EQ(serial, parallel) << threads << " threads";
+  }
+
+  const int num_vertices = 5000, num_triangles = 9000;
+  Eigen::Matrix3Xd vertices = Eigen::Matrix3Xd::Random(3, num_vertices);
+  std::uniform_int_distribution<int> vertex(0, num_vertices - 2);  // the last one unused
+  Eigen::Matrix3Xi triangles(3, num_triangles);
+  for (int f = 0; f < num_triangles; ++f) {
+    for (int k = 0; k < 3; ++k) triangles(k, f) = vertex(rng);
+    if (f % 50 == 0) triangles(2, f) = triangles(0, f);  // a vertex twice
+  }
+  Eigen::Matrix3Xd normals, parallel_normals, scratch;
+  ComputeVertexNormals(vertices, triangles, &normals);
+  VertexTriangles vertex_triangles;
+  vertex_triangles.Build(triangles, num_vertices);
+  EXPECT_TRUE(vertex_triangles.Matches(triangles, num_vertices));
+  for (int threads : {1, 2, 4}) {
+    ComputeVertexNormals(vertices, triangles, vertex_triangles, threads, &scratch,
+                         &parallel_normals);
+    EXPECT_EQ(normals, parallel_normals) << threads << " threads";
+  }
+  EXPECT_EQ(parallel_normals.col(num_vertices - 1), Eigen::Vector3d::Zero());
+  Eigen::Matrix3Xi other = triangles;
+  other(1, 7) = (other(1, 7) + 1) % (num_vertices - 1);
+  EXPECT_FALSE(vertex_triangles.Matches(other, num_vertices));
+}
+
 }  // namespace
 }  // namespace mocap

@@ -4,6 +4,7 @@
 #include <memory>
 #include <mutex>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -28,6 +29,18 @@ void ParallelForEach(int count, int threads, const std::function<void(int)>& wor
     return;
   }
   ArenaFor(threads)->execute([&] { tbb::parallel_for(0, count, [&](int i) { work(i); }); });
+}
+
+void ParallelForRanges(int count, int threads, const std::function<void(int, int)>& work) {
+  if (count <= 0) return;
+  if (threads <= 1 || count <= 1) {
+    work(0, count);
+    return;
+  }
+  ArenaFor(threads)->execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, count),
+                      [&](const tbb::blocked_range<int>& r) { work(r.begin(), r.end()); });
+  });
 }
 
 }  // namespace mocap

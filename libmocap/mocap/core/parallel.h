@@ -12,4 +12,10 @@ namespace mocap {
 // number of threads.
 void ParallelForEach(int count, int threads, const std::function<void(int)>& work);
 
+// Calls work(begin, end) on ranges that together cover [0, count) once, on up to `threads`
+// threads (1: work(0, count) on this thread). The same pool as ParallelForEach: the library's
+// parallel work shares one TBB arena per thread count, so that the machine's worker threads are
+// where the next piece of work is instead of idling in another arena.
+void ParallelForRanges(int count, int threads, const std::function<void(int, int)>& work);
+
 }  // namespace mocap

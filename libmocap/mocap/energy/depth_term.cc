@@ -5,6 +5,8 @@
 
 #include <glog/logging.h>
 
+#include "mocap/core/parallel.h"
+
 namespace mocap {
 namespace {
 
@@ -99,62 +101,76 @@ Status DepthTerm::BeginFrame(const EnergyContext& context) {
 
 void DepthTerm::TransformVertices(const EnergyContext& context) {
   camera_vertices_.resize(context.cameras.size());
-  for (size_t c = 0; c < context.cameras.size(); ++c) {
-    const CameraTransform& transform = context.cameras[c].transform;
-    camera_vertices_[c].noalias() = transform.rotation * context.vertices;
-    camera_vertices_[c].colwise() += transform.translation;
-  }
+  for (size_t c = 0; c < context.cameras.size(); ++c)
+    TransformVertices(context, static_cast<int>(c));
+}
+
+void DepthTerm::TransformVertices(const EnergyContext& context, int c) {
+  const CameraTransform& transform = context.cameras[c].transform;
+  camera_vertices_[c].noalias() = transform.rotation * context.vertices;
+  camera_vertices_[c].colwise() += transform.translation;
 }
 
 void DepthTerm::Associate(const EnergyContext& context) {
-  samples_.clear();
   CHECK_EQ(rays_.size(), context.cameras.size()) << "BeginFrame() was not called";
-  TransformVertices(context);
+  // The cameras at once (each its own vertices and samples), then their samples in camera order:
+  // the same residuals in the same order as one camera after the other.
+  const int n = static_cast<int>(context.cameras.size());
+  camera_vertices_.resize(n);
+  camera_samples_.resize(n);
+  ParallelForEach(n, context.threads, [&](int c) {
+    TransformVertices(context, c);
+    camera_samples_[c].clear();
+    AssociateCamera(context, c, &camera_samples_[c]);
+  });
+  samples_.clear();
+  for (const std::vector<Sample>& samples : camera_samples_)
+    samples_.insert(samples_.end(), samples.begin(), samples.end());
+}
+
+void DepthTerm::AssociateCamera(const EnergyContext& context, int c, std::vector<Sample>* samples) {
   // |cos incidence| >= min_cos without square roots: (n . d)^2 >= min_cos^2 |n|^2 |d|^2.
   const double min_cos2 = options_.min_cos_incidence * options_.min_cos_incidence;
-  for (int c = 0; c < static_cast<int>(context.cameras.size()); ++c) {
-    const CameraData& camera = context.cameras[c];
-    CHECK(camera.observation != nullptr);
-    const PreprocessedFrame& observation = *camera.observation;
-    const RenderMaps& maps = camera.maps;
-    const int width = camera.camera.intrinsics.width, height = camera.camera.intrinsics.height;
-    if (maps.triangle.width() != width || maps.depth.width() != width) continue;  // not rendered
-    const bool have_silhouette = !maps.silhouette.empty();
-    const int stride = Stride(camera);
-    for (int y = 0; y < height; y += stride) {
-      const float* observed_row = observation.depth.row(y);
-      const uint8_t* foreground_row = observation.foreground.row(y);
-      const int32_t* triangle_row = maps.triangle.row(y);
-      const float* rendered_row = maps.depth.row(y);
-      for (int x = 0; x < width; x += stride) {
-        const int triangle = triangle_row[x];
-        if (triangle < 0 || !foreground_row[x] || !(observed_row[x] > 0)) continue;
-        if (have_silhouette && !maps.silhouette(x, y)) continue;
-        if (!(std::abs(observed_row[x] - rendered_row[x]) < options_.max_difference_m)) continue;
-        const Eigen::Vector2d& ray = rays_[c](x, y);
-        int vertices[3];
-        Eigen::Vector3d corners[3];
-        TriangleInCamera(context.body->triangles, camera_vertices_[c], triangle, vertices,
-                         corners);
-        const Eigen::Vector3d normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
-        const Eigen::Vector3d direction(ray.x(), ray.y(), 1.0);
-        const double norms2 = normal.squaredNorm() * direction.squaredNorm();
-        const double dot = normal.dot(direction);
-        if (!(dot * dot >= min_cos2 * norms2) || norms2 == 0) continue;
-        Sample sample;
-        sample.ray = ray;
-        sample.observed = observed_row[x];
-        sample.camera = c;
-        sample.triangle = triangle;
-        sample.pixel = y * width + x;
-        if (!context.body->confidence.empty()) {
-          sample.confidence = (context.body->confidence[vertices[0]] +
-                               context.body->confidence[vertices[1]] +
-                               context.body->confidence[vertices[2]]) /
-                              3.0f;
-        }
-        samples_.push_back(sample);
+  const CameraData& camera = context.cameras[c];
+  CHECK(camera.observation != nullptr);
+  const PreprocessedFrame& observation = *camera.observation;
+  const RenderMaps& maps = camera.maps;
+  const int width = camera.camera.intrinsics.width, height = camera.camera.intrinsics.height;
+  if (maps.triangle.width() != width || maps.depth.width() != width) return;  // not rendered
+  const bool have_silhouette = !maps.silhouette.empty();
+  const int stride = Stride(camera);
+  for (int y = 0; y < height; y += stride) {
+    const float* observed_row = observation.depth.row(y);
+    const uint8_t* foreground_row = observation.foreground.row(y);
+    const int32_t* triangle_row = maps.triangle.row(y);
+    const float* rendered_row = maps.depth.row(y);
+    for (int x = 0; x < width; x += stride) {
+      const int triangle = triangle_row[x];
+      if (triangle < 0 || !foreground_row[x] || !(observed_row[x] > 0)) continue;
+      if (have_silhouette && !maps.silhouette(x, y)) continue;
+      if (!(std::abs(observed_row[x] - rendered_row[x]) < options_.max_difference_m)) continue;
+      const Eigen::Vector2d& ray = rays_[c](x, y);
+      int vertices[3];
+      Eigen::Vector3d corners[3];
+      TriangleInCamera(context.body->triangles, camera_vertices_[c], triangle, vertices, corners);
+      const Eigen::Vector3d normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
+      const Eigen::Vector3d direction(ray.x(), ray.y(), 1.0);
+      const double norms2 = normal.squaredNorm() * direction.squaredNorm();
+      const double dot = normal.dot(direction);
+      if (!(dot * dot >= min_cos2 * norms2) || norms2 == 0) continue;
+      Sample sample;
+      sample.ray = ray;
+      sample.observed = observed_row[x];
+      sample.camera = c;
+      sample.triangle = triangle;
+      sample.pixel = y * width + x;
+      if (!context.body->confidence.empty()) {
+        sample.confidence =
+            (context.body->confidence[vertices[0]] + context.body->confidence[vertices[1]] +
+             context.body->confidence[vertices[2]]) /
+            3.0f;
       }
+      samples->push_back(sample);
     }
   }
 }
@@ -162,11 +178,10 @@ void DepthTerm::Associate(const EnergyContext& context) {
 void DepthTerm::Accumulate(const EnergyContext& context, NormalEquations* system) {
   CHECK_EQ(system->size(), context.layout.size());
   TransformVertices(context);
-  accumulator_.Run(
-      static_cast<int>(samples_.size()), context.threads, system,
-      [&](int begin, int end, NormalEquations* partial, AccumulateScratch* scratch) {
-        AccumulateSamples(context, begin, end, partial, scratch);
-      });
+  accumulator_.Run(static_cast<int>(samples_.size()), context.threads, system,
+                   [&](int begin, int end, NormalEquations* partial, AccumulateScratch* scratch) {
+                     AccumulateSamples(context, begin, end, partial, scratch);
+                   });
 }
 
 void DepthTerm::AccumulateSamples(const EnergyContext& context, int begin, int end,

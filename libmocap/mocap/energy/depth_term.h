@@ -63,6 +63,7 @@ class DepthTerm : public Term {
 
   DepthTermOptions options_;
   std::vector<Sample> samples_;
+  std::vector<std::vector<Sample>> camera_samples_;  // Associate's per-camera scratch
   // Per camera: undistorted rays (x/z, y/z) of every pixel, rebuilt when the intrinsics change.
   std::vector<CameraIntrinsics> ray_intrinsics_;
   std::vector<Image<Eigen::Vector2d>> rays_;
@@ -74,9 +75,11 @@ class DepthTerm : public Term {
   std::vector<int8_t> rigid_part_;
   const BodyModel* rigid_part_body_ = nullptr;
   void TransformVertices(const EnergyContext& context);
+  void TransformVertices(const EnergyContext& context, int camera);
+  void AssociateCamera(const EnergyContext& context, int camera, std::vector<Sample>* samples);
   ParallelAccumulator accumulator_;
-  void AccumulateSamples(const EnergyContext& context, int begin, int end,
-                         NormalEquations* system, AccumulateScratch* scratch) const;
+  void AccumulateSamples(const EnergyContext& context, int begin, int end, NormalEquations* system,
+                         AccumulateScratch* scratch) const;
 };
 
 }  // namespace mocap

@@ -5,8 +5,10 @@
 #include <cmath>
 #include <cstdio>
 
-#include <Eigen/Cholesky>
 #include <glog/logging.h>
+#include <Eigen/Cholesky>
+
+#include "mocap/core/parallel.h"
 
 namespace mocap {
 namespace {
@@ -36,8 +38,9 @@ void MeshBodyRenderer::UpdateBody(const Eigen::Matrix3Xd& world_vertices) {
 }
 
 void MeshBodyRenderer::Render(const Camera& camera, int stride, RenderMaps* maps) {
-  options_.stride = stride;
-  renderer_->Render(camera, options_, maps);
+  RenderOptions options = options_;
+  options.stride = stride;
+  renderer_->Render(camera, options, maps);
 }
 
 Status SolverOptions::Validate() const {
@@ -46,7 +49,8 @@ Status SolverOptions::Validate() const {
   if (!(lambda >= 0) || !std::isfinite(lambda)) return fail("lambda must be finite and >= 0");
   if (!(lambda_increase > 1) || !std::isfinite(lambda_increase))
     return fail("lambda_increase must be > 1");
-  if (!(lambda_decrease > 0 && lambda_decrease <= 1)) return fail("lambda_decrease must be in (0, 1]");
+  if (!(lambda_decrease > 0 && lambda_decrease <= 1))
+    return fail("lambda_decrease must be in (0, 1]");
   if (!(min_lambda >= 0) || !(max_lambda > min_lambda) || !std::isfinite(max_lambda))
     return fail("need 0 <= min_lambda < max_lambda < inf");
   if (levenberg_marquardt && !(lambda > 0)) return fail("Levenberg-Marquardt needs lambda > 0");
@@ -120,7 +124,12 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
   bool coarse = options.coarse_render_stride > options.render_stride;
   int coarse_steps = 0;
   int stride = coarse ? options.coarse_render_stride : options.render_stride;
-  // Render at the current state and re-associate: a new linearisation point.
+  // Render at the current state and re-associate: a new linearisation point. With two or more
+  // threads the terms associate at once (each reads the context and writes only its own
+  // associations, so the results are those of one thread). The renders are already parallel
+  // over image rows; rendering the cameras at once instead, one thread each, measured slower
+  // (render stage 10.6 -> 11.4 ms per frame on cmu-punch, two threads).
+  std::vector<double> associate_ms(num_terms);
   const auto relinearise = [&]() {
     const Clock::time_point start = Clock::now();
     renderer->UpdateBody(context->vertices);
@@ -129,7 +138,19 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
       renderer->Render(camera.render_camera, stride, &camera.maps);
     }
     summary->render_ms += MillisecondsSince(start);
-    for (int t = 0; t < num_terms; ++t) timed_term(t, [&](Term* term) { term->Associate(*context); });
+    if (context->threads <= 1 || num_terms <= 1) {
+      for (int t = 0; t < num_terms; ++t)
+        timed_term(t, [&](Term* term) { term->Associate(*context); });
+      return;
+    }
+    const Clock::time_point associate_start = Clock::now();
+    ParallelForEach(num_terms, context->threads, [&](int t) {
+      const Clock::time_point term_start = Clock::now();
+      terms[t]->Associate(*context);
+      associate_ms[t] = MillisecondsSince(term_start);
+    });
+    for (int t = 0; t < num_terms; ++t) summary->terms[t].time_ms += associate_ms[t];
+    summary->terms_ms += MillisecondsSince(associate_start);  // wall time, as for one thread
   };
   const auto total_cost = [&]() {
     double cost = 0.0;
@@ -239,8 +260,8 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     const bool small_decrease =
         options.levenberg_marquardt && cost - trial_cost <= options.cost_tolerance * cost;
     state = trial;
-    if (options.levenberg_marquardt) lambda = std::max(lambda * options.lambda_decrease,
-                                                       options.min_lambda);
+    if (options.levenberg_marquardt)
+      lambda = std::max(lambda * options.lambda_decrease, options.min_lambda);
     const bool converged = step < options.step_tolerance || small_decrease;
     if (coarse && (converged || ++coarse_steps >= options.coarse_iterations)) {
       refine();

@@ -140,8 +140,16 @@ void EnergyContext::SetState(const Eigen::VectorXd& new_state) {
   state = new_state;
   pose = new_state.head<kNumBodyDofs>();
   posed.Compute(body->skeleton, pose);
-  SkinVertices(*body, posed, &vertices);
-  ComputeVertexNormals(vertices, body->triangles, &normals);
+  // With two or more threads over ranges of vertices and triangles, with the same results.
+  SkinVertices(*body, posed, &vertices, threads);
+  if (threads <= 1) {
+    ComputeVertexNormals(vertices, body->triangles, &normals);
+  } else {
+    if (!vertex_triangles.Matches(body->triangles, body->num_vertices()))
+      vertex_triangles.Build(body->triangles, body->num_vertices());
+    ComputeVertexNormals(vertices, body->triangles, vertex_triangles, threads, &triangle_normals,
+                         &normals);
+  }
   for (int c = 0; c < layout.num_cameras; ++c) {
     CameraData& camera = cameras[c];
     camera.transform = MakeCameraTransform(layout, state, c, camera.camera, correction_pivot);

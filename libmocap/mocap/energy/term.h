@@ -16,6 +16,7 @@
 
 #include "mocap/body/body_model.h"
 #include "mocap/body/skeleton.h"
+#include "mocap/body/skinning.h"
 #include "mocap/core/camera.h"
 #include "mocap/core/image.h"
 #include "mocap/core/status.h"
@@ -132,6 +133,9 @@ struct EnergyContext {
   PosedSkeleton posed;
   Eigen::Matrix3Xd vertices;  // skinned, world frame
   Eigen::Matrix3Xd normals;   // unit vertex normals, world frame
+  // SetState's scratch for skinning on `threads` threads (built for the body on first use).
+  VertexTriangles vertex_triangles;
+  Eigen::Matrix3Xd triangle_normals;
 
   // Sets the state and recomputes pose, skeleton, skinned vertices, normals and every camera's
   // transform and render camera (not the maps). CHECKs the sizes; allocates nothing after the

@@ -1,20 +1,19 @@
 #include "mocap/render/renderer.h"
 
 #include <embree3/rtcore.h>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 #include <xmmintrin.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <map>
 #include <mutex>
 #include <sstream>
+#include <thread>
 
 #include <glog/logging.h>
+
+#include "mocap/core/parallel.h"
 
 namespace mocap {
 namespace {
@@ -293,12 +292,10 @@ struct Renderer::Impl {
   std::vector<MeshData> meshes;
   bool committed = true;
 
-  mutable std::mutex mutex;                                         // guards the two caches below
+  mutable std::mutex mutex;                                         // guards the cache below
   mutable std::vector<std::shared_ptr<const RayTable>> ray_tables;  // most recently used first
-  mutable std::map<int, std::unique_ptr<tbb::task_arena>> arenas;
 
   std::shared_ptr<const RayTable> Rays(const CameraIntrinsics& intrinsics) const;
-  tbb::task_arena* Arena(int threads) const;
 
   // Everything one Render() call needs, shared by its row bands.
   struct Job {
@@ -347,16 +344,6 @@ std::shared_ptr<const RayTable> Renderer::Impl::Rays(const CameraIntrinsics& int
   if (ray_tables.size() >= kMaxTables) ray_tables.pop_back();
   ray_tables.insert(ray_tables.begin(), MakeRayTable(intrinsics));
   return ray_tables.front();
-}
-
-tbb::task_arena* Renderer::Impl::Arena(int threads) const {
-  std::lock_guard<std::mutex> lock(mutex);
-  std::unique_ptr<tbb::task_arena>& arena = arenas[threads];
-  if (!arena) {
-    const int automatic = tbb::task_arena::automatic;  // a copy: no odr-use of the constant
-    arena = std::make_unique<tbb::task_arena>(threads == 0 ? automatic : threads);
-  }
-  return arena.get();
 }
 
 bool Renderer::Impl::ComputeSpans(const Camera& camera, const RenderOptions& options,
@@ -808,15 +795,12 @@ void Renderer::Render(const Camera& camera, const RenderOptions& options, Render
     }
     _mm_setcsr(csr);
   };
-  if (options.threads == 1) {
-    render_bands(0, bands);
-  } else {
-    impl_->Arena(options.threads)->execute([&] {
-      tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& r) {
-        render_bands(r.begin(), r.end());
-      });
-    });
-  }
+  // The library's shared pool (core/parallel.h): an arena of the renderer's own kept the
+  // machine's worker thread idling in it while the tracker's other parallel work waited.
+  const int threads = options.threads == 0
+                          ? std::max(1, static_cast<int>(std::thread::hardware_concurrency()))
+                          : options.threads;
+  ParallelForRanges(bands, threads, render_bands);
   if (masked) {  // back to all 0; every marked pixel lies in a span
     for (int y = first_row; y <= last_row; ++y) {
       if (SpanEmpty(spans[y])) continue;
