@@ -23,6 +23,9 @@ Status ExtraTermOptions::Validate() const {
   if (!(max_distance_m > 0) || !std::isfinite(max_distance_m)) {
     return Status::Error("extra term: max_distance_m must be positive");
   }
+  if (!(grid_cell_m > 0) || !std::isfinite(grid_cell_m)) {
+    return Status::Error("extra term: grid_cell_m must be positive");
+  }
   if (!(tree_rebuild_distance_m >= 0) || !std::isfinite(tree_rebuild_distance_m)) {
     return Status::Error("extra term: tree_rebuild_distance_m must be finite and >= 0");
   }
@@ -98,7 +101,7 @@ void ExtraTerm::Associate(const EnergyContext& context) {
 
   // The tree over the skinned vertices that have a normal, kept while no vertex has moved more
   // than tree_rebuild_distance_m since its build (tree_points_ holds the positions it has).
-  bool rebuild = tree_.empty() || tree_body_vertices_ != context.vertices.cols() ||
+  bool rebuild = grid_.empty() || tree_body_vertices_ != context.vertices.cols() ||
                  options_.tree_rebuild_distance_m == 0.0;
   if (!rebuild) {
     const float limit2 =
@@ -112,7 +115,7 @@ void ExtraTerm::Associate(const EnergyContext& context) {
     }
   }
   if (rebuild) {
-    tree_.Clear();
+    grid_.Clear();
     tree_points_.clear();
     tree_vertices_.clear();
     tree_body_vertices_ = static_cast<int>(context.vertices.cols());
@@ -123,17 +126,20 @@ void ExtraTerm::Associate(const EnergyContext& context) {
       tree_vertices_.push_back(v);
     }
     if (tree_vertices_.empty()) return;
-    // Large leaves: the tree is rebuilt at every linearisation over ~12 k vertices and asked
-    // for a few hundred points, so building is what costs (the search stays exact; leaf size
-    // 12 -> 64: -2.5 ms per frame, docs/tracking.md "Speed").
-    tree_.Build(tree_points_.data(), static_cast<int>(tree_vertices_.size()), /*leaf_size=*/64);
+    // A grid, not a kd-tree: the index is rebuilt at every linearisation over ~12 k vertices and
+    // asked for a few hundred to a few thousand points, so building is what costs, and a
+    // counting sort into cells is linear (the search is exact either way; docs/tracking.md
+    // "Speed").
+    grid_.Build(tree_points_.data(), static_cast<int>(tree_vertices_.size()),
+                static_cast<float>(options_.grid_cell_m));
     ++num_tree_builds_;
   }
   const int num_tree = static_cast<int>(tree_vertices_.size());
   if (num_tree == 0) return;
 
   const int k = std::min(options_.neighbours, num_tree);
-  tree_.NearestOfEach(queries_.data(), num_candidates_, k, &knn_indices_, &knn_distances_);
+  grid_.NearestOfEach(queries_.data(), num_candidates_, k, options_.max_distance_m, &knn_indices_,
+                      &knn_distances_);
 
   const double max_distance2 = options_.max_distance_m * options_.max_distance_m;
   const double min_cos = std::cos(options_.max_normal_angle_deg * M_PI / 180.0);

@@ -6,7 +6,7 @@
 
 #include "mocap/core/status.h"
 #include "mocap/energy/term.h"
-#include "mocap/geometry/point_index.h"
+#include "mocap/geometry/point_grid.h"
 
 namespace mocap {
 
@@ -18,9 +18,11 @@ struct ExtraTermOptions {
   // Use the observed points whose pixel x and y are multiples of this; it must be a multiple of
   // the render stride (0 = the render stride). Residuals are weighted by stride^2.
   int stride = 0;
-  // Nearest model vertices examined per point (a FLANN kd-tree over the skinned vertices); the
-  // nearest whose normal is compatible is taken.
+  // Nearest model vertices examined per point (within max_distance_m, from a uniform grid over
+  // the skinned vertices); the nearest whose normal is compatible is taken.
   int neighbours = 8;
+  // Cell size of that grid (metres): only speed depends on it (the search is exact).
+  double grid_cell_m = 0.03;
   // The tree is rebuilt at an Associate only when some vertex has moved more than this (metres)
   // since it was built; otherwise the neighbours are searched among the vertices' positions at
   // the build, so a found vertex is at most 2x this farther than the true nearest one. 0 =
@@ -73,7 +75,7 @@ class ExtraTerm : public Term {
   int Stride(const CameraData& camera) const;
 
   ExtraTermOptions options_;
-  PointIndex tree_;  // over the skinned vertices that have a normal
+  PointGrid grid_;  // over the skinned vertices that have a normal
   std::vector<Match> matches_;
   int num_candidates_ = 0;
   int num_tree_builds_ = 0;
