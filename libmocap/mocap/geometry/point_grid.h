@@ -24,7 +24,9 @@ class PointGrid {
   // For each of `count` queries (xyz-interleaved floats): its k nearest indexed points no
   // farther than `max_distance`, nearest first (ties to the lower index), and their squared
   // distances, computed as FLANN's L2 does ((dx^2 + dy^2) + dz^2 in float); -1 and +infinity pad
-  // where fewer are within reach. The same lists as a kd-tree's k nearest, cut at max_distance.
+  // where fewer are within reach. The same lists as a kd-tree's k nearest, cut at max_distance,
+  // but for the order of points at exactly the same float distance (FLANN's order depends on its
+  // traversal; ~1 entry in 80 k on a body-like cloud of 12 k points).
   // count * k entries; reuses the output vectors' storage.
   void NearestOfEach(const float* queries, int count, int k, double max_distance,
                      std::vector<int>* indices, std::vector<float>* distances_sq) const;
