@@ -137,6 +137,10 @@ class PartClassifier {
   explicit PartClassifier(const PartForest* forest);
   void ClassifyPixels(const FloatImage& depth, const LabelImage& foreground, int stride,
                       LabelImage* labels, PartProbabilityImage* probabilities = nullptr);
+  // Allocates (and touches) the buffer for images of this size ahead of the first call.
+  void Reserve(int width, int height) {
+    masked_.assign(static_cast<size_t>(width) * height + 1, 0);
+  }
 
  private:
   const PartForest* forest_;

@@ -33,6 +33,22 @@ PoseDetector::PoseDetector(const PartForest* forest, const BodyModel* body,
   rest_centres_ = RestPartCentres(*body_);
 }
 
+void PoseDetector::Reserve(const std::vector<Camera>& cameras) {
+  if (forest_ == nullptr) return;  // a detector of another kind
+  const int num_cameras = static_cast<int>(cameras.size());
+  while (static_cast<int>(classifiers_.size()) < num_cameras) {
+    classifiers_.push_back(std::make_unique<PartClassifier>(forest_));
+  }
+  labels_.resize(num_cameras);
+  probabilities_.resize(num_cameras);
+  for (int c = 0; c < num_cameras; ++c) {
+    const CameraIntrinsics& k = cameras[c].intrinsics;
+    classifiers_[c]->Reserve(k.width, k.height);
+    labels_[c].Resize(k.width, k.height, 255);  // kNoPart (render/renderer.h)
+    probabilities_[c].Resize(k.width, k.height);
+  }
+}
+
 Status PoseDetector::Detect(const std::vector<Camera>& cameras,
                             const std::vector<const FloatImage*>& depths,
                             const std::vector<const LabelImage*>& foregrounds,
@@ -82,9 +98,8 @@ Status PoseDetector::Detect(const std::vector<Camera>& cameras,
   // Every heading's fit, lowest cost first (the chosen one is among them).
   std::vector<int> order(summary.candidate_poses.size());
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
-    return summary.candidate_costs[a] < summary.candidate_costs[b];
-  });
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return summary.candidate_costs[a] < summary.candidate_costs[b]; });
   for (int k : order) {
     detection->candidates.push_back(summary.candidate_poses[k]);
     detection->costs.push_back(summary.candidate_costs[k]);

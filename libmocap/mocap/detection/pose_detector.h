@@ -58,6 +58,11 @@ class PoseDetector {
                         const std::vector<const LabelImage*>& foregrounds,
                         PoseDetection* detection);
 
+  // Allocates and touches Detect's per-camera buffers for these cameras ahead of the first
+  // detection, which otherwise pays for them (first-touch page faults of ~20 MB of part
+  // probabilities per 640x480 camera: ~100 ms of a live run's first frame). Optional.
+  void Reserve(const std::vector<Camera>& cameras);
+
   // The labels of camera c from the last Detect (PartIndex per pixel on the stride grid).
   const LabelImage& labels(int camera) const { return labels_[camera]; }
 

@@ -197,6 +197,8 @@ Status Tracker::AddTerm(std::unique_ptr<Term> term) {
   uses_color_ = uses_color_ || (term->needs_color() && term->weight() > 0.0);
   term_pointers_.push_back(term.get());
   terms_.push_back(std::move(term));
+  terms_added_ = true;
+  candidate_workspace_.reset();
   return Status::Ok();
 }
 
@@ -209,7 +211,29 @@ Tracker::Tracker(const BodyModel& body, std::vector<Camera> cameras, TrackerOpti
   layout_.num_cameras = num_cameras();
 }
 
+struct Tracker::CandidateWorkspace {
+  std::unique_ptr<Renderer> renderer;
+  std::unique_ptr<MeshBodyRenderer> body_renderer;
+  std::vector<std::unique_ptr<Term>> terms;
+  std::vector<Term*> term_pointers;
+  EnergyContext context;
+  std::vector<RenderMaps> final_maps;
+};
+
 Tracker::~Tracker() = default;
+
+void Tracker::SetDetector(PoseDetector* detector) {
+  pose_detector_ = detector;
+  // Its buffers now, before a live capture starts, rather than in the first frame's detection.
+  if (pose_detector_ != nullptr) pose_detector_->Reserve(cameras_);
+}
+
+bool Tracker::CanSolveCandidatesInParallel() const {
+  // Terms a user added cannot be created again; an extra term that keeps its index between
+  // solves would make each solve depend on the one before.
+  return options_.threads > 1 && !terms_added_ &&
+         options_.term_options.extra.tree_rebuild_distance_m == 0.0;
+}
 
 Status Tracker::Init() {
   MOCAP_RETURN_IF_ERROR(options_.Validate());
@@ -1030,33 +1054,91 @@ Status Tracker::DetectAndInitialise(double time, const std::vector<const DepthIm
   // foreground and keep the one that explains the most of every camera's view.
   observations_ = reference_observations_;
   context_.history.Clear();
-  // Solves from `state` and scores the solution: the mean effective ratio over the cameras.
-  auto solve_and_score = [&](const Eigen::VectorXd& state, double* ratio) -> Status {
-    context_.SetCorrectionPivot(state.head<3>());
-    context_.SetState(state);
-    context_.predicted_state = context_.state;
+  // Solves from `state` and scores the solution (the mean effective ratio over the cameras) in
+  // the given copy of the solver's state; *solution = the solved state.
+  auto solve_and_score_in = [&](EnergyContext* context, const std::vector<Term*>& terms,
+                                MeshBodyRenderer* renderer, std::vector<RenderMaps>* maps,
+                                const Eigen::VectorXd& state, double* ratio) -> Status {
+    context->SetCorrectionPivot(state.head<3>());
+    context->SetState(state);
+    context->predicted_state = context->state;
     SolverSummary summary;
-    MOCAP_RETURN_IF_ERROR(
-        SolvePose(options_.solver, term_pointers_, body_renderer_.get(), &context_, &summary));
-    body_renderer_->UpdateBody(context_.vertices);
+    MOCAP_RETURN_IF_ERROR(SolvePose(options_.solver, terms, renderer, context, &summary));
+    renderer->UpdateBody(context->vertices);
     *ratio = 0.0;
     for (int c = 0; c < num_cameras(); ++c) {
       RegionCounts counts;
-      body_renderer_->Render(context_.cameras[c].render_camera, 1, &final_maps_[c]);
+      renderer->Render(context->cameras[c].render_camera, 1, &(*maps)[c]);
       MOCAP_RETURN_IF_ERROR(CountRegions(observations_[c].foreground, observations_[c].depth,
-                                         final_maps_[c].depth, final_maps_[c].silhouette,
+                                         (*maps)[c].depth, (*maps)[c].silhouette,
                                          options_.failure.depth_tolerance_m, &counts));
       *ratio += counts.effective_ratio() / num_cameras();
     }
     return Status::Ok();
   };
+  auto solve_and_score = [&](const Eigen::VectorXd& state, double* ratio) -> Status {
+    return solve_and_score_in(&context_, term_pointers_, body_renderer_.get(), &final_maps_, state,
+                              ratio);
+  };
   std::vector<std::pair<double, Eigen::VectorXd>> solved;  // (ratio, state) of every candidate
+  std::vector<Eigen::VectorXd> starts;
   for (BodyPose pose : candidates) {
     body_.skeleton.ClampToLimits(&pose);
-    double ratio = 0.0;
-    MOCAP_RETURN_IF_ERROR(solve_and_score(StateFromBodyPose(layout_, pose), &ratio));
-    ++result->detection_candidates;
-    solved.emplace_back(ratio, context_.state);
+    starts.push_back(StateFromBodyPose(layout_, pose));
+  }
+  solved.resize(starts.size());
+  if (starts.size() > 1 && CanSolveCandidatesInParallel()) {
+    // Two at a time: the even candidates in the tracker's own state, the odd ones in a copy of
+    // it (the same inputs; every solve sets its own pivot, state and prediction).
+    if (!candidate_workspace_) {
+      auto workspace = std::make_unique<CandidateWorkspace>();
+      workspace->renderer = std::make_unique<Renderer>();
+      const int mesh = workspace->renderer->AddMesh(body_.rest_vertices, body_.triangles,
+                                                    MeshKind::kDynamic, &body_.labels);
+      workspace->renderer->Commit();
+      RenderOptions render_options;
+      render_options.threads = 1;
+      workspace->body_renderer =
+          std::make_unique<MeshBodyRenderer>(workspace->renderer.get(), mesh, render_options);
+      MOCAP_RETURN_IF_ERROR(CreateTrackerTerms(options_, num_cameras(), &workspace->terms));
+      CHECK_EQ(workspace->terms.size(), terms_.size());
+      for (const auto& term : workspace->terms) workspace->term_pointers.push_back(term.get());
+      candidate_workspace_ = std::move(workspace);
+    }
+    CandidateWorkspace& workspace = *candidate_workspace_;
+    workspace.context = context_;
+    workspace.context.threads = 1;
+    workspace.final_maps.resize(num_cameras());
+    const int main_threads = context_.threads;
+    context_.threads = 1;
+    std::vector<Status> status(starts.size(), Status::Ok());
+    ParallelForEach(2, 2, [&](int half) {
+      for (size_t k = half; k < starts.size(); k += 2) {
+        double ratio = 0.0;
+        status[k] = half == 0 ? solve_and_score(starts[k], &ratio)
+                              : solve_and_score_in(&workspace.context, workspace.term_pointers,
+                                                   workspace.body_renderer.get(),
+                                                   &workspace.final_maps, starts[k], &ratio);
+        solved[k] = {ratio, half == 0 ? context_.state : workspace.context.state};
+        if (!status[k].ok()) break;
+      }
+    });
+    context_.threads = main_threads;
+    for (const Status& s : status) MOCAP_RETURN_IF_ERROR(s);
+    if (starts.size() % 2 == 0) {
+      // The last candidate was solved in the copy: leave the tracker where one thread would.
+      context_ = workspace.context;
+      context_.threads = main_threads;
+      final_maps_ = workspace.final_maps;
+    }
+    result->detection_candidates += static_cast<int>(starts.size());
+  } else {
+    for (size_t k = 0; k < starts.size(); ++k) {
+      double ratio = 0.0;
+      MOCAP_RETURN_IF_ERROR(solve_and_score(starts[k], &ratio));
+      ++result->detection_candidates;
+      solved[k] = {ratio, context_.state};
+    }
   }
   // The track, solved and scored the same way (without its history, like the candidates), last.
   const size_t track_index = solved.size();

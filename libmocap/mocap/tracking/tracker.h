@@ -238,7 +238,7 @@ class Tracker {
   // initialises itself on its first frame and re-initialises on the frame after a failed one
   // (docs/tracking.md): the detector's candidate poses are each solved against the frame and the
   // one with the highest mean effective ratio over the cameras is kept. nullptr turns it off.
-  void SetDetector(PoseDetector* detector) { pose_detector_ = detector; }
+  void SetDetector(PoseDetector* detector);
   bool initialised() const { return initialised_; }
 
   // Tracks one frame: one depth image per camera (uint16 mm, the camera's size) at `time`
@@ -310,6 +310,13 @@ class Tracker {
   int MinPersonPixels() const;
   Status PreprocessForDetection(const std::vector<const DepthImage*>& depths,
                                 bool learned_background);
+  // With two or more threads the detection's candidates are solved two at a time: the second of
+  // each pair in this copy of the solver's state (its own renderer, terms, context and maps).
+  // Each solve depends only on its candidate, so the results are those of one thread.
+  struct CandidateWorkspace;
+  std::unique_ptr<CandidateWorkspace> candidate_workspace_;
+  bool terms_added_ = false;  // AddTerm was used: such terms cannot be copied
+  bool CanSolveCandidatesInParallel() const;
   std::vector<PreprocessedFrame> reference_observations_;
   // The detection's foreground with the learned backgrounds (what moved; it picks the person's
   // component of the background-free foreground).

@@ -634,6 +634,64 @@ TEST(TrackerTest, AReDetectionReplacesTheTrackOnlyWhenItExplainsMore) {
   }
 }
 
+// A detector that proposes all its poses at once.
+class AllPosesDetector : public PoseDetector {
+ public:
+  explicit AllPosesDetector(std::vector<BodyPose> poses) : poses_(std::move(poses)) {}
+  Status Detect(const std::vector<Camera>& /*cameras*/,
+                const std::vector<const FloatImage*>& /*depths*/,
+                const std::vector<const LabelImage*>& /*foregrounds*/,
+                PoseDetection* detection) override {
+    *detection = PoseDetection();
+    detection->candidates = poses_;
+    detection->costs.assign(poses_.size(), 0.0);
+    return Status::Ok();
+  }
+
+ private:
+  std::vector<BodyPose> poses_;
+};
+
+// With two threads the detection's candidates are solved two at a time (the second of each pair
+// in a copy of the solver's state); the chosen start and every frame after it are the same bit
+// for bit as with one thread, for an odd and an even number of candidates.
+TEST(TrackerTest, DetectionCandidatesSolvedInParallelGiveTheSameResults) {
+  StillScene scene(3);
+  BodyPose away = scene.near, other = scene.near;
+  const Eigen::AngleAxisd turned(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()) *
+                                 RotationFromVector(scene.near.segment<3>(3)));
+  away.segment<3>(3) = turned.angle() * turned.axis();
+  other.head<3>() += Eigen::Vector3d(0.1, 0.0, -0.05);
+  for (int count : {2, 3}) {
+    std::vector<BodyPose> poses = {away, scene.near, other};
+    poses.resize(count);
+    std::vector<std::vector<Eigen::VectorXd>> states(2);
+    for (int threads : {1, 2}) {
+      TrackerOptions options;
+      options.threads = threads;
+      options.detection_candidates = count;
+      options.turn_search_angles.clear();
+      std::unique_ptr<Tracker> tracker;
+      ASSERT_TRUE(Tracker::Create(scene.body, scene.cameras, options, &tracker).ok());
+      AllPosesDetector detector(poses);
+      tracker->SetDetector(&detector);
+      for (int i = 0; i < 3; ++i) {
+        TrackerFrameResult result;
+        ASSERT_TRUE(
+            tracker->Track(i / 30.0, {&scene.depths[i][0], &scene.depths[i][1]}, &result).ok());
+        if (i == 0) {
+          EXPECT_TRUE(result.detected);
+          EXPECT_EQ(result.detection_candidates, count);
+        }
+        states[threads - 1].push_back(result.state);
+      }
+    }
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(states[0][i], states[1][i]) << count << " candidates, frame " << i;
+    }
+  }
+}
+
 // Issue 15: a camera whose frames.csv holds only its header gave "background of camera cam0 is
 // 0x0" from the tracker; learning its background says what is wrong and where.
 TEST(LearnBackgroundsTest, ACameraWithoutFramesIsAnErrorNamingItsFramesCsv) {
