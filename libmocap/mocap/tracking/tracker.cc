@@ -1055,7 +1055,7 @@ Status Tracker::DetectAndInitialise(double time, const std::vector<const DepthIm
   observations_ = reference_observations_;
   context_.history.Clear();
   // Solves from `state` and scores the solution (the mean effective ratio over the cameras) in
-  // the given copy of the solver's state; *solution = the solved state.
+  // the given copy of the solver's state, which the solution is left in (context->state).
   auto solve_and_score_in = [&](EnergyContext* context, const std::vector<Term*>& terms,
                                 MeshBodyRenderer* renderer, std::vector<RenderMaps>* maps,
                                 const Eigen::VectorXd& state, double* ratio) -> Status {
