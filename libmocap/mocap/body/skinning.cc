@@ -123,7 +123,12 @@ void ComputeVertexNormals(const Eigen::Matrix3Xd& vertices, const Eigen::Matrix3
                           Eigen::Matrix3Xd* triangle_normals, Eigen::Matrix3Xd* normals) {
   const int n = static_cast<int>(vertices.cols());
   const int num_triangles = static_cast<int>(triangles.cols());
-  CHECK(vertex_triangles.Matches(triangles, n)) << "VertexTriangles built for another mesh";
+  // The sizes always (cheap); the whole mesh in debug builds (the callers check it when the
+  // mesh may have changed; comparing ~36 k indices at every call costs ~10 us).
+  CHECK(static_cast<int>(vertex_triangles.begin.size()) == n + 1 &&
+        vertex_triangles.triangles.size() == 3 * static_cast<size_t>(num_triangles))
+      << "VertexTriangles built for another mesh";
+  DCHECK(vertex_triangles.Matches(triangles, n)) << "VertexTriangles built for another mesh";
   if (normals->cols() != n) normals->resize(3, n);
   if (triangle_normals->cols() != num_triangles) triangle_normals->resize(3, num_triangles);
   ParallelForRanges(num_triangles, threads, [&](int begin, int end) {

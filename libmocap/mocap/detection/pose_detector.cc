@@ -33,14 +33,18 @@ PoseDetector::PoseDetector(const PartForest* forest, const BodyModel* body,
   rest_centres_ = RestPartCentres(*body_);
 }
 
-void PoseDetector::Reserve(const std::vector<Camera>& cameras) {
-  if (forest_ == nullptr) return;  // a detector of another kind
-  const int num_cameras = static_cast<int>(cameras.size());
+void PoseDetector::PrepareCameras(int num_cameras) {
   while (static_cast<int>(classifiers_.size()) < num_cameras) {
     classifiers_.push_back(std::make_unique<PartClassifier>(forest_));
   }
   labels_.resize(num_cameras);
   probabilities_.resize(num_cameras);
+}
+
+void PoseDetector::Reserve(const std::vector<Camera>& cameras) {
+  if (forest_ == nullptr) return;  // a detector of another kind
+  const int num_cameras = static_cast<int>(cameras.size());
+  PrepareCameras(num_cameras);
   for (int c = 0; c < num_cameras; ++c) {
     const CameraIntrinsics& k = cameras[c].intrinsics;
     classifiers_[c]->Reserve(k.width, k.height);
@@ -59,11 +63,7 @@ Status PoseDetector::Detect(const std::vector<Camera>& cameras,
       static_cast<int>(foregrounds.size()) != num_cameras) {
     return Status::Error("pose detector: expected a depth image and a mask per camera");
   }
-  while (static_cast<int>(classifiers_.size()) < num_cameras) {
-    classifiers_.push_back(std::make_unique<PartClassifier>(forest_));
-  }
-  labels_.resize(num_cameras);
-  probabilities_.resize(num_cameras);
+  PrepareCameras(num_cameras);
   *detection = PoseDetection();
   std::vector<LabelledView> views(num_cameras);
   for (int c = 0; c < num_cameras; ++c) {

@@ -75,6 +75,8 @@ class PoseDetector {
   const BodyModel* body_ = nullptr;
   PoseDetectorOptions options_;
   PartCentres rest_centres_;
+  // One classifier and label / probability image per camera (sized on use).
+  void PrepareCameras(int num_cameras);
   std::vector<std::unique_ptr<PartClassifier>> classifiers_;
   std::vector<LabelImage> labels_;
   std::vector<PartProbabilityImage> probabilities_;

@@ -129,7 +129,6 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
   // associations, so the results are those of one thread). The renders are already parallel
   // over image rows; rendering the cameras at once instead, one thread each, measured slower
   // (render stage 10.6 -> 11.4 ms per frame on cmu-punch, two threads).
-  std::vector<double> associate_ms(num_terms);
   const auto relinearise = [&]() {
     const Clock::time_point start = Clock::now();
     renderer->UpdateBody(context->vertices);
@@ -147,9 +146,8 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     ParallelForEach(num_terms, context->threads, [&](int t) {
       const Clock::time_point term_start = Clock::now();
       terms[t]->Associate(*context);
-      associate_ms[t] = MillisecondsSince(term_start);
+      summary->terms[t].time_ms += MillisecondsSince(term_start);  // its own entry only
     });
-    for (int t = 0; t < num_terms; ++t) summary->terms[t].time_ms += associate_ms[t];
     summary->terms_ms += MillisecondsSince(associate_start);  // wall time, as for one thread
   };
   const auto total_cost = [&]() {

@@ -26,7 +26,7 @@ class PointGrid {
   // distances, computed as FLANN's L2 does ((dx^2 + dy^2) + dz^2 in float); -1 and +infinity pad
   // where fewer are within reach. The same lists as a kd-tree's k nearest, cut at max_distance,
   // but for the order of points at exactly the same float distance (FLANN's order depends on its
-  // traversal; ~1 entry in 80 k on a body-like cloud of 12 k points).
+  // traversal; ~1 entry in 80 k on body-like clouds of 12 k points, docs/tracking.md).
   // count * k entries; reuses the output vectors' storage.
   void NearestOfEach(const float* queries, int count, int k, double max_distance,
                      std::vector<int>* indices, std::vector<float>* distances_sq) const;
