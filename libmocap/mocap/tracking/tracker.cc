@@ -522,6 +522,7 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   context_.time = time;
   context_.SetState(context_.state);
   context_.predicted_state = context_.state;
+  result->start_state = context_.state;
   for (int c = 0; c < num_cameras(); ++c) {
     CameraData& camera = context_.cameras[c];
     const bool color = uses_color_ && !colors.empty() && colors[c] != nullptr;
@@ -552,6 +553,7 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   }
   // A lost limb (its distal parts seen through, or a pose of it that explains the views much
   // better) is searched for alone, the rest of the body held.
+  solved_state_ = context_.state;
   if (!result->failure.failed && limb_search_ != nullptr) {
     const auto search_start = std::chrono::steady_clock::now();
     MOCAP_RETURN_IF_ERROR(RecoverLimbs(check_stride, result));
@@ -591,9 +593,11 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   // run away (a quadratic over drifting states accelerates; seen as metres of drift within 30
   // frames on a fast clip), while a restart predicts "stay here" until the fit recovers or the
   // caller re-initialises.
-  if (result->failure.failed || !result->recovered_limbs.empty()) {
+  if (result->failure.failed) {
     predictor_.Reset();
     context_.history.Clear();
+  } else if (!result->recovered_limbs.empty()) {
+    MOCAP_RETURN_IF_ERROR(KeepHistoryForRecoveredLimbs(result->recovered_limbs));
   }
   if (rival_.active && !result->detected) {
     if (result->failure.failed) {
@@ -618,6 +622,32 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   context_.history.Push(time, context_.state, options_.prediction_window + 1);
   last_time_ = time;
   result->times.total = MillisecondsSince(frame_start);
+  return Status::Ok();
+}
+
+Status Tracker::KeepHistoryForRecoveredLimbs(const std::vector<Limb>& limbs) {
+  // A recovered limb jumped: its past angles would extrapolate the jump. The rest of the body
+  // did not, and its velocity is what carries the next frame's start through fast motion (a
+  // history restarted at every recovery predicted "stay here" and lost a dancer's whole body in
+  // one 14 cm frame on the robustness bench's cc_005_06 cell). So the past states move with the
+  // search's correction of the frame (its solves also nudge the rest of the body: that is a
+  // better position, not motion to extrapolate), and take the recovered limbs' angles as they
+  // are now: the limbs are predicted to stay, the rest of the body goes on as it moved. (The
+  // root's rotation vectors take the correction by addition: it is a small step.)
+  const Eigen::VectorXd correction = context_.state - solved_state_;
+  for (Eigen::VectorXd& state : context_.history.states) state += correction;
+  for (Limb limb : limbs) {
+    int first = 0, count = 0;
+    LimbDofs(limb, &first, &count);
+    for (Eigen::VectorXd& state : context_.history.states) {
+      state.segment(first, count) = context_.state.segment(first, count);
+    }
+  }
+  predictor_.Reset();
+  for (int k = 0; k < context_.history.size(); ++k) {
+    Status added = predictor_.Add(context_.history.times[k], context_.history.states[k]);
+    if (!added.ok()) return added.WithContext("prediction");
+  }
   return Status::Ok();
 }
 

@@ -160,6 +160,9 @@ struct StageTimes {
 
 struct TrackerFrameResult {
   Eigen::VectorXd state;  // the tracked state (36 body DoFs + 6 per extra camera)
+  // The state the frame's solve started from: the prediction over the history (or the last
+  // state, or the detection's solution on a frame that re-initialised).
+  Eigen::VectorXd start_state;
   // World positions of the 15 evaluation joints (EvaluationJointNames order), and how sure the
   // fit is of each (JointConfidence, in [0, 1]).
   std::vector<Eigen::Vector3d> joints;
@@ -286,6 +289,8 @@ class Tracker {
   // With `rest`, the part evidence counts exclusive support against that rest-of-body mask.
   Status CheckFit(int stride, bool render, TrackerFrameResult* result,
                   const SupportMaps* rest = nullptr);
+  // After a limb search replaced limbs' angles: the history keeps the rest of the body's motion.
+  Status KeepHistoryForRecoveredLimbs(const std::vector<Limb>& limbs);
   // Renders the body without `limb` into rest_maps_ and its masks into rest_support_.
   void RenderRestOfBody(Limb limb, int stride);
   // Searches each lost limb of *result (LimbSearch) and keeps a better pose; rechecks.
@@ -315,7 +320,8 @@ class Tracker {
   // Each solve depends only on its candidate, so the results are those of one thread.
   struct CandidateWorkspace;
   std::unique_ptr<CandidateWorkspace> candidate_workspace_;
-  bool terms_added_ = false;  // AddTerm was used: such terms cannot be copied
+  bool terms_added_ = false;      // AddTerm was used: such terms cannot be copied
+  Eigen::VectorXd solved_state_;  // the frame's solution before the limb search
   bool CanSolveCandidatesInParallel() const;
   std::vector<PreprocessedFrame> reference_observations_;
   // The detection's foreground with the learned backgrounds (what moved; it picks the person's

@@ -292,13 +292,19 @@ TEST(LimbCheckTest, MirrorPartnerLimbGivesTheMirrorImage) {
   EXPECT_EQ(PartnerLimb(Limb::kRightLeg), Limb::kLeftLeg);
 }
 
+// The rest pose with the left elbow a little bent: the arm the lost-limb tests lose and find.
+BodyPose LeftElbowBent(const Skeleton& skeleton) {
+  BodyPose pose = skeleton.RestPose();
+  pose[skeleton.DofIndex("left_elbow_flexion")] = 0.3;
+  skeleton.ClampToLimits(&pose);
+  return pose;
+}
+
 TEST(TrackerTest, FindsALostArmAlone) {
   const BodyModel& body = energy_test::SharedTestBody();
   const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
   const Skeleton& skeleton = body.skeleton;
-  BodyPose truth = skeleton.RestPose();
-  truth[skeleton.DofIndex("left_elbow_flexion")] = 0.3;
-  skeleton.ClampToLimits(&truth);
+  const BodyPose truth = LeftElbowBent(skeleton);
 
   // The person in front of a wall 1.5 m behind them; the wall is the learned background.
   std::vector<DepthImage> depths = RenderDepths(body, truth, cameras);
@@ -352,6 +358,64 @@ TEST(TrackerTest, FindsALostArmAlone) {
       }
     }
   }
+}
+
+// A person walking sideways drops their raised arm in one frame: the solver cannot follow it and
+// the limb search finds it. The next frame's prediction keeps the walk (the rest of the body's
+// velocity) and holds the recovered arm where it was found; a history restarted at the recovery
+// predicted "stay here" for the whole body.
+TEST(TrackerTest, ALimbRecoveryKeepsTheRestOfTheBodysMotion) {
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  const Skeleton& skeleton = body.skeleton;
+  const BodyPose down = LeftElbowBent(skeleton);
+  BodyPose up = down;
+  up[skeleton.DofIndex("left_shoulder_flexion")] += 1.5;
+  skeleton.ClampToLimits(&up);
+  const double step_m = 0.04;  // sideways per frame
+  const int drop_frame = 3;
+
+  TrackerOptions options;
+  ASSERT_EQ(options.temporal, TemporalModel::kLinear);
+  options.limb_search.global.refine_passes = 2;
+  std::unique_ptr<Tracker> tracker;
+  ASSERT_TRUE(Tracker::Create(body, cameras, options, &tracker).ok());
+  auto at = [&](int frame) {
+    BodyPose pose = frame < drop_frame ? up : down;
+    pose[0] += step_m * frame;
+    return pose;
+  };
+  TrackerFrameResult result;
+  Eigen::VectorXd recovered_state;
+  for (int frame = 0; frame <= drop_frame + 1; ++frame) {
+    SCOPED_TRACE(::testing::Message() << "frame " << frame);
+    std::vector<DepthImage> depths = RenderDepths(body, at(frame), cameras);
+    const std::vector<FloatImage> walls = PutWallBehind(4.0, &depths);
+    if (frame == 0) {
+      for (int c = 0; c < 2; ++c) ASSERT_TRUE(tracker->SetBackground(c, walls[c]).ok());
+      tracker->Initialise(at(0));
+    }
+    ASSERT_TRUE(tracker->Track(frame / 30.0, {&depths[0], &depths[1]}, &result).ok());
+    ASSERT_FALSE(result.failure.failed) << result.failure.reason;
+    EXPECT_LT(MeanError(result.joints, Sites(body, at(frame))), 0.01);
+    if (frame < drop_frame) {
+      EXPECT_TRUE(result.recovered_limbs.empty());
+    }
+    if (frame == drop_frame) {
+      ASSERT_EQ(result.recovered_limbs, std::vector<Limb>{Limb::kLeftArm});
+      recovered_state = result.state;
+    }
+  }
+  // The frame after the recovery starts a step further along the walk ...
+  ASSERT_EQ(result.start_state.size(), recovered_state.size());
+  EXPECT_NEAR(result.start_state[0] - recovered_state[0], step_m, 0.01);
+  // ... with the recovered arm where it was found, not extrapolated from where it was lost.
+  int first = 0, count = 0;
+  LimbDofs(Limb::kLeftArm, &first, &count);
+  EXPECT_LT((result.start_state.segment(first, count) - recovered_state.segment(first, count))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-6);
 }
 
 // A body lost in a fast turn: the tracked state faces a quarter turn away from the person, and
