@@ -250,6 +250,11 @@ def mean(xs):
     return statistics.mean(xs) if xs else None
 
 
+def median(xs):
+    xs = [x for x in xs if x is not None and math.isfinite(x)]
+    return statistics.median(xs) if xs else None
+
+
 def run_cols(r):
     if r.get("status") != "ok":
         return ["**" + r.get("status", "?").replace("|", "/") + "**"] + ["—"] * 5
@@ -557,7 +562,72 @@ def main_report(args):
             json.dump({"cells": cells, "scans": scans}, f, indent=1, default=str)
 
 
+def compare_runs(bench_dirs, threshold_mm=0.5, out=sys.stdout):
+    """Compares bench runs of the same cells (e.g. two builds, or one build from other start
+    frames): per column a summary line per run, then every cell whose raw error moved by more
+    than threshold_mm against the first run. Returns the summaries, per column, run by run."""
+    names = sorted(n for n in os.listdir(os.path.join(bench_dirs[0], "cells"))
+                   if os.path.isdir(os.path.join(bench_dirs[0], "cells", n)))
+    runs = [{n: cell_metrics(d, n) for n in names} for d in bench_dirs]
+    summaries = {}
+    for column in ("true", "pipeline"):
+        print(f"## {column}", file=out)
+        print("| run | cells | mean raw mm | median raw mm | cells > 40 mm | cells > 20 mm | "
+              "lost limb % | re-init % | median ms/frame |", file=out)
+        print("|---|---|---|---|---|---|---|---|---|", file=out)
+        summaries[column] = []
+        for d, run in zip(bench_dirs, runs):
+            ok = [c[column] for c in run.values()
+                  if c.get("status") == "ok" and c.get(column, {}).get("status") == "ok"]
+            raw = [r["raw_mm"] for r in ok if r.get("raw_mm") is not None]
+            summary = {
+                "run": d, "cells": len(raw),
+                "mean_mm": mean(raw), "median_mm": median(raw),
+                "above_40": sum(x > 40 for x in raw), "above_20": sum(x > 20 for x in raw),
+                "lost_limb_pct": mean(r["lost_limb_pct"] for r in ok),
+                "reinit_pct": mean(r["reinit_pct"] for r in ok),
+                "ms_median": median([r.get("ms_median") for r in ok]),
+            }
+            summaries[column].append(summary)
+            print(f"| {d} | {summary['cells']} | {fmt(summary['mean_mm'])} | "
+                  f"{fmt(summary['median_mm'])} | {summary['above_40']} | {summary['above_20']} | "
+                  f"{fmt(summary['lost_limb_pct'])} | {fmt(summary['reinit_pct'])} | "
+                  f"{fmt(summary['ms_median'], 0)} |", file=out)
+        for d, run in zip(bench_dirs[1:], runs[1:]):
+            moved = []
+            for n in names:
+                a, b = runs[0][n].get(column, {}), run[n].get(column, {})
+                if a.get("status") != "ok" or b.get("status") != "ok":
+                    if a.get("status") != b.get("status"):
+                        moved.append(f"{n} ({a.get('status')} -> {b.get('status')})")
+                    continue
+                if abs(a["raw_mm"] - b["raw_mm"]) > threshold_mm:
+                    moved.append(f"{n} {fmt(a['raw_mm'])} -> {fmt(b['raw_mm'])} "
+                                 f"(lost limb {fmt(a['lost_limb_pct'])} -> {fmt(b['lost_limb_pct'])} %)")
+            print(f"\n{d} against {bench_dirs[0]}: {len(moved)} of {len(names)} cells moved by more "
+                  f"than {threshold_mm} mm" + (":" if moved else "."), file=out)
+            for m in moved:
+                print(f"- {m}", file=out)
+        print("", file=out)
+    return summaries
+
+
 def main():
+    if len(sys.argv) >= 2 and sys.argv[1] == "compare":
+        ap = argparse.ArgumentParser(
+            description="compare bench runs of the same cells (the first is the reference)")
+        ap.add_argument("mode", choices=["compare"])
+        ap.add_argument("bench_dirs", nargs="+", metavar="BENCH_DIR")
+        ap.add_argument("--threshold-mm", type=float, default=0.5,
+                        help="list the cells whose raw error moved by more than this")
+        args = ap.parse_args()
+        if len(args.bench_dirs) < 2:
+            raise SystemExit("robustness_report.py compare: give two or more BENCH_DIRs")
+        for d in args.bench_dirs:
+            if not os.path.isdir(os.path.join(d, "cells")):
+                raise SystemExit(f"robustness_report.py compare: {d}: no cells/ folder (not a bench dir)")
+        compare_runs(args.bench_dirs, args.threshold_mm)
+        return
     if len(sys.argv) >= 2 and sys.argv[1] == "rig":
         if len(sys.argv) != 3:
             raise SystemExit("usage: robustness_report.py rig AZ:DIST:HEIGHT:LOOK_H/...")

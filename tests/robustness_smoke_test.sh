@@ -70,3 +70,17 @@ t, p, cal = cell["true"], cell["pipeline"], cell["calibration"]
 print(f"true body + true rig: raw {t['raw_mm']:.1f} mm, offset-corrected {t['offset_corrected_mm']:.1f} mm, "
       f"PCK@10 {t['pck10']:.3f}; pipeline: raw {p['raw_mm']:.1f} mm ({p.get('notes')}); calibration {cal.get('status')}")
 EOF
+# The comparison of runs (robustness_report.py compare): a run against itself moves no cell.
+compare=$(python3 "$source_dir/bench/robustness_report.py" compare "$tmp/bench" "$tmp/bench")
+for column in true pipeline; do
+  grep -q "^## $column" <<<"$compare" || { echo "robustness_smoke_test: compare lacks $column" >&2; exit 1; }
+done
+if [ "$(grep -c "against $tmp/bench: 0 of 1 cells moved" <<<"$compare")" != 2 ]; then
+  echo "robustness_smoke_test: compare of a run with itself moved cells:" >&2
+  echo "$compare" >&2
+  exit 1
+fi
+if python3 "$source_dir/bench/robustness_report.py" compare "$tmp/bench" "$tmp" 2>/dev/null; then
+  echo "robustness_smoke_test: compare accepted a folder without cells/" >&2
+  exit 1
+fi
