@@ -314,13 +314,12 @@ def summary_row(name, cells):
     worst_p = max(ok_p, key=lambda r: r["raw_mm"], default=None)
     worst_p_name = next((c["name"] for c in cells if c.get("status") == "ok" and c["pipeline"] is worst_p), "—")
     not_ok = len(cells) - len(ok_t)
-    med = lambda xs: statistics.median(xs) if xs else None
     return (f"| {name} | {len(cells)} ({not_ok} not tracked) | {fmt(mean(r['raw_mm'] for r in ok_t))} | "
-            f"{fmt(med([r['raw_mm'] for r in ok_t]))} | "
+            f"{fmt(median(r['raw_mm'] for r in ok_t))} | "
             f"{fmt(mean(r['offset_corrected_mm'] for r in ok_t))} | {fmt(mean(r['pck10'] for r in ok_t), 3)} | "
             f"{fmt(mean(r['lost_limb_pct'] for r in ok_t))} | {fmt(mean(r['reinit_pct'] for r in ok_t))} | "
             f"{worst_name} ({fmt(worst['raw_mm']) if worst else '—'}) | "
-            f"{len(ok_p)} | {fmt(mean(r['raw_mm'] for r in ok_p))} | {fmt(med([r['raw_mm'] for r in ok_p]))} | "
+            f"{len(ok_p)} | {fmt(mean(r['raw_mm'] for r in ok_p))} | {fmt(median(r['raw_mm'] for r in ok_p))} | "
             f"{fmt(mean(r['offset_corrected_mm'] for r in ok_p))} | "
             f"{fmt(mean(r['lost_limb_pct'] for r in ok_p))} | {fmt(mean(r['reinit_pct'] for r in ok_p))} | "
             f"{worst_p_name} ({fmt(worst_p['raw_mm']) if worst_p else '—'}) | "

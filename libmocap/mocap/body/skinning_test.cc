@@ -78,6 +78,13 @@ BodyPose RandomPose(const Skeleton& skeleton, std::mt19937* rng) {
   return pose;
 }
 
+// The skeleton posed at RandomPose.
+PosedSkeleton RandomlyPosed(const Skeleton& skeleton, std::mt19937* rng) {
+  PosedSkeleton posed;
+  posed.Compute(skeleton, RandomPose(skeleton, rng));
+  return posed;
+}
+
 TEST(BodyModel, ValidateAcceptsGoodAndCatchesBad) {
   const BodyModel good = MakeBody();
   ASSERT_TRUE(good.Validate().ok()) << good.Validate().message();
@@ -166,8 +173,7 @@ TEST(Skinning, RestPoseLeavesVerticesUnchanged) {
 TEST(Skinning, BlendsPartTransforms) {
   const BodyModel body = MakeBody();
   std::mt19937 rng(3);
-  PosedSkeleton posed;
-  posed.Compute(body.skeleton, RandomPose(body.skeleton, &rng));
+  const PosedSkeleton posed = RandomlyPosed(body.skeleton, &rng);
   Eigen::Matrix3Xd vertices(3, body.num_vertices());
   const double* data = vertices.data();
   SkinVertices(body, posed, &vertices);
@@ -278,8 +284,7 @@ TEST(Skinning, NormalsAreAreaWeightedAndUnit) {
 TEST(Skinning, MeshNormalsOfSkinnedBodyAreUnit) {
   const BodyModel body = MakeBody();
   std::mt19937 rng(5);
-  PosedSkeleton posed;
-  posed.Compute(body.skeleton, RandomPose(body.skeleton, &rng));
+  const PosedSkeleton posed = RandomlyPosed(body.skeleton, &rng);
   Eigen::Matrix3Xd vertices, normals;
   SkinVertices(body, posed, &vertices);
   ComputeVertexNormals(vertices, body.triangles, &normals);
@@ -294,8 +299,7 @@ TEST(Skinning, MeshNormalsOfSkinnedBodyAreUnit) {
 TEST(Skinning, ThreadsGiveTheSameVerticesAndNormalsBitForBit) {
   const BodyModel body = MakeBody();
   std::mt19937 rng(11);
-  PosedSkeleton posed;
-  posed.Compute(body.skeleton, RandomPose(body.skeleton, &rng));
+  const PosedSkeleton posed = RandomlyPosed(body.skeleton, &rng);
   Eigen::Matrix3Xd serial, parallel;
   SkinVertices(body, posed, &serial);
   for (int threads : {2, 4}) {

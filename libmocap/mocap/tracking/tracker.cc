@@ -553,8 +553,8 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   }
   // A lost limb (its distal parts seen through, or a pose of it that explains the views much
   // better) is searched for alone, the rest of the body held.
-  solved_state_ = context_.state;
   if (!result->failure.failed && limb_search_ != nullptr) {
+    solved_state_ = context_.state;  // KeepHistoryForRecoveredLimbs: the search's correction
     const auto search_start = std::chrono::steady_clock::now();
     MOCAP_RETURN_IF_ERROR(RecoverLimbs(check_stride, result));
     result->limb_search_ms = MillisecondsSince(search_start);
