@@ -76,7 +76,6 @@ Status DepthTerm::BeginFrame(const EnergyContext& context) {
     }
   }
   const int n = static_cast<int>(context.cameras.size());
-  ray_intrinsics_.resize(n);
   rays_.resize(n);
   for (int c = 0; c < n; ++c) {
     const CameraData& camera = context.cameras[c];
@@ -87,12 +86,24 @@ Status DepthTerm::BeginFrame(const EnergyContext& context) {
                            std::to_string(render_stride));
     }
     const CameraIntrinsics& intrinsics = camera.camera.intrinsics;
-    if (!rays_[c].empty() && SameIntrinsics(ray_intrinsics_[c], intrinsics)) continue;
-    ray_intrinsics_[c] = intrinsics;
-    rays_[c].Resize(intrinsics.width, intrinsics.height, Eigen::Vector2d::Zero());
+    PixelRays& rays = rays_[c];
+    if (rays.built && SameIntrinsics(rays.intrinsics, intrinsics)) continue;
+    rays = PixelRays();
+    rays.intrinsics = intrinsics;
+    rays.built = true;
+    rays.separable = !intrinsics.HasDistortion();
+    if (rays.separable) {
+      // The arithmetic of Unproject without distortion, so the rays are the same bit for bit.
+      for (int x = 0; x < intrinsics.width; ++x)
+        rays.column_x.push_back((x - intrinsics.cx) / intrinsics.fx);
+      for (int y = 0; y < intrinsics.height; ++y)
+        rays.row_y.push_back((y - intrinsics.cy) / intrinsics.fy);
+      continue;
+    }
+    rays.xy.Resize(intrinsics.width, intrinsics.height, Eigen::Vector2d::Zero());
     for (int y = 0; y < intrinsics.height; ++y) {
       for (int x = 0; x < intrinsics.width; ++x) {
-        rays_[c](x, y) = intrinsics.Unproject(Eigen::Vector2d(x, y), 1.0).head<2>();
+        rays.xy(x, y) = intrinsics.Unproject(Eigen::Vector2d(x, y), 1.0).head<2>();
       }
     }
   }
@@ -149,7 +160,7 @@ void DepthTerm::AssociateCamera(const EnergyContext& context, int c, std::vector
       if (triangle < 0 || !foreground_row[x] || !(observed_row[x] > 0)) continue;
       if (have_silhouette && !maps.silhouette(x, y)) continue;
       if (!(std::abs(observed_row[x] - rendered_row[x]) < options_.max_difference_m)) continue;
-      const Eigen::Vector2d& ray = rays_[c](x, y);
+      const Eigen::Vector2d ray = rays_[c](x, y);
       int vertices[3];
       Eigen::Vector3d corners[3];
       TriangleInCamera(context.body->triangles, camera_vertices_[c], triangle, vertices, corners);

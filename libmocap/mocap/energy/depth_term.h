@@ -64,9 +64,21 @@ class DepthTerm : public Term {
   DepthTermOptions options_;
   std::vector<Sample> samples_;
   std::vector<std::vector<Sample>> camera_samples_;  // Associate's per-camera scratch
-  // Per camera: undistorted rays (x/z, y/z) of every pixel, rebuilt when the intrinsics change.
-  std::vector<CameraIntrinsics> ray_intrinsics_;
-  std::vector<Image<Eigen::Vector2d>> rays_;
+  // Per camera: the undistorted ray (x/z, y/z) of every pixel, rebuilt when the intrinsics
+  // change. Without distortion x/z depends on the column only and y/z on the row only, so two
+  // small arrays stand for the 4.9 MB table, whose first touch cost the first solve ~15 ms per
+  // camera on a virtual machine (docs/live.md, "The first frame").
+  struct PixelRays {
+    CameraIntrinsics intrinsics;
+    bool built = false;
+    bool separable = false;
+    std::vector<double> column_x, row_y;  // separable
+    Image<Eigen::Vector2d> xy;            // otherwise
+    Eigen::Vector2d operator()(int x, int y) const {
+      return separable ? Eigen::Vector2d(column_x[x], row_y[y]) : xy(x, y);
+    }
+  };
+  std::vector<PixelRays> rays_;
   // Per camera: the skinned vertices as the camera sees them at the state of the last
   // Associate / Accumulate (each triangle lookup then costs three loads, not three transforms).
   std::vector<Eigen::Matrix3Xd> camera_vertices_;

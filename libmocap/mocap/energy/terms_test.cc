@@ -184,6 +184,32 @@ TEST(DepthTermTest, ResidualsAreObservedMinusRenderedDepth) {
               0.25 * term.Cost(scene.context));
 }
 
+// Each sample's ray is the pixel's undistorted ray as Unproject gives it, bit for bit: from the
+// per-column and per-row arrays of an undistorted camera, and from the per-pixel table when the
+// camera has distortion (rebuilt when BeginFrame sees new intrinsics).
+TEST(DepthTermTest, RaysAreThePixelsUndistortedRays) {
+  Scene scene(14);
+  DepthTerm term;
+  const auto expect_unprojected_rays = [&]() {
+    ASSERT_TRUE(term.BeginFrame(scene.context).ok());
+    term.Associate(scene.context);
+    ASSERT_GT(term.num_pixels(), 600);
+    for (const DepthTerm::Sample& sample : term.samples()) {
+      const CameraIntrinsics& k = scene.context.cameras[sample.camera].camera.intrinsics;
+      const Eigen::Vector2d pixel(sample.pixel % k.width, sample.pixel / k.width);
+      const Eigen::Vector3d ray = k.Unproject(pixel, 1.0);
+      ASSERT_EQ(sample.ray.x(), ray.x()) << "pixel " << pixel.transpose();
+      ASSERT_EQ(sample.ray.y(), ray.y()) << "pixel " << pixel.transpose();
+    }
+  };
+  ASSERT_FALSE(scene.context.cameras[0].camera.intrinsics.HasDistortion());
+  expect_unprojected_rays();
+  for (CameraData& camera : scene.context.cameras) {
+    camera.camera.intrinsics.distortion = {0.08, -0.02, 0.002, -0.001, 0.004};
+  }
+  expect_unprojected_rays();
+}
+
 // The held-triangle depth is the rendered depth: after a small step the residual follows its
 // linear prediction, and a re-render at the new state gives the same depth wherever the pixel
 // still sees the same triangle (elsewhere the plane of the held triangle extends past its edge).

@@ -224,8 +224,36 @@ Tracker::~Tracker() = default;
 
 void Tracker::SetDetector(PoseDetector* detector) {
   pose_detector_ = detector;
-  // Its buffers now, before a live capture starts, rather than in the first frame's detection.
-  if (pose_detector_ != nullptr) pose_detector_->Reserve(cameras_);
+  // Its buffers now, before a live capture starts, rather than in the first frame's detection;
+  // and the candidates' second workspace, with its maps touched.
+  if (pose_detector_ != nullptr) {
+    pose_detector_->Reserve(cameras_);
+    if (ready_ && CanSolveCandidatesInParallel()) {
+      const Status made = MakeCandidateWorkspace();
+      CHECK(made.ok()) << made.message();  // the same terms Init created
+    }
+  }
+}
+
+Status Tracker::MakeCandidateWorkspace() {
+  if (candidate_workspace_) return Status::Ok();
+  auto workspace = std::make_unique<CandidateWorkspace>();
+  workspace->renderer = std::make_unique<Renderer>();
+  const int mesh = workspace->renderer->AddMesh(body_.rest_vertices, body_.triangles,
+                                                MeshKind::kDynamic, &body_.labels);
+  workspace->renderer->Commit();
+  RenderOptions render_options;
+  render_options.threads = 1;
+  workspace->body_renderer =
+      std::make_unique<MeshBodyRenderer>(workspace->renderer.get(), mesh, render_options);
+  MOCAP_RETURN_IF_ERROR(CreateTrackerTerms(options_, num_cameras(), &workspace->terms));
+  CHECK_EQ(workspace->terms.size(), terms_.size());
+  for (const auto& term : workspace->terms) workspace->term_pointers.push_back(term.get());
+  workspace->context = context_;
+  workspace->final_maps.assign(cameras_.size(), RenderMaps());
+  WarmUpMaps(workspace->body_renderer.get(), &workspace->context, &workspace->final_maps);
+  candidate_workspace_ = std::move(workspace);
+  return Status::Ok();
 }
 
 bool Tracker::CanSolveCandidatesInParallel() const {
@@ -318,9 +346,37 @@ Status Tracker::Init() {
     context_.cameras[c].camera = cameras_[c];
     context_.cameras[c].observation = &observations_[c];
   }
+  WarmUpMaps(body_renderer_.get(), &context_, &final_maps_);
   ready_ = true;
   initialised_ = false;
   return Status::Ok();
+}
+
+void Tracker::WarmUpMaps(MeshBodyRenderer* renderer, EnergyContext* context,
+                         std::vector<RenderMaps>* final_maps) const {
+  // Renders the body once into every map a frame renders into, at the strides it uses, and
+  // leaves the maps empty again with their memory kept: their first touch (tens of megabytes)
+  // then happens here, before a live capture starts, and not in the first frame (docs/live.md,
+  // "The first frame"). Emptied, they read as never rendered, so no frame sees these renders.
+  const auto empty = [](RenderMaps* maps) {
+    maps->depth.ResizeKeep(0, 0);
+    maps->depth_mm.ResizeKeep(0, 0);
+    maps->silhouette.ResizeKeep(0, 0);
+    maps->part.ResizeKeep(0, 0);
+    maps->triangle.ResizeKeep(0, 0);
+    maps->mesh.ResizeKeep(0, 0);
+    maps->barycentric.ResizeKeep(0, 0);
+    maps->normal.ResizeKeep(0, 0);
+    maps->Invalidate();
+  };
+  renderer->UpdateBody(body_.rest_vertices);
+  for (int c = 0; c < num_cameras(); ++c) {
+    RenderMaps& maps = context->cameras[c].maps;
+    renderer->Render(cameras_[c], options_.solver.render_stride, &maps);
+    empty(&maps);
+    renderer->Render(cameras_[c], 1, &(*final_maps)[c]);
+    empty(&(*final_maps)[c]);
+  }
 }
 
 Status Tracker::SetBackground(int camera, const FloatImage& background_m) {
@@ -962,7 +1018,11 @@ int Tracker::MinPersonPixels() const {
 
 Status Tracker::PreprocessForDetection(const std::vector<const DepthImage*>& depths,
                                        bool learned_background) {
-  for (int c = 0; c < num_cameras(); ++c) {
+  // The cameras at once with two or more threads, each with its own preprocessor, masked depth
+  // and output, as in Track's preprocessing: the same results as one after the other.
+  masked_depths_.resize(num_cameras());
+  preprocess_status_.resize(num_cameras());
+  ParallelForEach(num_cameras(), options_.threads, [&](int c) {
     const bool learned =
         learned_background && c < static_cast<int>(backgrounds_.size()) && !backgrounds_[c].empty();
     const CameraIntrinsics& k = cameras_[c].intrinsics;
@@ -973,10 +1033,11 @@ Status Tracker::PreprocessForDetection(const std::vector<const DepthImage*>& dep
     preprocessor.ClearExpectedRegion();
     const DepthImage* depth = depths[c];
     if (!learned_background) {
-      masked_depth_ = *depths[c];
+      DepthImage& masked = masked_depths_[c];
+      masked = *depths[c];
       KeepInsideCaptureCylinder(cameras_[c], capture_centre_, options_.detection_region_radius_m,
-                                &masked_depth_);
-      depth = &masked_depth_;
+                                &masked);
+      depth = &masked;
       // The person is the component that holds what moved (the foreground with the learned
       // background, DetectAndInitialise), not the largest: for a camera near the person the
       // wall behind lies inside the cylinder too, and outgrows the person.
@@ -985,9 +1046,13 @@ Status Tracker::PreprocessForDetection(const std::vector<const DepthImage*>& dep
                                c < static_cast<int>(learned_observations_.size());
       if (has_learned) preprocessor.SetPreferredPixels(&learned_observations_[c].foreground);
     }
-    const Status status = preprocessor.Process(*depth, &observations_[c]);
+    preprocess_status_[c] = preprocessor.Process(*depth, &observations_[c]);
     preprocessor.ClearPreferredPixels();
-    if (!status.ok()) return status.WithContext("camera " + cameras_[c].name);
+  });
+  for (int c = 0; c < num_cameras(); ++c) {
+    if (!preprocess_status_[c].ok()) {
+      return preprocess_status_[c].WithContext("camera " + cameras_[c].name);
+    }
   }
   return Status::Ok();
 }
@@ -1120,21 +1185,7 @@ Status Tracker::DetectAndInitialise(double time, const std::vector<const DepthIm
   if (starts.size() > 1 && CanSolveCandidatesInParallel()) {
     // Two at a time: the even candidates in the tracker's own state, the odd ones in a copy of
     // it (the same inputs; every solve sets its own pivot, state and prediction).
-    if (!candidate_workspace_) {
-      auto workspace = std::make_unique<CandidateWorkspace>();
-      workspace->renderer = std::make_unique<Renderer>();
-      const int mesh = workspace->renderer->AddMesh(body_.rest_vertices, body_.triangles,
-                                                    MeshKind::kDynamic, &body_.labels);
-      workspace->renderer->Commit();
-      RenderOptions render_options;
-      render_options.threads = 1;
-      workspace->body_renderer =
-          std::make_unique<MeshBodyRenderer>(workspace->renderer.get(), mesh, render_options);
-      MOCAP_RETURN_IF_ERROR(CreateTrackerTerms(options_, num_cameras(), &workspace->terms));
-      CHECK_EQ(workspace->terms.size(), terms_.size());
-      for (const auto& term : workspace->terms) workspace->term_pointers.push_back(term.get());
-      candidate_workspace_ = std::move(workspace);
-    }
+    MOCAP_RETURN_IF_ERROR(MakeCandidateWorkspace());
     CandidateWorkspace& workspace = *candidate_workspace_;
     workspace.context = context_;
     workspace.context.threads = 1;

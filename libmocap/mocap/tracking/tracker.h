@@ -320,6 +320,9 @@ class Tracker {
   // Each solve depends only on its candidate, so the results are those of one thread.
   struct CandidateWorkspace;
   std::unique_ptr<CandidateWorkspace> candidate_workspace_;
+  Status MakeCandidateWorkspace();  // once; SetDetector makes it before a capture starts
+  void WarmUpMaps(MeshBodyRenderer* renderer, EnergyContext* context,
+                  std::vector<RenderMaps>* final_maps) const;
   bool terms_added_ = false;      // AddTerm was used: such terms cannot be copied
   Eigen::VectorXd solved_state_;  // the frame's solution before the limb search
   bool CanSolveCandidatesInParallel() const;
@@ -328,7 +331,7 @@ class Tracker {
   // component of the background-free foreground).
   std::vector<PreprocessedFrame> learned_observations_;
   std::vector<std::unique_ptr<Preprocessor>> detection_preprocessors_;
-  DepthImage masked_depth_;
+  std::vector<DepthImage> masked_depths_;  // per camera, PreprocessForDetection's
   PoseDetector* pose_detector_ = nullptr;
   Eigen::Vector3d capture_centre_ = Eigen::Vector3d::Zero();  // where the cameras look
   bool reinitialise_ = false;  // the last frame failed (or fitted poorly after a detection)
