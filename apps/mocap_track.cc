@@ -2,7 +2,8 @@
 //             [--body builtin:default|BODY_DIR] [--cameras 0,1] [--temporal none|linear|quadratic]
 //             [--init auto|truth] [--frames A:B] [--threads N] [--overlay DIR]
 //             [--overlay-video FILE.mp4] [--weights NAME=W,...] [--limb-search auto|on|off]
-//             [--heading-check N] [--turn-search on|off] [--replay-realtime] [--record SEQ]
+//             [--heading-check N] [--turn-search on|off] [--replay-realtime] [--live-deadline X]
+//             [--record SEQ]
 //             [--stream stdout|udp:PORT]
 // Tracks the body through a sequence folder, OpenNI2 recordings or live devices (DESIGN.md §5, §7;
 // docs/tracking.md, docs/live.md) with the library's sequence driver, and writes the result
@@ -76,6 +77,10 @@ int Run(int argc, char** argv) {
   app.add_option("--heading-check", options.tracker.heading_check_frames,
                  "frames a near-tied rival heading is solved alongside (0 = no heading check)")
       ->check(CLI::Range(0, 100));
+  app.add_option("--live-deadline", options.live_deadline_intervals,
+                 "live: a frame's solve stops before it would end this many frame intervals "
+                 "after the frame's capture (docs/live.md, \"A deadline per frame\"); 0 = none")
+      ->check(CLI::Range(0.0, 100.0));
   app.add_option("--turn-search", turn_search,
                  "when the fit explains less than half of the views, try the body turned about "
                  "its pelvis (docs/tracking.md, \"Turns\")")

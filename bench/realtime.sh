@@ -14,8 +14,9 @@
 # Environment: BIN (build/bin), DATA (../shared/data), FRAMES (150), CLIPS (space-separated subset
 # of the clip names below), THREADS ("1 2"), CONFIGS (subset of the configuration names below),
 # REALTIME_MD (docs/realtime_results.md; empty = print only), SEQ_DIR (a folder of sequences
-# named like the clips, e.g. /tmp/mocap-results/seq of tracking_results.sh, to reuse). Needs
-# python3. Quiet machines only: the figures are times.
+# named like the clips, e.g. /tmp/mocap-results/seq of tracking_results.sh, to reuse), MODES
+# ("offline live"; "live" to compare live settings only). Needs python3. Quiet machines only: the
+# figures are times.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -31,9 +32,11 @@ cmu=$data/motion/cmu
 source "$root/bench/dev_clips.sh"
 # name | mocap-track arguments (besides --threads)
 # limb-search-on: the offline default in live runs too (docs/live.md, "Lost limbs live").
+# no-deadline: live solves not cut at their deadline (docs/live.md, "A deadline per frame").
 all_configs=(
   "default|"
   "limb-search-on|--limb-search on"
+  "no-deadline|--live-deadline 0"
 )
 selected_clips=${CLIPS:-swing turn-360 squat-stand cmu-punch cmu-bend cmu-hop cmu-playground}
 selected_configs=${CONFIGS:-default}
@@ -59,7 +62,7 @@ for clip in "${clips[@]}"; do
     IFS='|' read -r config_name args <<<"$config"
     case " $selected_configs " in *" $config_name "*) ;; *) continue ;; esac
     for threads in $threads_list; do
-      for mode in offline live; do
+      for mode in ${MODES:-offline live}; do
         out=$work/runs/$name/$config_name-t$threads-$mode
         live_args=""
         [ "$mode" = live ] && live_args="--replay-realtime"

@@ -77,6 +77,8 @@ const char* SolverTerminationName(SolverTermination termination) {
       return "no_progress";
     case SolverTermination::kNoResiduals:
       return "no_residuals";
+    case SolverTermination::kDeadline:
+      return "deadline";
   }
   return "unknown";
 }
@@ -186,9 +188,18 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     linearised = false;
     cost_known = false;
   };
+  const bool has_deadline = options.deadline != Clock::time_point::max() && !coarse;
   while (summary->iterations < options.max_iterations) {
     // The last system is always solved at the fine stride.
     if (coarse && summary->iterations + 1 >= options.max_iterations) refine();
+    if (has_deadline && summary->iterations > 0) {
+      // The state is a linearisation point here (its maps rendered), as at any other stop.
+      const auto per_iteration = (Clock::now() - solve_start) / summary->iterations;
+      if (Clock::now() + per_iteration > options.deadline) {
+        summary->termination = SolverTermination::kDeadline;
+        break;
+      }
+    }
     if (!linearised) {
       system.Reset(size);
       for (int t = 0; t < num_terms; ++t)

@@ -3,6 +3,7 @@
 // Per-frame pose solve (docs/energy.md): Gauss-Newton / Levenberg-Marquardt over the tracked
 // state with the pluggable terms, re-rendering the body at every accepted step.
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -73,11 +74,16 @@ struct SolverOptions {
   // multiples of it.
   int coarse_render_stride = 0;
   int coarse_iterations = 3;
+  // Live capture (docs/live.md, "A deadline per frame"): no system is solved that would, at the
+  // mean time of the solve's iterations so far, end after this time; the solve stops at its last
+  // linearisation point (at least one system is always solved). The default never stops a
+  // solve, so recorded sequences do not depend on the machine's speed. Not with coarse to fine.
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 
   Status Validate() const;
 };
 
-enum class SolverTermination { kConverged, kMaxIterations, kNoProgress, kNoResiduals };
+enum class SolverTermination { kConverged, kMaxIterations, kNoProgress, kNoResiduals, kDeadline };
 const char* SolverTerminationName(SolverTermination termination);
 
 struct TermSummary {

@@ -1,5 +1,6 @@
 #include "mocap/energy/solver.h"
 
+#include <chrono>
 #include <random>
 #include <string>
 
@@ -131,6 +132,53 @@ TEST(SolverTest, RecoversAKnownPoseFromTwoCameras) {
     }
   }
   EXPECT_GT(close, 0.95 * both);
+}
+
+// A deadline that has passed stops the solve after its first system, at a linearisation point
+// (the maps are those of the state returned); a deadline far ahead changes nothing, bit for bit.
+TEST(SolverTest, ADeadlineStopsTheSolveAtItsLastLinearisation) {
+  RecoveryScene scene;
+  scene.Observe(scene.cameras);
+  const BodyPose start = scene.Perturbed();
+  StateLayout layout{2};
+  Terms terms({{"depth", 1.0}, {"extra", 0.08}, {"camera_prior", 1.0}});
+  MeshBodyRenderer renderer(scene.renderer.get(), 0);
+  const auto solve = [&](std::chrono::steady_clock::time_point deadline, EnergyContext* context,
+                         SolverSummary* summary) {
+    energy_test::MakeContext(scene.body, scene.cameras, scene.observations,
+                             StateFromBodyPose(layout, start), context);
+    SolverOptions options;
+    options.max_iterations = 30;
+    options.deadline = deadline;
+    ASSERT_TRUE(SolvePose(options, terms.pointers, &renderer, context, summary).ok());
+  };
+  EnergyContext free_context, late_context, past_context;
+  SolverSummary free_summary, late_summary, past_summary;
+  solve(std::chrono::steady_clock::time_point::max(), &free_context, &free_summary);
+  solve(std::chrono::steady_clock::now() + std::chrono::hours(1), &late_context, &late_summary);
+  solve(std::chrono::steady_clock::now(), &past_context, &past_summary);
+  ASSERT_GT(free_summary.iterations, 2);
+  EXPECT_NE(free_summary.termination, SolverTermination::kDeadline);
+  EXPECT_EQ(late_summary.iterations, free_summary.iterations);
+  EXPECT_EQ(late_context.state, free_context.state);
+
+  EXPECT_EQ(past_summary.iterations, 1);
+  EXPECT_EQ(past_summary.termination, SolverTermination::kDeadline);
+  EXPECT_STREQ(SolverTerminationName(past_summary.termination), "deadline");
+  EXPECT_EQ(past_summary.accepted_steps + past_summary.rejected_steps, 1);
+  EXPECT_LE(past_summary.final_cost, past_summary.initial_cost);
+  // The maps are rendered at the returned state: a fresh render of it gives the same depth.
+  RenderMaps fresh;
+  renderer.UpdateBody(past_context.vertices);
+  renderer.Render(past_context.cameras[0].render_camera, past_context.cameras[0].render_stride,
+                  &fresh);
+  const FloatImage& kept = past_context.cameras[0].maps.depth;
+  ASSERT_EQ(kept.width(), fresh.depth.width());
+  int differ = 0;
+  for (int y = 0; y < kept.height(); ++y) {
+    for (int x = 0; x < kept.width(); ++x) differ += kept(x, y) != fresh.depth(x, y);
+  }
+  EXPECT_EQ(differ, 0);
 }
 
 // Coarse to fine: the first steps at stride 4, the rest at 2. The solution is as good as the

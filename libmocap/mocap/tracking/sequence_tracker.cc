@@ -128,6 +128,9 @@ bool InitModeFromName(const std::string& name, InitMode* mode) {
 
 Status SequenceTrackerOptions::Validate() const {
   MOCAP_RETURN_IF_ERROR(tracker.Validate());
+  if (!(live_deadline_intervals >= 0.0) || !std::isfinite(live_deadline_intervals)) {
+    return Status::Error("the live deadline must be a finite number of frame intervals >= 0");
+  }
   for (size_t k = 0; k < cameras.size(); ++k) {
     if (cameras[k] < 0) return Status::Error("camera indices must be >= 0");
     if (std::find(cameras.begin(), cameras.begin() + k, cameras[k]) != cameras.begin() + k) {
@@ -275,6 +278,10 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
   std::vector<const DepthImage*> depths(selected.size());
   std::vector<const ColorImage*> colors(read_color ? selected.size() : 0);
   int live_frames = 0, dropped_frames = 0;
+  // Live: the capture interval, from the capture times of the frames delivered (the first frame
+  // assumes the rig's rate), for the solve's deadline.
+  int64_t last_capture_us = 0;
+  double interval_us = 1e6 / rig.fps;
   SequenceFrameReport report;
   report.frame = &frame;
   report.tracker = tracker.get();
@@ -313,6 +320,20 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
         MOCAP_RETURN_IF_ERROR(truth.PoseOf(frame.index, options.truth_poses_path, &pose));
       }
       tracker->Initialise(pose);
+    }
+    if (frame.capture_time_us > 0) {
+      if (last_capture_us > 0 && frame.capture_time_us > last_capture_us) {
+        interval_us = static_cast<double>(frame.capture_time_us - last_capture_us) /
+                      (1.0 + static_cast<double>(frame.dropped_before.size()));
+      }
+      last_capture_us = frame.capture_time_us;
+      if (options.live_deadline_intervals > 0.0) {
+        const int64_t deadline_us =
+            frame.capture_time_us +
+            static_cast<int64_t>(std::llround(options.live_deadline_intervals * interval_us));
+        tracker->SetSolveDeadline(
+            std::chrono::steady_clock::time_point(std::chrono::microseconds(deadline_us)));
+      }
     }
     if (report.skip_reason.empty()) {
       const bool had_state = tracker->initialised();

@@ -61,6 +61,11 @@ struct SequenceTrackerOptions {
   bool learn_backgrounds = true;
   // ... unless given here: one per tracked camera (metres, 0 = unknown; LearnBackgrounds).
   std::vector<FloatImage> backgrounds;
+  // Live sources (frames with a capture time): each frame's solve stops before it would end
+  // later than this many frame intervals after the frame's capture (SolverOptions::deadline;
+  // docs/live.md, "A deadline per frame"). By then the next frame is waiting and the one after
+  // it is due: a longer solve would drop it. 0 = no deadline. Recorded sequences never have one.
+  double live_deadline_intervals = 1.8;
   // Names recorded in the summary.
   std::string writer = "libmocap";
   std::string body_name;

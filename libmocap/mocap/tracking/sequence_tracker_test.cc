@@ -1,6 +1,7 @@
 #include "mocap/tracking/sequence_tracker.h"
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -259,6 +260,46 @@ TEST(TrackSequenceTest, LiveSourceFramesAreTrackedOrListedAsDropped) {
   EXPECT_GT(summary.live->latency_ms.median, 0.0);
 }
 
+// Live frames whose deadline (SequenceTrackerOptions::live_deadline_intervals after their
+// capture) has passed by the time they are tracked: each solve stops after its first system.
+// Without a deadline the same frames take more. The frames claim a capture a second ago.
+TEST(TrackSequenceTest, LiveFramesPastTheirDeadlineSolveOneSystem) {
+  class StaleCaptures : public FrameSource {
+   public:
+    explicit StaleCaptures(std::unique_ptr<FrameSource> frames) : frames_(std::move(frames)) {}
+    Status Next(MultiFrame* frame, bool* end) override {
+      MOCAP_RETURN_IF_ERROR(frames_->Next(frame, end));
+      frame->capture_time_us = SteadyMicroseconds() - 1000000;
+      return Status::Ok();
+    }
+    const CameraRig& rig() const override { return frames_->rig(); }
+    int num_frames() const override { return frames_->num_frames(); }
+
+   private:
+    std::unique_ptr<FrameSource> frames_;
+  };
+  const BodyModel& body = energy_test::SharedTestBody();
+  const std::vector<Camera> cameras = energy_test::TwoCameras(0.5);
+  const std::vector<BodyPose> truth = Poses(body.skeleton, 5);
+  std::vector<double> iterations;
+  for (double intervals : {1.8, 0.0}) {
+    StaleCaptures source(
+        std::make_unique<RenderedFrameSource>(body, cameras, truth, /*dark_frame=*/-1, -1));
+    SequenceTrackerOptions options;
+    options.init = InitMode::kPose;
+    options.initial_pose = body.skeleton.RestPose();
+    options.learn_backgrounds = false;
+    options.live_deadline_intervals = intervals;
+    SequenceTrackingResult result;
+    const Status status = TrackSequence(&source, body, options, nullptr, &result);
+    ASSERT_TRUE(status.ok()) << status.message();
+    ASSERT_EQ(*result.summary.frames, 5);
+    iterations.push_back(result.summary.solver_iterations);
+  }
+  EXPECT_EQ(iterations[0], 1.0);
+  EXPECT_GT(iterations[1], 1.5);
+}
+
 // A callback's error stops the run with that error after the frame it saw.
 TEST(TrackSequenceTest, ACallbackErrorStopsTheRun) {
   const BodyModel& body = energy_test::SharedTestBody();
@@ -293,6 +334,12 @@ TEST(TrackSequenceTest, RejectsBadOptions) {
   options.cameras = {};
   options.init = InitMode::kTruth;  // without a poses file
   EXPECT_FALSE(TrackSequence(&source, body, options, nullptr, &result).ok());
+  options.init = InitMode::kPose;
+  for (double intervals : {-1.0, std::nan("")}) {
+    options.live_deadline_intervals = intervals;
+    const Status status = TrackSequence(&source, body, options, nullptr, &result);
+    EXPECT_NE(status.message().find("live deadline"), std::string::npos) << status.message();
+  }
 }
 
 }  // namespace

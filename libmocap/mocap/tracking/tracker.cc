@@ -459,6 +459,9 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
 Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
                       const std::vector<const ColorImage*>& colors, TrackerFrameResult* result) {
   CHECK(ready_) << "Tracker::Init first";
+  // This frame's deadline only, whichever way the frame ends.
+  const std::chrono::steady_clock::time_point deadline =
+      std::exchange(solve_deadline_, std::chrono::steady_clock::time_point::max());
   if (!initialised_ && pose_detector_ == nullptr) {
     return Status::Error("the tracker is not initialised");
   }
@@ -587,8 +590,10 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
     camera.previous_maps = camera.previous_color != nullptr ? &final_maps_[c] : nullptr;
   }
 
+  SolverOptions solver = options_.solver;
+  solver.deadline = deadline;
   MOCAP_RETURN_IF_ERROR(
-      SolvePose(options_.solver, term_pointers_, body_renderer_.get(), &context_, &result->solver));
+      SolvePose(solver, term_pointers_, body_renderer_.get(), &context_, &result->solver));
   result->times.render = result->solver.render_ms;
   result->times.terms = result->solver.terms_ms;
   result->times.solve = result->solver.solve_ms + result->solver.skin_ms;

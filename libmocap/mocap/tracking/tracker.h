@@ -5,6 +5,7 @@
 // (effective ratio per camera of the final render against the observed foreground).
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -258,6 +259,12 @@ class Tracker {
   // not the camera's.
   Status Track(double time, const std::vector<const DepthImage*>& depths,
                const std::vector<const ColorImage*>& colors, TrackerFrameResult* result);
+  // The next Track()'s pose solve stops rather than end after `deadline` (SolverOptions::deadline;
+  // the detection's, the searches' and the heading rival's solves are not cut). For live frames
+  // (SequenceTrackerOptions::live_deadline_intervals); one frame only.
+  void SetSolveDeadline(std::chrono::steady_clock::time_point deadline) {
+    solve_deadline_ = deadline;
+  }
 
   // Whether a configured term uses colour images (an "rgb" term with a weight above 0): callers
   // need not read colour otherwise.
@@ -323,8 +330,10 @@ class Tracker {
   Status MakeCandidateWorkspace();  // once; SetDetector makes it before a capture starts
   void WarmUpMaps(MeshBodyRenderer* renderer, EnergyContext* context,
                   std::vector<RenderMaps>* final_maps) const;
-  bool terms_added_ = false;      // AddTerm was used: such terms cannot be copied
-  Eigen::VectorXd solved_state_;  // the frame's solution before the limb search
+  bool terms_added_ = false;  // AddTerm was used: such terms cannot be copied
+  std::chrono::steady_clock::time_point solve_deadline_ =
+      std::chrono::steady_clock::time_point::max();  // SetSolveDeadline
+  Eigen::VectorXd solved_state_;                     // the frame's solution before the limb search
   bool CanSolveCandidatesInParallel() const;
   std::vector<PreprocessedFrame> reference_observations_;
   // The detection's foreground with the learned backgrounds (what moved; it picks the person's
