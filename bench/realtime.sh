@@ -105,15 +105,15 @@ lines = ["# Real-time results", "",
          "captured frames the tracker never saw; latency = capture to joints. Machine: " +
          os.uname().nodename + f" ({os.cpu_count()} cores).", "",
          "## Per configuration (medians over the clips)", "",
-         "| configuration | threads | ms/frame median | p95 | mpjpe mm | live: dropped % | dropped at the start | latency median | latency p95 | live mpjpe mm |",
-         "|---|---|---|---|---|---|---|---|---|---|"]
+         "| configuration | threads | ms/frame median | p95 | mpjpe mm | live: dropped % | dropped at the start | solves cut % | latency median | latency p95 | live mpjpe mm |",
+         "|---|---|---|---|---|---|---|---|---|---|---|"]
 per_clip = ["", "## Per clip", "",
-            "| configuration | threads | clip | ms/frame median | p95 | mpjpe mm | live: dropped % | dropped at the start | latency median | latency p95 | live mpjpe mm |",
-            "|---|---|---|---|---|---|---|---|---|---|---|"]
+            "| configuration | threads | clip | ms/frame median | p95 | mpjpe mm | live: dropped % | dropped at the start | solves cut % | latency median | latency p95 | live mpjpe mm |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
 for (config, threads) in sorted(rows):
     clips = rows[(config, threads)]
-    cols = {k: [] for k in ("median", "p95", "mpjpe", "dropped", "start", "lat50", "lat95",
-                            "live_mpjpe")}
+    cols = {k: [] for k in ("median", "p95", "mpjpe", "dropped", "start", "cut", "lat50",
+                            "lat95", "live_mpjpe")}
     for clip in sorted(clips):
         runs_of = clips[clip]
         cells = []
@@ -138,19 +138,22 @@ for (config, threads) in sorted(rows):
             tracked = [f for f in range(live["frames_captured"]) if f not in skipped]
             second = tracked[1] if len(tracked) > 1 else live["frames_captured"]
             start = sum(1 for f in drops if f < second)
+            # Tracked frames whose solve stopped at its deadline, of the frames tracked.
+            cut = 100.0 * live.get("frames_cut", 0) / max(1, len(tracked))
             cols["dropped"].append(dropped)
             cols["start"].append(start)
+            cols["cut"].append(cut)
             cols["lat50"].append(live["latency_ms"]["median"])
             cols["lat95"].append(live["latency_ms"]["p95"])
             cols["live_mpjpe"].append(ev["mpjpe_mm"])
-            cells += [f"{dropped:.1f}", f"{start}", f"{live['latency_ms']['median']:.1f}",
+            cells += [f"{dropped:.1f}", f"{start}", f"{cut:.1f}", f"{live['latency_ms']['median']:.1f}",
                       f"{live['latency_ms']['p95']:.1f}", f"{ev['mpjpe_mm']:.1f}"]
         else:
-            cells += ["—"] * 5
+            cells += ["—"] * 6
         per_clip.append(f"| {config} | {threads} | {clip} | " + " | ".join(cells) + " |")
     lines.append(f"| {config} | {threads} | " + " | ".join(
-        f"{med(cols[k]):.1f}" for k in ("median", "p95", "mpjpe", "dropped", "start", "lat50",
-                                        "lat95", "live_mpjpe")) + " |")
+        f"{med(cols[k]):.1f}" for k in ("median", "p95", "mpjpe", "dropped", "start", "cut",
+                                        "lat50", "lat95", "live_mpjpe")) + " |")
 text = "\n".join(lines + per_clip) + "\n"
 print(text)
 if out_path:

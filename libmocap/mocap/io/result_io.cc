@@ -179,6 +179,7 @@ std::string TrackingSummary::BriefReport() const {
     out << "; live: " << live->frames_dropped << " of " << live->frames_captured
         << " captured frames dropped, latency " << Fixed(live->latency_ms.median, 1)
         << " ms (median, p95 " << Fixed(live->latency_ms.p95, 1) << ")";
+    if (live->frames_cut > 0) out << ", " << live->frames_cut << " solves cut at their deadline";
   }
   return out.str();
 }
@@ -220,7 +221,8 @@ std::string TrackingSummary::ToJson() const {
   if (live) {
     json["live"] = {{"frames_captured", live->frames_captured},
                     {"frames_dropped", live->frames_dropped},
-                    {"latency_ms", TimingJson(live->latency_ms)}};
+                    {"latency_ms", TimingJson(live->latency_ms)},
+                    {"frames_cut", live->frames_cut}};
   }
   return json.dump(2) + "\n";
 }
@@ -306,6 +308,9 @@ Status ParseTrackingSummary(const std::string& text, const std::string& name,
     if (!live.Has("latency_ms")) return parse.KeyError("live.latency_ms", "missing");
     MOCAP_RETURN_IF_ERROR(
         ParseTiming(value["latency_ms"], "live.latency_ms", parse, &figures.latency_ms));
+    if (live.Has("frames_cut")) {
+      MOCAP_RETURN_IF_ERROR(live.Count("frames_cut", &figures.frames_cut));
+    }
     out.live = figures;
   }
   *summary = std::move(out);

@@ -67,11 +67,14 @@ struct TrackingSummary {
   double peak_memory_mb = 0.0;
   SourceIdentity sequence;
   // Live runs only (docs/live.md): frames the capture delivered, those dropped because the tracker
-  // was busy (each also in skipped_frames), and the capture-to-joints latency of tracked frames.
+  // was busy (each also in skipped_frames), the capture-to-joints latency of tracked frames, and
+  // the tracked frames whose pose solve stopped at its deadline ("A deadline per frame"; absent
+  // in older summaries: 0).
   struct Live {
     int frames_captured = 0;
     int frames_dropped = 0;
     Timing latency_ms;
+    int frames_cut = 0;
   };
   std::optional<Live> live;
 

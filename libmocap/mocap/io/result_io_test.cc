@@ -45,7 +45,7 @@ ResultFolder SmallResult() {
   summary.threads = 2;
   summary.peak_memory_mb = 150.0;
   summary.sequence = {"/data/seq", "0123456789abcdef", "fedcba9876543210"};
-  summary.live = TrackingSummary::Live{6, 2, TrackingSummary::Timing{48.0, 45.5, 70.25}};
+  summary.live = TrackingSummary::Live{6, 2, TrackingSummary::Timing{48.0, 45.5, 70.25}, 1};
   result.motion_bvh = "HIERARCHY\n";
   return result;
 }
@@ -88,8 +88,11 @@ TEST(ResultIoTest, RoundTrip) {
   EXPECT_EQ(s.live->frames_dropped, 2);
   EXPECT_DOUBLE_EQ(s.live->latency_ms.median, 45.5);
   EXPECT_DOUBLE_EQ(s.live->latency_ms.p95, 70.25);
+  EXPECT_EQ(s.live->frames_cut, 1);
   EXPECT_NE(s.BriefReport().find("live: 2 of 6 captured frames dropped, latency 45.5 ms"),
             std::string::npos)
+      << s.BriefReport();
+  EXPECT_NE(s.BriefReport().find("1 solves cut at their deadline"), std::string::npos)
       << s.BriefReport();
   EXPECT_NE(
       s.BriefReport().find("3 frames tracked, 1 re-initialised, 1 skipped, 1 flagged as failed"),
@@ -115,12 +118,21 @@ TEST(ResultIoTest, ReadsSummariesOfOlderWriters) {
   EXPECT_EQ(summary.skipped_frames[1].frame, 1);
   EXPECT_TRUE(summary.sequence.empty());
   EXPECT_FALSE(summary.live.has_value());
+  // A live summary from before frames_cut.
+  ASSERT_TRUE(ParseTrackingSummary(R"({"live": {"frames_captured": 3, "frames_dropped": 1,
+                                   "latency_ms": {"mean": 1, "median": 1, "p95": 1}}})",
+                                   "old.json", &summary)
+                  .ok());
+  ASSERT_TRUE(summary.live.has_value());
+  EXPECT_EQ(summary.live->frames_cut, 0);
   for (const char* bad :
        {"[1, 2]", "not json", R"({"frames": -1})", R"({"frames": 1.5})",
         R"({"skipped_frames": [{"frame": 1}]})", R"({"ms_per_frame": {"mean": 1}})",
         R"({"effective_ratio": ["a"]})", R"({"frames": 99999999999999})",
         R"({"live": {"frames_captured": 3, "frames_dropped": 1}})",
-        R"({"live": {"frames_dropped": -1, "latency_ms": {"mean": 1, "median": 1, "p95": 1}}})"}) {
+        R"({"live": {"frames_dropped": -1, "latency_ms": {"mean": 1, "median": 1, "p95": 1}}})",
+        R"({"live": {"frames_captured": 3, "frames_dropped": 1, "frames_cut": -2,
+                     "latency_ms": {"mean": 1, "median": 1, "p95": 1}}})"}) {
     const Status error = ParseTrackingSummary(bad, "bad.json", &summary);
     EXPECT_FALSE(error.ok()) << bad;
     EXPECT_EQ(error.message().rfind("bad.json: ", 0), 0u) << error.message();

@@ -277,7 +277,7 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
   TrackerFrameResult frame_result;
   std::vector<const DepthImage*> depths(selected.size());
   std::vector<const ColorImage*> colors(read_color ? selected.size() : 0);
-  int live_frames = 0, dropped_frames = 0;
+  int live_frames = 0, dropped_frames = 0, cut_frames = 0;
   // Live: the capture interval, from the capture times of the frames delivered (the first frame
   // assumes the rig's rate), for the solve's deadline.
   int64_t last_capture_us = 0;
@@ -345,6 +345,7 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
       } else {
         report.result = &frame_result;
         if (frame.capture_time_us > 0) {
+          cut_frames += frame_result.solver.termination == SolverTermination::kDeadline;
           report.latency_ms =
               1e-3 * static_cast<double>(SteadyMicroseconds() - frame.capture_time_us);
           statistics.latency_ms.push_back(report.latency_ms);
@@ -380,10 +381,10 @@ Status TrackSequence(FrameSource* source, const BodyModel& body,
   statistics.Fill(&summary);
   if (live_frames > 0) {
     const std::vector<double>& latency = statistics.latency_ms;
-    summary.live =
-        TrackingSummary::Live{live_frames + dropped_frames, dropped_frames,
-                              TrackingSummary::Timing{Mean(latency), Percentile(latency, 0.5),
-                                                      Percentile(latency, 0.95)}};
+    summary.live = TrackingSummary::Live{
+        live_frames + dropped_frames, dropped_frames,
+        TrackingSummary::Timing{Mean(latency), Percentile(latency, 0.5), Percentile(latency, 0.95)},
+        cut_frames};
   }
   // Peak resident memory of the whole process (Linux reports ru_maxrss in KiB).
   rusage usage{};

@@ -295,6 +295,14 @@ TEST(TrackSequenceTest, LiveFramesPastTheirDeadlineSolveOneSystem) {
     ASSERT_TRUE(status.ok()) << status.message();
     ASSERT_EQ(*result.summary.frames, 5);
     iterations.push_back(result.summary.solver_iterations);
+    // The frames whose solve the deadline stopped (one that converges in its first system is
+    // not among them).
+    ASSERT_TRUE(result.summary.live.has_value());
+    if (intervals > 0.0) {
+      EXPECT_GE(result.summary.live->frames_cut, 3);
+    } else {
+      EXPECT_EQ(result.summary.live->frames_cut, 0);
+    }
   }
   EXPECT_EQ(iterations[0], 1.0);
   EXPECT_GT(iterations[1], 1.5);
