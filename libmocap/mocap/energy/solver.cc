@@ -194,8 +194,9 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     if (coarse && summary->iterations + 1 >= options.max_iterations) refine();
     if (has_deadline && summary->iterations > 0) {
       // The state is a linearisation point here (its maps rendered), as at any other stop.
-      const auto per_iteration = (Clock::now() - solve_start) / summary->iterations;
-      if (Clock::now() + per_iteration > options.deadline) {
+      const Clock::time_point now = Clock::now();
+      const auto per_iteration = (now - solve_start) / summary->iterations;
+      if (now + per_iteration > options.deadline) {
         summary->termination = SolverTermination::kDeadline;
         break;
       }

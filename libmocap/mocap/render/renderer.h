@@ -70,6 +70,19 @@ struct RenderMaps {
   Image<Eigen::Vector3f> normal;
 
   void Invalidate() { written_known_ = false; }
+  // Every image 0 x 0 with its memory kept, as if never rendered: a later Render() of the same
+  // size allocates nothing (Tracker::WarmUpMaps touches the maps' memory this way).
+  void ClearKeepingMemory() {
+    depth.ResizeKeep(0, 0);
+    depth_mm.ResizeKeep(0, 0);
+    silhouette.ResizeKeep(0, 0);
+    part.ResizeKeep(0, 0);
+    triangle.ResizeKeep(0, 0);
+    mesh.ResizeKeep(0, 0);
+    barycentric.ResizeKeep(0, 0);
+    normal.ResizeKeep(0, 0);
+    Invalidate();
+  }
   // Rays the last Render() cast: the size of its crop, for benchmarks and tuning.
   int64_t rays_cast() const { return rays_cast_; }
 

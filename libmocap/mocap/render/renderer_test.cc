@@ -264,6 +264,41 @@ TEST(Renderer, IcosphereDepthMatchesAnalyticSphere) {
   }
 }
 
+// Cleared maps read as never rendered (every image empty), keep their memory (a render of the
+// same size into them allocates nothing), and render again exactly like fresh maps, though the
+// scene moved in between.
+TEST(Renderer, ClearedMapsRenderLikeFreshOnes) {
+  Mesh sphere = MakeIcosphere(4, 0.3, {0.1, 1.0, -0.05});
+  Renderer renderer;
+  const int id = renderer.AddMesh(sphere.vertices, sphere.triangles, MeshKind::kDynamic);
+  renderer.Commit();
+  const Camera camera = LookAt(CameraIntrinsics::KinectV1(), {0.3, 1.2, 2.0}, {0, 1, 0});
+  RenderMaps maps;
+  renderer.Render(camera, AllMaps(), &maps);
+  const float* depth_memory = maps.depth.data();
+  maps.ClearKeepingMemory();
+  EXPECT_TRUE(maps.depth.empty() && maps.depth_mm.empty() && maps.silhouette.empty() &&
+              maps.part.empty() && maps.triangle.empty() && maps.mesh.empty() &&
+              maps.barycentric.empty() && maps.normal.empty());
+  sphere.vertices.colwise() += Eigen::Vector3d(0.2, 0.0, 0.0);
+  renderer.UpdateVertices(id, sphere.vertices);
+  renderer.Commit();
+  RenderMaps fresh;
+  renderer.Render(camera, AllMaps(), &fresh);
+  renderer.Render(camera, AllMaps(), &maps);
+  EXPECT_EQ(maps.depth.data(), depth_memory);
+  int differ = 0;
+  for (int y = 0; y < camera.intrinsics.height; ++y) {
+    for (int x = 0; x < camera.intrinsics.width; ++x) {
+      differ += maps.depth(x, y) != fresh.depth(x, y) ||
+                maps.triangle(x, y) != fresh.triangle(x, y) ||
+                maps.silhouette(x, y) != fresh.silhouette(x, y) ||
+                maps.normal(x, y) != fresh.normal(x, y);
+    }
+  }
+  EXPECT_EQ(differ, 0);
+}
+
 TEST(Renderer, BackProjectedPixelsLieOnTheHitTriangle) {
   const Mesh sphere = MakeIcosphere(3, 0.4, {0, 1, 0});
   const Mesh floor = MakeQuad({0, 0, 0}, {0, 1, 0}, 20.0);

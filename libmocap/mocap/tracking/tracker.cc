@@ -358,24 +358,13 @@ void Tracker::WarmUpMaps(MeshBodyRenderer* renderer, EnergyContext* context,
   // leaves the maps empty again with their memory kept: their first touch (tens of megabytes)
   // then happens here, before a live capture starts, and not in the first frame (docs/live.md,
   // "The first frame"). Emptied, they read as never rendered, so no frame sees these renders.
-  const auto empty = [](RenderMaps* maps) {
-    maps->depth.ResizeKeep(0, 0);
-    maps->depth_mm.ResizeKeep(0, 0);
-    maps->silhouette.ResizeKeep(0, 0);
-    maps->part.ResizeKeep(0, 0);
-    maps->triangle.ResizeKeep(0, 0);
-    maps->mesh.ResizeKeep(0, 0);
-    maps->barycentric.ResizeKeep(0, 0);
-    maps->normal.ResizeKeep(0, 0);
-    maps->Invalidate();
-  };
   renderer->UpdateBody(body_.rest_vertices);
   for (int c = 0; c < num_cameras(); ++c) {
     RenderMaps& maps = context->cameras[c].maps;
     renderer->Render(cameras_[c], options_.solver.render_stride, &maps);
-    empty(&maps);
+    maps.ClearKeepingMemory();
     renderer->Render(cameras_[c], 1, &(*final_maps)[c]);
-    empty(&(*final_maps)[c]);
+    (*final_maps)[c].ClearKeepingMemory();
   }
 }
 
