@@ -220,6 +220,15 @@ void MirrorPartnerLimb(const Skeleton& skeleton, Limb limb, BodyPose* pose) {
   skeleton.ClampToLimits(pose);
 }
 
+void FlipLimbEnd(const Skeleton& skeleton, Limb limb, BodyPose* pose) {
+  int first = 0, count = 0;
+  LimbDofs(limb, &first, &count);
+  // LimbDofs' layout: root 3 (flexion, abduction, twist), middle 2 (flexion, twist), end 1.
+  (*pose)[first + 4] = -(*pose)[first + 4];
+  (*pose)[first + 5] = -(*pose)[first + 5];
+  skeleton.ClampToLimits(pose);
+}
+
 Status LimbCheckOptions::Validate() const {
   if (!(max_free_fraction > 0.0 && max_free_fraction <= 1.0) || min_rendered_pixels < 0) {
     return Status::Error(
@@ -244,12 +253,23 @@ Status LimbSearchOptions::Validate() const {
       local_candidates + global_candidates < 1 || iterations < 1 || mirror_iterations < 1 ||
       mirror_local_candidates < 0 || retry_frames < 0 || !(trigger_unexplained_m2 >= 0.0) ||
       !(min_gain >= 0.0) || !(max_ratio_loss >= 0.0) || !(min_gain_with_ratio >= 0.0) ||
-      !(min_ratio_gain >= 0.0) || !(coarse_radius_m >= 0.0) || !(coarse_tolerance_m > 0.0)) {
+      !(min_ratio_gain >= 0.0) || !(large_ratio_gain >= 0.0) || !(coarse_radius_m >= 0.0) ||
+      !(coarse_tolerance_m > 0.0)) {
     return Status::Error(
         "limb search: need points_per_part, candidates, iterations, mirror_iterations >= 1, "
         "mirror_local_candidates, retry_frames >= 0");
   }
   return Status::Ok();
+}
+
+bool LimbCandidateIsBetter(const LimbSearchOptions& options, double max_free_fraction,
+                           const LimbFit& tracked, const LimbFit& candidate) {
+  if (!(candidate.distal_free < max_free_fraction)) return false;
+  const double gain = (candidate.exclusive - tracked.exclusive) - (candidate.free - tracked.free);
+  const double ratio = candidate.ratio;
+  return (gain >= options.min_gain && ratio >= tracked.ratio - options.max_ratio_loss) ||
+         (gain >= options.min_gain_with_ratio && ratio >= tracked.ratio + options.min_ratio_gain) ||
+         (gain >= 0.0 && ratio >= tracked.ratio + options.large_ratio_gain);
 }
 
 std::vector<Limb> LostLimbs(const std::vector<PartCounts>& cameras, const LimbCheckOptions& options,

@@ -63,6 +63,12 @@ Limb PartnerLimb(Limb limb);
 // either limb forward or outward), twists negated; then clamps them to the limb's limits. A lost
 // limb often mirrors its partner: hands held together, both arms up, legs side by side.
 void MirrorPartnerLimb(const Skeleton& skeleton, Limb limb, BodyPose* pose);
+// Turns `limb`'s end (hand or foot) over about its middle segment: the middle joint's twist and
+// the end joint's flexion negated, then clamped to the limits. Seen edge-on, a hand fits the
+// observed forearm as well with the forearm twisted either way and the wrist bent to match, and
+// the solver stays with the wrong one (the fingers pointing up, seen through, where the observed
+// hand lies flat).
+void FlipLimbEnd(const Skeleton& skeleton, Limb limb, BodyPose* pose);
 
 struct LimbCheckOptions {
   bool enabled = true;
@@ -145,6 +151,11 @@ struct LimbSearchOptions {
   bool mirror_candidate = true;
   int mirror_iterations = 12;
   int mirror_local_candidates = 1;
+  // The tracked limb with its end turned over (FlipLimbEnd) is solved as one more candidate. Off:
+  // on the robustness bench it found the hands of the true bodies (lost-limb frames 2.9 -> 2.0 %)
+  // but not of the scanned ones, and it took a wrong hand on a gentle clip (swing, --init auto:
+  // 2.5 -> 6.1 mm); docs/tracking.md, "A hand turned over".
+  bool end_flip_candidate = false;
   // A limb is also searched for when it is weakly held: less than weak_support of its distal
   // parts' pixels supported and more than weak_free seen through.
   double weak_support = 0.4;
@@ -152,14 +163,18 @@ struct LimbSearchOptions {
   // A solved candidate replaces the tracked limb when its distal parts are not lost and the
   // limb's gain (its exclusively supported share up plus its free share down, all its parts) is
   // at least min_gain with the mean effective ratio at most max_ratio_loss lower, or at least
-  // min_gain_with_ratio with the ratio up by min_ratio_gain. Of those, the one that explains the
-  // views best (the highest mean effective ratio) is kept. max_ratio_loss was 0.01 while the
-  // largest gain was kept; with the ratio choosing, 0 (the robustness bench's figures in
-  // docs/tracking.md, "Lost limbs").
+  // min_gain_with_ratio with the ratio up by min_ratio_gain, or at least 0 (the limb's own
+  // evidence no worse) with the ratio up by large_ratio_gain (LimbCandidateIsBetter). Of those,
+  // the one that explains the views best (the highest mean effective ratio) is kept.
+  // max_ratio_loss was 0.01 while the largest gain was kept; with the ratio choosing, 0. The
+  // last rule takes a limb that moves to explain a tenth more of the views, which the limb's own
+  // shares undersell when the partner limb is lost on the same observed hands (the robustness
+  // bench's figures in docs/tracking.md, "Lost limbs"); infinity turns it off.
   double min_gain = 0.25;
   double max_ratio_loss = 0.0;
   double min_gain_with_ratio = 0.1;
   double min_ratio_gain = 0.02;
+  double large_ratio_gain = 0.1;
   // Solver iterations per candidate.
   int iterations = 6;
   // The coarse score's window (metres at the observed depth, about a limb's miss at the global
@@ -171,6 +186,22 @@ struct LimbSearchOptions {
 
   Status Validate() const;
 };
+
+// A limb's evidence at one state, for LimbCandidateIsBetter: the mean effective ratio over the
+// cameras, and the limb's exclusive and free shares (all its parts) and free share of its distal
+// parts (LimbEvidence).
+struct LimbFit {
+  double ratio = 0.0;
+  double exclusive = 0.0;
+  double free = 0.0;
+  double distal_free = 0.0;
+};
+
+// Whether a solved candidate for a limb is better than the tracked limb, by the rules of
+// LimbSearchOptions (min_gain ... large_ratio_gain); a candidate whose distal parts are seen
+// through on max_free_fraction or more (LimbCheckOptions) is never better.
+bool LimbCandidateIsBetter(const LimbSearchOptions& options, double max_free_fraction,
+                           const LimbFit& tracked, const LimbFit& candidate);
 
 // Per camera where the rest of the body explains the observed person (RestExplained), at the
 // check's stride; and, for the coarse search, the depth of the observed person the rest does not

@@ -127,6 +127,11 @@ Status TrackerOptions::Validate() const {
   if (min_person_pixels < 0 || !(min_detection_ratio >= 0.0 && min_detection_ratio <= 1.0)) {
     return Status::Error("min_person_pixels must be >= 0 and min_detection_ratio in [0, 1]");
   }
+  if (!(poor_fit_redetect_below_ratio >= 0.0 && poor_fit_redetect_below_ratio <= 1.0) ||
+      poor_fit_redetect_interval < 1) {
+    return Status::Error(
+        "poor_fit_redetect_below_ratio must be in [0, 1] and poor_fit_redetect_interval >= 1");
+  }
   if (!(turn_search_below_ratio >= 0.0 && turn_search_below_ratio <= 1.0) ||
       !(turn_search_margin >= 0.0) || turn_search_retry_frames < 0) {
     return Status::Error(
@@ -327,6 +332,7 @@ Status Tracker::Init() {
     limb_search_ = std::make_unique<LimbSearch>(body_, options_.limb_search);
   }
   limb_retry_wait_.fill(0);
+  poor_fit_wait_ = 0;
   // How far from its root joint a limb reaches: its two long segments and the hand or foot.
   for (int l = 0; l < kNumLimbs; ++l) {
     const std::array<Part, 3> parts = LimbParts(static_cast<Limb>(l));
@@ -666,7 +672,12 @@ Status Tracker::Track(double time, const std::vector<const DepthImage*>& depths,
   for (double ratio : result->effective_ratio) mean_ratio += ratio / num_cameras();
   redetecting_ = !result->failure.failed && frames_since_detection_ <= options_.redetect_frames &&
                  mean_ratio < options_.min_detected_ratio;
-  reinitialise_ = pose_detector_ != nullptr && (result->failure.failed || redetecting_);
+  // A poor fit outside that window asks the detector too, now and then.
+  poor_fit_wait_ = std::max(0, poor_fit_wait_ - 1);
+  const bool poor_fit = pose_detector_ != nullptr && !result->failure.failed && !redetecting_ &&
+                        poor_fit_wait_ == 0 && mean_ratio < options_.poor_fit_redetect_below_ratio;
+  if (poor_fit) poor_fit_wait_ = options_.poor_fit_redetect_interval;
+  reinitialise_ = pose_detector_ != nullptr && (result->failure.failed || redetecting_ || poor_fit);
   Status added = predictor_.Add(time, context_.state);
   if (!added.ok()) return added.WithContext("prediction");
   context_.history.Push(time, context_.state, options_.prediction_window + 1);
@@ -820,9 +831,10 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
     RenderRestOfBody(limb, stride);
     TrackerFrameResult trial;
     MOCAP_RETURN_IF_ERROR(CheckFit(stride, /*render=*/true, &trial, &rest_support_));
-    const double tracked_ratio = MeanRatio(trial.effective_ratio);
-    const double tracked_free = LimbFraction(limb, Evidence::kFree, /*distal=*/false);
-    const double tracked_exclusive = LimbFraction(limb, Evidence::kExclusive, /*distal=*/false);
+    LimbFit tracked_fit;
+    tracked_fit.ratio = MeanRatio(trial.effective_ratio);
+    tracked_fit.free = LimbFraction(limb, Evidence::kFree, /*distal=*/false);
+    tracked_fit.exclusive = LimbFraction(limb, Evidence::kExclusive, /*distal=*/false);
     candidates.clear();
     if (search.mirror_candidate) {
       // The partner's pose mirrored: at a start from a detection that lost one arm, the hands
@@ -831,6 +843,12 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
       MirrorPartnerLimb(body_.skeleton, limb, &mirrored);
       candidates.push_back(tracked);
       candidates.back().head<kNumBodyDofs>() = mirrored;
+    }
+    if (search.end_flip_candidate) {
+      BodyPose flipped = BodyPoseOfState(tracked);
+      FlipLimbEnd(body_.skeleton, limb, &flipped);
+      candidates.push_back(tracked);
+      candidates.back().head<kNumBodyDofs>() = flipped;
     }
     limb_search_->Candidates(context_, rest_support_, limb, tracked, search.local,
                              search.local_candidates, &candidates);
@@ -860,20 +878,19 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
       }
       MOCAP_RETURN_IF_ERROR(CheckFit(stride, /*render=*/true, &trial, &rest_support_));
       if (trial.failure.failed) continue;
-      const double distal_free = LimbFraction(limb, Evidence::kFree, /*distal=*/true);
-      const double free = LimbFraction(limb, Evidence::kFree, /*distal=*/false);
-      const double exclusive = LimbFraction(limb, Evidence::kExclusive, /*distal=*/false);
-      const double ratio = MeanRatio(trial.effective_ratio);
-      // Better: the limb (all its parts) explains much more of the person that the rest of the
-      // body does not, and is seen through less, the whole body explaining the views at least
-      // as well (max_ratio_loss 0); or somewhat better with the views clearly better explained.
-      // Its distal parts must not be lost. Of the better ones, the one that explains the views
-      // best is kept (the largest gain alone chose wrong arms that the ratio did not favour).
-      const double gain = (exclusive - tracked_exclusive) - (free - tracked_free);
+      LimbFit fit;
+      fit.distal_free = LimbFraction(limb, Evidence::kFree, /*distal=*/true);
+      fit.free = LimbFraction(limb, Evidence::kFree, /*distal=*/false);
+      fit.exclusive = LimbFraction(limb, Evidence::kExclusive, /*distal=*/false);
+      fit.ratio = MeanRatio(trial.effective_ratio);
+      // Better (LimbCandidateIsBetter): the limb explains much more of the person that the rest
+      // of the body does not and is seen through less, the views explained at least as well; or
+      // somewhat better with the views clearly better explained; or no worse with the views
+      // explained much better. Of the better ones, the one that explains the views best is kept
+      // (the largest gain alone chose wrong arms that the ratio did not favour).
       const bool better =
-          distal_free < options_.limb_check.max_free_fraction &&
-          ((gain >= search.min_gain && ratio >= tracked_ratio - search.max_ratio_loss) ||
-           (gain >= search.min_gain_with_ratio && ratio >= tracked_ratio + search.min_ratio_gain));
+          LimbCandidateIsBetter(search, options_.limb_check.max_free_fraction, tracked_fit, fit);
+      const double ratio = fit.ratio;
       if (better && (!found || ratio > best_ratio)) {
         best_ratio = ratio;
         best_state = context_.state;

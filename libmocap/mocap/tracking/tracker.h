@@ -93,6 +93,14 @@ struct TrackerOptions {
   // than tracked until it fails outright.
   double min_detected_ratio = 0.5;
   int redetect_frames = 10;
+  // A tracked frame, not failed, whose views stay below poor_fit_redetect_below_ratio after its
+  // searches (the mean effective ratio over the cameras; a good fit reaches 0.75-0.9) asks the
+  // detector on the next frame, the track competing (it stays unless a detection explains
+  // more): a body that slid off the person keeps well above the failure detector's 15 %. Such
+  // detections come at most once in poor_fit_redetect_interval frames (docs/tracking.md, "A
+  // poor fit asks the detector"). A ratio of 0 turns it off.
+  double poor_fit_redetect_below_ratio = 0.5;
+  int poor_fit_redetect_interval = 10;
   // A re-initialisation of a body that was tracked the frame before also solves the track's own
   // prediction, scored like the detector's candidates: a detection replaces the track only when
   // it explains more of the views (docs/tracking.md, "The track as a candidate").
@@ -382,6 +390,7 @@ class Tracker {
   SupportMaps rest_support_;
   std::array<int, kNumLimbs> limb_retry_wait_{};
   int turn_retry_wait_ = 0;
+  int poor_fit_wait_ = 0;
   // The heading check's rival hypothesis: its last solved state and the effective ratios summed
   // over the frames it was solved, the tracked body's beside.
   struct HeadingRival {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -134,6 +135,12 @@ TEST(TrackerOptionsTest, Validates) {
   heading = TrackerOptions();
   heading.detection_polish_solves = -1;
   EXPECT_FALSE(heading.Validate().ok());
+  TrackerOptions poor_fit;
+  poor_fit.poor_fit_redetect_interval = 0;
+  EXPECT_FALSE(poor_fit.Validate().ok());
+  poor_fit = TrackerOptions();
+  poor_fit.poor_fit_redetect_below_ratio = 1.5;
+  EXPECT_FALSE(poor_fit.Validate().ok());
 }
 
 TEST(TrackerTest, RejectsBadCalls) {
@@ -290,6 +297,101 @@ TEST(LimbCheckTest, MirrorPartnerLimbGivesTheMirrorImage) {
   }
   EXPECT_EQ(PartnerLimb(Limb::kLeftArm), Limb::kRightArm);
   EXPECT_EQ(PartnerLimb(Limb::kRightLeg), Limb::kLeftLeg);
+}
+
+// The limb search's acceptance rules, each on its own and at its edge: the limb's own gain
+// (exclusive share up, free share down) with the views explained no worse; a smaller gain with
+// the views better explained; no loss with the views much better explained (a tenth more: the
+// robustness bench's MakeHuman woman, both hands lost together); never a limb seen through.
+TEST(LimbCheckTest, ACandidateIsBetterByItsOwnEvidenceOrByTheViews) {
+  const LimbSearchOptions options;
+  const double max_free = LimbCheckOptions().max_free_fraction;
+  LimbFit tracked;
+  tracked.ratio = 0.65;
+  tracked.exclusive = 0.44;
+  tracked.free = 0.14;
+  tracked.distal_free = 0.2;
+  // A candidate with gain `gain` (all in the exclusive share) and the ratio up by `rise`.
+  auto candidate = [&](double gain, double rise) {
+    LimbFit fit = tracked;
+    fit.exclusive += gain;
+    fit.ratio += rise;
+    return fit;
+  };
+  EXPECT_FALSE(LimbCandidateIsBetter(options, max_free, tracked, tracked));
+  // A large gain, the views explained as well, or a little worse.
+  EXPECT_TRUE(LimbCandidateIsBetter(options, max_free, tracked, candidate(0.3, 0.0)));
+  EXPECT_FALSE(LimbCandidateIsBetter(options, max_free, tracked, candidate(0.3, -0.005)));
+  // The free share counts as the exclusive one does, with its sign turned.
+  LimbFit seen_less = tracked;
+  seen_less.free -= 0.3;
+  EXPECT_TRUE(LimbCandidateIsBetter(options, max_free, tracked, seen_less));
+  // A smaller gain needs the views better explained.
+  EXPECT_TRUE(LimbCandidateIsBetter(options, max_free, tracked, candidate(0.15, 0.03)));
+  EXPECT_FALSE(LimbCandidateIsBetter(options, max_free, tracked, candidate(0.15, 0.01)));
+  // No gain needs the views much better explained, and no loss of the limb's own evidence.
+  EXPECT_TRUE(LimbCandidateIsBetter(options, max_free, tracked, candidate(0.05, 0.2)));
+  EXPECT_TRUE(LimbCandidateIsBetter(options, max_free, tracked, candidate(0.0, 0.12)));
+  EXPECT_FALSE(LimbCandidateIsBetter(options, max_free, tracked, candidate(0.05, 0.08)));
+  EXPECT_FALSE(LimbCandidateIsBetter(options, max_free, tracked, candidate(-0.02, 0.3)));
+  LimbSearchOptions without_views = options;
+  without_views.large_ratio_gain = std::numeric_limits<double>::infinity();
+  ASSERT_TRUE(without_views.Validate().ok());
+  EXPECT_FALSE(LimbCandidateIsBetter(without_views, max_free, tracked, candidate(0.05, 0.2)));
+  EXPECT_TRUE(LimbCandidateIsBetter(without_views, max_free, tracked, candidate(0.3, 0.0)));
+  // A candidate whose distal parts are seen through is never better.
+  LimbFit lost = candidate(0.5, 0.3);
+  lost.distal_free = max_free;
+  EXPECT_FALSE(LimbCandidateIsBetter(options, max_free, tracked, lost));
+  LimbSearchOptions negative = options;
+  negative.large_ratio_gain = -0.1;
+  EXPECT_FALSE(negative.Validate().ok());
+}
+
+// A hand or foot turned over about its forearm or shank: the joints stay where they are (the
+// twist is about the segment's own axis), the rest of the hand or foot moves, and turning it
+// over again gives the pose back.
+TEST(LimbCheckTest, FlipLimbEndTurnsTheEndOverAboutItsSegment) {
+  const Skeleton& skeleton = energy_test::SharedTestBody().skeleton;
+  BodyPose pose = skeleton.RestPose();
+  pose[skeleton.DofIndex("right_shoulder_flexion")] = 0.8;
+  pose[skeleton.DofIndex("right_elbow_flexion")] = 1.2;
+  pose[skeleton.DofIndex("right_elbow_twist")] = 0.4;
+  pose[skeleton.DofIndex("right_wrist_flexion")] = 0.5;
+  pose[skeleton.DofIndex("left_knee_flexion")] = 0.9;
+  pose[skeleton.DofIndex("left_knee_twist")] = 0.2;
+  pose[skeleton.DofIndex("left_ankle_flexion")] = 0.3;
+  skeleton.ClampToLimits(&pose);
+  ASSERT_TRUE(skeleton.WithinLimits(pose));
+  for (const auto& [limb, end] :
+       {std::pair{Limb::kRightArm, Part::kRightHand}, std::pair{Limb::kLeftLeg, Part::kLeftFoot}}) {
+    SCOPED_TRACE(LimbName(limb));
+    BodyPose flipped = pose;
+    FlipLimbEnd(skeleton, limb, &flipped);
+    int first = 0, count = 0;
+    LimbDofs(limb, &first, &count);
+    EXPECT_DOUBLE_EQ(flipped[first + 4], -pose[first + 4]);
+    EXPECT_DOUBLE_EQ(flipped[first + 5], -pose[first + 5]);
+    for (int k = 0; k < kNumBodyDofs; ++k) {
+      if (k != first + 4 && k != first + 5) {
+        EXPECT_EQ(flipped[k], pose[k]) << k;
+      }
+    }
+    PosedSkeleton before, after;
+    before.Compute(skeleton, pose);
+    after.Compute(skeleton, flipped);
+    for (Part part : LimbParts(limb)) {
+      EXPECT_LT((after.joint_position(part) - before.joint_position(part)).norm(), 1e-9)
+          << PartName(part);
+    }
+    // A point of the hand or foot off the joint (a finger tip, a toe) moves.
+    const Eigen::Vector3d point =
+        skeleton.rest_joint_centre(end) + Eigen::Vector3d(0.05, -0.05, 0.05);
+    EXPECT_GT((after.world_from_rest(end) * point - before.world_from_rest(end) * point).norm(),
+              0.02);
+    FlipLimbEnd(skeleton, limb, &flipped);
+    EXPECT_EQ(flipped, pose);
+  }
 }
 
 // The rest pose with the left elbow a little bent: the arm the lost-limb tests lose and find.
@@ -694,6 +796,66 @@ TEST(TrackerTest, AReDetectionReplacesTheTrackOnlyWhenItExplainsMore) {
       EXPECT_EQ(detected, 4);
       EXPECT_EQ(kept, 0);
       EXPECT_GT(error, 0.1);
+    }
+  }
+}
+
+// A track that explains the views poorly without failing (started a quarter turn away, with the
+// turn search and the heading check off) asks the detector again, at most once in
+// poor_fit_redetect_interval frames; the track competes, so a detector that proposes only the
+// wrong pose again changes nothing. Without the rule the track stays a quarter turn off.
+TEST(TrackerTest, APoorFitAsksTheDetectorAgain) {
+  const int frames = 14;
+  StillScene scene(frames);
+  BodyPose away = scene.near;
+  const Eigen::AngleAxisd turned(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()) *
+                                 RotationFromVector(scene.near.segment<3>(3)));
+  away.segment<3>(3) = turned.angle() * turned.axis();
+  const std::vector<Eigen::Vector3d> true_sites = Sites(scene.body, scene.truth);
+  struct Case {
+    double below_ratio;
+    std::vector<BodyPose> detections;
+    std::vector<int> detector_frames;  // the frames that ran the detector
+    bool right_at_the_end;
+  };
+  const std::vector<Case> cases = {
+      {0.5, {away, scene.near}, {0, 1}, true},  // found again on the next frame
+      {0.0, {away, scene.near}, {0}, false},    // off: the start is tracked as it is
+      {0.5, {away}, {0, 1, 5, 9, 13}, false},   // nothing better: every 4th frame asks
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(::testing::Message() << "below ratio " << c.below_ratio << ", "
+                                      << c.detections.size() << " detections");
+    TrackerOptions options;
+    options.min_detected_ratio = 0.0;  // no re-detection window after the start
+    options.poor_fit_redetect_below_ratio = c.below_ratio;
+    options.poor_fit_redetect_interval = 4;
+    options.turn_search_angles.clear();
+    options.heading_check_frames = 0;
+    std::unique_ptr<Tracker> tracker;
+    ASSERT_TRUE(Tracker::Create(scene.body, scene.cameras, options, &tracker).ok());
+    FixedPoseDetector detector(c.detections);
+    tracker->SetDetector(&detector);
+    std::vector<int> detector_frames;
+    double error = 0.0, ratio = 0.0;
+    for (int i = 0; i < frames; ++i) {
+      const int calls = detector.calls();
+      TrackerFrameResult result;
+      ASSERT_TRUE(
+          tracker->Track(i / 30.0, {&scene.depths[i][0], &scene.depths[i][1]}, &result).ok());
+      if (detector.calls() > calls) detector_frames.push_back(i);
+      EXPECT_FALSE(result.failure.failed) << "frame " << i;
+      error = MeanError(result.joints, true_sites);
+      ratio = 0.0;
+      for (double r : result.effective_ratio) ratio += r / result.effective_ratio.size();
+    }
+    EXPECT_EQ(detector_frames, c.detector_frames);
+    if (c.right_at_the_end) {
+      EXPECT_LT(error, 0.02);
+      EXPECT_GT(ratio, 0.5);
+    } else {
+      EXPECT_GT(error, 0.1);
+      EXPECT_LT(ratio, 0.5);
     }
   }
 }
