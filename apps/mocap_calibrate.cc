@@ -318,17 +318,20 @@ int Run(int argc, char** argv) {
       std::vector<FreeSpaceScore> after;
       status = ScoreRigByFreeSpace(reader, joints, calibrated, options, &after, floors);
       if (!status.ok()) return ReportStatus(kTool, status);
-      bool keep_before = false;
+      std::vector<double> costs_before, costs_after;
       std::ostringstream costs;
       costs.precision(3);
       for (size_t c = 0; c < after.size(); ++c) {
         const FreeSpaceScore& before = report.cameras[c].result_free_space;
         if (before.tested == 0 || after[c].tested == 0) continue;
-        const double cost_before = FreeSpaceCost(before), cost_after = FreeSpaceCost(after[c]);
+        costs_before.push_back(FreeSpaceCost(before));
+        costs_after.push_back(FreeSpaceCost(after[c]));
         costs << (costs.tellp() > 0 ? ", " : "") << calibrated.cameras[c].camera.name << " "
-              << cost_before << " -> " << cost_after;
-        keep_before |= cost_after > cost_before + options.max_refinement_excess_cost;
+              << costs_before.back() << " -> " << costs_after.back();
       }
+      // A refinement that did not converge is kept only where the depth agrees better.
+      const bool keep_before =
+          RefinedRigIsRefused(costs_before, costs_after, status.ok() && refined.converged, options);
       if (costs.tellp() > 0) {
         std::cout << "free-space check of the refined rig: cost " << costs.str()
                   << (keep_before ? "; not used, the rig before the refinement stands" : "")

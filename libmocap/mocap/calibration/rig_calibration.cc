@@ -5,6 +5,8 @@
 #include <memory>
 #include <sstream>
 
+#include <glog/logging.h>
+
 #include "mocap/calibration/joint_pairs.h"
 #include "mocap/core/rotation.h"
 #include "mocap/io/sequence.h"
@@ -649,6 +651,17 @@ Status ScoreRigByFreeSpace(const SequenceReader& reader, const std::vector<Joint
                                 rig.cameras[c].camera.world_from_camera);
   }
   return Status::Ok();
+}
+
+bool RefinedRigIsRefused(const std::vector<double>& cost_before,
+                         const std::vector<double>& cost_after, bool converged,
+                         const RigCalibrationOptions& options) {
+  CHECK_EQ(cost_before.size(), cost_after.size());
+  for (size_t c = 0; c < cost_before.size(); ++c) {
+    const double excess = cost_after[c] - cost_before[c];
+    if (excess > options.max_refinement_excess_cost || (!converged && excess > 0.0)) return true;
+  }
+  return false;
 }
 
 }  // namespace mocap

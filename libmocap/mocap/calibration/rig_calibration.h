@@ -12,12 +12,12 @@
 
 #include <Eigen/Geometry>
 
-#include "mocap/geometry/absolute_orientation.h"
-#include "mocap/geometry/depth_cloud.h"
 #include "mocap/calibration/free_space.h"
 #include "mocap/calibration/icp.h"
 #include "mocap/calibration/world_frame.h"
 #include "mocap/core/status.h"
+#include "mocap/geometry/absolute_orientation.h"
+#include "mocap/geometry/depth_cloud.h"
 #include "mocap/io/motion_csv.h"
 #include "mocap/io/rig_io.h"
 #include "mocap/preprocess/floor_plane.h"
@@ -56,7 +56,8 @@ struct RigCalibrationOptions {
   // For the refinement by tracking (after CalibrateRig, in mocap-calibrate): with the template
   // body on a subject of another build its per-frame camera corrections can be biased, and passes
   // that do not converge walk the rig away (a 0.14-degree rig walked to 3.3 degrees). A refined rig
-  // that raises a camera's FreeSpaceCost by more than this is not used.
+  // that raises a camera's FreeSpaceCost by more than this is not used; nor is one whose passes
+  // did not converge and that raised any camera's cost at all (RefinedRigIsRefused).
   double max_refinement_excess_cost = 0.1;
   DepthCloudOptions source_cloud;  // the camera being calibrated (stride 3 by default)
   DepthCloudOptions target_cloud;  // the reference (stride 2)
@@ -159,8 +160,7 @@ struct RigCalibrationReport {
 // skeleton stage.
 Status CalibrateRig(const SequenceReader& reader, const std::vector<JointTrack>& joints,
                     const RigCalibrationOptions& options, CameraRig* rig,
-                    RigCalibrationReport* report,
-                    const std::vector<Plane>& camera_floors = {});
+                    RigCalibrationReport* report, const std::vector<Plane>& camera_floors = {});
 
 // The free-space score of every camera of `rig` against options.reference (their relative poses
 // in `rig`), with the floors, frames and person centres CalibrateRig's check uses; (*scores)[c]
@@ -173,5 +173,15 @@ Status ScoreRigByFreeSpace(const SequenceReader& reader, const std::vector<Joint
                            const CameraRig& rig, const RigCalibrationOptions& options,
                            std::vector<FreeSpaceScore>* scores,
                            const std::vector<Plane>& camera_floors = {});
+
+// Whether mocap-calibrate keeps the rig before the refinement by tracking, from the refined rig's
+// and the earlier rig's FreeSpaceCost per camera (cameras the check did not test left out by the
+// caller): when the refinement raised a camera's cost by more than max_refinement_excess_cost, or
+// when its passes did not converge (the last still moved the rig) and it raised any camera's cost
+// at all. Passes that walk the rig may end anywhere; they are trusted only where the depth agrees
+// better (docs/calibration.md, "The refined rig, checked").
+bool RefinedRigIsRefused(const std::vector<double>& cost_before,
+                         const std::vector<double>& cost_after, bool converged,
+                         const RigCalibrationOptions& options);
 
 }  // namespace mocap

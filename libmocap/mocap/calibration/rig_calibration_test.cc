@@ -234,6 +234,24 @@ TEST_F(RigCalibrationTest, TheFreeSpaceScoreOfARigTellsATurnedCameraApart) {
   EXPECT_FALSE(ScoreRigByFreeSpace(reader, {joints[0]}, truth, off, &scores).ok());
 }
 
+// The refined rig is refused when it raised a camera's free-space cost by more than the margin,
+// or, when its passes did not converge, by anything at all.
+TEST(RefinedRigIsRefusedTest, AnUnconvergedRefinementMustLowerTheCost) {
+  const RigCalibrationOptions options;
+  const double margin = options.max_refinement_excess_cost;
+  const std::vector<double> before = {-0.40, -0.30};
+  EXPECT_FALSE(RefinedRigIsRefused(before, {-0.45, -0.30}, true, options));
+  EXPECT_FALSE(RefinedRigIsRefused(before, {-0.45, -0.30}, false, options));
+  // Worse within the margin: kept when converged, refused when not.
+  EXPECT_FALSE(RefinedRigIsRefused(before, {-0.40, -0.30 + margin / 2}, true, options));
+  EXPECT_TRUE(RefinedRigIsRefused(before, {-0.45, -0.30 + margin / 2}, false, options));
+  // Worse beyond the margin: refused either way.
+  EXPECT_TRUE(RefinedRigIsRefused(before, {-0.40 + 2 * margin, -0.35}, true, options));
+  EXPECT_TRUE(RefinedRigIsRefused(before, {-0.40 + 2 * margin, -0.35}, false, options));
+  // No camera tested: nothing to refuse it by.
+  EXPECT_FALSE(RefinedRigIsRefused({}, {}, false, options));
+}
+
 // The hips of the first frame give no heading (the person side-on): the world's heading comes from
 // the first later frame that gives one, and the report says so.
 TEST_F(RigCalibrationTest, NoHeadingAtTheFirstFrameTakesItFromALaterOne) {
