@@ -99,6 +99,10 @@ int Run(int argc, char** argv) {
   options.tracker.limb_search.enabled =
       limb_search == "on" || (limb_search == "auto" && !live.is_live());
   if (turn_search == "off") options.tracker.turn_search_angles.clear();
+  // Live runs do not ask the detector again for a poor fit: a detection's 0.3-0.5 s drops 9-15
+  // frames at 30 fps, once in every 10 tracked frames while the fit stays poor (docs/live.md,
+  // "A poor fit live").
+  if (live.is_live()) options.tracker.poor_fit_redetect_below_ratio = 0.0;
   Status usage = live.CheckUsage(inputs, options.init == InitMode::kTruth);
   if (usage.ok() && options.init == InitMode::kTruth) {  // tests only: a simulated sequence's truth
     options.truth_poses_path = JoinPath(JoinPath(inputs[0], "truth"), "poses.csv");
