@@ -22,12 +22,12 @@
 #include "mocap/body/mesh_check.h"
 #include "mocap/body/skinning.h"
 #include "mocap/body/template_body.h"
+#include "mocap/geometry/point_index.h"
 #include "mocap/io/file_util.h"
 #include "mocap/io/motion_csv.h"
 #include "mocap/io/rig_io.h"
 #include "mocap/io/sequence.h"
 #include "mocap/render/renderer.h"
-#include "mocap/geometry/point_index.h"
 
 namespace {
 
@@ -272,14 +272,18 @@ int main(int argc, char** argv) {
   if (joint_row < 0)
     return Fail(Status::Error("no truth joints at frame " + std::to_string(frame)));
   double joint_sum = 0, joint_max = 0;
-  std::string worst, per_joint;
+  std::string worst, per_joint, per_joint_offset;
   int joints = 0;
   for (size_t j = 0; j < truth_joints.joint_names.size(); ++j) {
     const int site = scanned.skeleton.SiteIndex(truth_joints.joint_names[j]);
     if (site < 0) continue;
-    const double e = (scanned_posed.SitePosition(scanned.skeleton.sites()[site]) -
-                      truth_joints.positions[joint_row][j])
-                         .norm();
+    const Eigen::Vector3d offset = scanned_posed.SitePosition(scanned.skeleton.sites()[site]) -
+                                   truth_joints.positions[joint_row][j];
+    const double e = offset.norm();
+    char text[96];
+    std::snprintf(text, sizeof(text), " %s=%.0f,%.0f,%.0f", truth_joints.joint_names[j].c_str(),
+                  1000 * offset.x(), 1000 * offset.y(), 1000 * offset.z());
+    per_joint_offset += text;
     joint_sum += e;
     ++joints;
     per_joint += " " + truth_joints.joint_names[j] + "=" +
@@ -296,6 +300,9 @@ int main(int argc, char** argv) {
       1000 * percentile(seen_distances, 0.95), 1000 * mean(all_distances), joints,
       1000 * joint_sum / std::max(joints, 1), 1000 * joint_max, worst.c_str());
   std::printf("per_joint_mm:%s\n", per_joint.c_str());
+  // Scanned minus truth in the world frame (x, y up, z), to tell a systematic placement (the same
+  // direction on every subject) from a fit that missed.
+  std::printf("per_joint_offset_mm:%s\n", per_joint_offset.c_str());
 
   if (!pictures.empty()) {
     // Four panels, front and side: template, cloud, fitted body, fitted body with the cloud.

@@ -152,10 +152,28 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     });
     summary->terms_ms += MillisecondsSince(associate_start);  // wall time, as for one thread
   };
+  // The maps at the current state without associating: the solve's last state, whose
+  // associations only the reported cost would use (see SolvePose in solver.h).
+  const auto render_only = [&]() {
+    const Clock::time_point start = Clock::now();
+    renderer->UpdateBody(context->vertices);
+    for (CameraData& camera : context->cameras) {
+      camera.render_stride = stride;
+      renderer->Render(camera.render_camera, stride, &camera.maps);
+    }
+    summary->render_ms += MillisecondsSince(start);
+  };
+  // Each term's cost and residuals at the current linearisation point (from its Accumulate),
+  // and its cost at the last trial state.
+  std::vector<double> term_cost(num_terms, 0.0), trial_term_cost(num_terms, 0.0);
+  std::vector<int> term_residuals(num_terms, 0);
   const auto total_cost = [&]() {
     double cost = 0.0;
     for (int t = 0; t < num_terms; ++t)
-      timed_term(t, [&](Term* term) { cost += term->Cost(*context); });
+      timed_term(t, [&](Term* term) {
+        trial_term_cost[t] = term->Cost(*context);
+        cost += trial_term_cost[t];
+      });
     return cost;
   };
 
@@ -203,8 +221,13 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     }
     if (!linearised) {
       system.Reset(size);
-      for (int t = 0; t < num_terms; ++t)
+      for (int t = 0; t < num_terms; ++t) {
+        const double cost_before = system.cost;
+        const int residuals_before = system.residuals;
         timed_term(t, [&](Term* term) { term->Accumulate(*context, &system); });
+        term_cost[t] = system.cost - cost_before;
+        term_residuals[t] = system.residuals - residuals_before;
+      }
       cost = system.cost;
       cost_known = true;
       summary->costs.push_back(cost);
@@ -277,6 +300,21 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
       refine();
       continue;
     }
+    // The last state of the solve is rendered (the caller checks the fit on its maps) but not
+    // associated: its energy is reported with the associations of the step's linearisation
+    // point, the cost that accepted the step. Not with a deadline, whose stop is decided at the
+    // top of the loop, at a linearisation point.
+    if ((converged || summary->iterations >= options.max_iterations) && !has_deadline) {
+      render_only();
+      cost = trial_cost;
+      term_cost = trial_term_cost;
+      summary->costs.push_back(cost);
+      linearised = false;
+      cost_known = true;
+      summary->termination =
+          converged ? SolverTermination::kConverged : SolverTermination::kMaxIterations;
+      break;
+    }
     relinearise();
     linearised = false;
     cost_known = false;
@@ -286,24 +324,28 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     }
   }
 
-  // The energy at the final state with its own associations.
+  // The energy at the final state. Known unless the solve stopped at a linearisation point it
+  // has not accumulated (a deadline, a coarse-to-fine switch on the last iteration): then with
+  // that point's own associations.
   if (!cost_known) {
     cost = 0.0;
     summary->residuals = 0;
-  }
-  NormalEquations final_system;
-  final_system.cost_only = true;
-  for (int t = 0; t < num_terms; ++t) {
-    final_system.Reset(size);
-    timed_term(t, [&](Term* term) { term->Accumulate(*context, &final_system); });
-    summary->terms[t].cost = final_system.cost;
-    summary->terms[t].residuals = final_system.residuals;
-    if (!cost_known) {
+    NormalEquations final_system;
+    final_system.cost_only = true;
+    for (int t = 0; t < num_terms; ++t) {
+      final_system.Reset(size);
+      timed_term(t, [&](Term* term) { term->Accumulate(*context, &final_system); });
+      term_cost[t] = final_system.cost;
+      term_residuals[t] = final_system.residuals;
       cost += final_system.cost;
       summary->residuals += final_system.residuals;
     }
+    summary->costs.push_back(cost);
   }
-  if (!cost_known) summary->costs.push_back(cost);
+  for (int t = 0; t < num_terms; ++t) {
+    summary->terms[t].cost = term_cost[t];
+    summary->terms[t].residuals = term_residuals[t];
+  }
   if (summary->costs.size() == 1) summary->initial_cost = cost;
   summary->final_cost = cost;
   summary->total_ms = MillisecondsSince(solve_start);

@@ -89,7 +89,7 @@ const char* SolverTerminationName(SolverTermination termination);
 struct TermSummary {
   std::string name;
   int residuals = 0;     // at the final linearisation point
-  double cost = 0.0;     // weighted, at the final state
+  double cost = 0.0;     // weighted, at the final state (see final_cost)
   double time_ms = 0.0;  // Associate + Accumulate + Cost over the solve
 };
 
@@ -98,8 +98,11 @@ struct SolverSummary {
   int accepted_steps = 0;
   int rejected_steps = 0;
   double initial_cost = 0.0;
+  // At the final state, with the associations of the last linearisation point (the cost that
+  // accepted the last step; SolvePose does not associate again at the state it stops at).
   double final_cost = 0.0;
-  std::vector<double> costs;  // at each linearisation point, the first being initial_cost
+  // At each linearisation point, the first being initial_cost, and last final_cost.
+  std::vector<double> costs;
   SolverTermination termination = SolverTermination::kMaxIterations;
   int residuals = 0;  // at the final linearisation point
   // Milliseconds per stage over the solve.
@@ -117,7 +120,10 @@ struct SolverSummary {
 // associate -> linearise -> solve (LDLT of the damped normal equations) -> clamp to the joint
 // limits -> skin, until convergence. Calls every term's BeginFrame first. On return
 // context->state is the solution and the context's maps are rendered at it (unless no step was
-// accepted, when they already were). Errors: an invalid context (EnergyContext::Validate) or
+// accepted, when they already were). The terms' associations are those of the last
+// linearisation point: after the last step the state is rendered but not associated again, since
+// only the reported cost would use those associations (a render-and-associate less per solve;
+// the next solve associates afresh). Errors: an invalid context (EnergyContext::Validate) or
 // options, a term's BeginFrame error. A frame whose terms see no residual at all is not an
 // error: the state stays and summary->termination says kNoResiduals.
 Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,

@@ -1,5 +1,6 @@
 #include "mocap/energy/solver.h"
 
+#include <algorithm>
 #include <chrono>
 #include <random>
 #include <string>
@@ -132,6 +133,97 @@ TEST(SolverTest, RecoversAKnownPoseFromTwoCameras) {
     }
   }
   EXPECT_GT(close, 0.95 * both);
+}
+
+// Counts what the solver asks of its renderer and of one term (passed through).
+class CountingRenderer : public BodyRenderer {
+ public:
+  explicit CountingRenderer(BodyRenderer* inner) : inner_(inner) {}
+  void UpdateBody(const Eigen::Matrix3Xd& world_vertices) override {
+    ++updates;
+    inner_->UpdateBody(world_vertices);
+  }
+  void Render(const Camera& camera, int stride, RenderMaps* maps) override {
+    ++renders;
+    inner_->Render(camera, stride, maps);
+  }
+  int updates = 0, renders = 0;
+
+ private:
+  BodyRenderer* inner_;
+};
+
+class CountingTerm : public Term {
+ public:
+  explicit CountingTerm(Term* inner) : Term(inner->name(), inner->weight()), inner_(inner) {}
+  Status BeginFrame(const EnergyContext& context) override { return inner_->BeginFrame(context); }
+  void Associate(const EnergyContext& context) override {
+    ++associations;
+    inner_->Associate(context);
+  }
+  void Accumulate(const EnergyContext& context, NormalEquations* system) override {
+    inner_->Accumulate(context, system);
+  }
+  double Cost(const EnergyContext& context) override { return inner_->Cost(context); }
+  int associations = 0;
+
+ private:
+  Term* inner_;
+};
+
+// The state a solve stops at is rendered (the tracker checks the fit on those maps) but not
+// associated again: one association per linearisation point before it. Its energy is reported
+// with the last linearisation's associations, the cost that accepted the last step.
+TEST(SolverTest, TheFinalStateIsRenderedButNotAssociatedAgain) {
+  RecoveryScene scene;
+  scene.Observe(scene.cameras);
+  EnergyContext context;
+  StateLayout layout{2};
+  energy_test::MakeContext(scene.body, scene.cameras, scene.observations,
+                           StateFromBodyPose(layout, scene.Perturbed()), &context);
+  Terms terms({{"depth", 1.0}, {"extra", 0.08}, {"camera_prior", 1.0}});
+  std::vector<std::unique_ptr<CountingTerm>> counting;
+  std::vector<Term*> pointers;
+  for (Term* term : terms.pointers) {
+    counting.push_back(std::make_unique<CountingTerm>(term));
+    pointers.push_back(counting.back().get());
+  }
+  MeshBodyRenderer mesh_renderer(scene.renderer.get(), 0);
+  CountingRenderer renderer(&mesh_renderer);
+  SolverOptions options;
+  options.max_iterations = 30;
+  SolverSummary summary;
+  ASSERT_TRUE(SolvePose(options, pointers, &renderer, &context, &summary).ok());
+  ASSERT_EQ(summary.termination, SolverTermination::kConverged);
+  ASSERT_GT(summary.accepted_steps, 1);
+
+  // A linearisation point at the start and after every accepted step but the last.
+  EXPECT_EQ(renderer.updates, summary.accepted_steps + 1);
+  EXPECT_EQ(renderer.renders, 2 * (summary.accepted_steps + 1));
+  for (const auto& term : counting) EXPECT_EQ(term->associations, summary.accepted_steps);
+  // A cost at each linearisation point and the final one.
+  ASSERT_EQ(static_cast<int>(summary.costs.size()), summary.accepted_steps + 1);
+  EXPECT_EQ(summary.costs.back(), summary.final_cost);
+  EXPECT_LT(summary.final_cost, summary.costs[summary.costs.size() - 2]);
+  // The final cost is the terms' energy at the final state with the held associations.
+  double held = 0.0, terms_sum = 0.0;
+  for (size_t t = 0; t < pointers.size(); ++t) {
+    held += pointers[t]->Cost(context);
+    terms_sum += summary.terms[t].cost;
+  }
+  EXPECT_NEAR(held, summary.final_cost, 1e-12 * summary.final_cost);
+  EXPECT_NEAR(terms_sum, summary.final_cost, 1e-9 * summary.final_cost);
+  // The maps are those of the final state: rendering it again changes no depth.
+  const RenderMaps solved = context.cameras[0].maps;
+  renderer.UpdateBody(context.vertices);
+  renderer.Render(context.cameras[0].render_camera, options.render_stride,
+                  &context.cameras[0].maps);
+  const FloatImage& again = context.cameras[0].maps.depth;
+  ASSERT_EQ(solved.depth.width(), again.width());
+  ASSERT_EQ(solved.depth.height(), again.height());
+  EXPECT_TRUE(std::equal(solved.depth.data(),
+                         solved.depth.data() + static_cast<size_t>(again.width()) * again.height(),
+                         again.data()));
 }
 
 // A deadline that has passed stops the solve after its first system, at a linearisation point
