@@ -8,7 +8,11 @@
 // Subjects 0-7 are the eight shared targets at weight 1 (heights 1.50-1.95 m in turn); from 8 on,
 // two distinct targets with random weights and a random height (std::mt19937_64 with the seed,
 // so a run is reproducible). `--first K` skips the first K subjects (to split a run over
-// processes). One row per subject and joint (the 16 part joints and the head centre), appended:
+// processes). `--subject a:0.8+b:0.3@1.95` fits one subject of your own instead (target names
+// as in the shared folder; the rows' last three columns then say how far the shipped joint
+// definition is from that subject's rig when the template fits its whole surface: what a perfect
+// scan would leave). One row per subject and joint (the 16 part joints and the head centre),
+// appended:
 //   subject,name,joint, anatomy rest joint (3), the rig's joint in the fitted template's rest
 //   frame (3), rig joint - fitted template's joint in the world (3), fit rms, shape fields.
 // The anatomy joints are those of the fitted shape without the shipped offsets
@@ -16,6 +20,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <string>
@@ -81,6 +86,35 @@ std::vector<SubjectSpec> Subjects(int count, uint64_t seed) {
   return specs;
 }
 
+// "a:0.8+b:0.3@1.95" (the form of the robustness bench's subject specs, without "mh:").
+Status ParseSubject(const std::string& text, SubjectSpec* spec) {
+  const size_t at = text.rfind('@');
+  if (at == std::string::npos) return Status::Error("no @HEIGHT");
+  char* end = nullptr;
+  spec->height = std::strtod(text.c_str() + at + 1, &end);
+  if (*end != '\0' || !(spec->height > 0)) return Status::Error("bad height");
+  size_t begin = 0;
+  while (begin < at) {
+    size_t plus = text.find('+', begin);
+    if (plus == std::string::npos || plus > at) plus = at;
+    const std::string item = text.substr(begin, plus - begin);
+    const size_t colon = item.rfind(':');
+    if (colon == std::string::npos) return Status::Error("no :WEIGHT in " + item);
+    const std::string name = item.substr(0, colon);
+    int index = -1;
+    for (int t = 0; t < kNumTargets; ++t) {
+      if (name == kTargets[t]) index = t;
+    }
+    if (index < 0) return Status::Error("unknown target " + name);
+    const double weight = std::strtod(item.c_str() + colon + 1, &end);
+    if (*end != '\0' || !(weight > 0)) return Status::Error("bad weight in " + item);
+    spec->targets.push_back({index, weight});
+    begin = plus + 1;
+  }
+  if (spec->targets.empty()) return Status::Error("no target");
+  return Status::Ok();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -94,9 +128,26 @@ int main(int argc, char** argv) {
   app.add_option("--first", first, "first subject to fit");
   app.add_option("--last", last, "one past the last subject to fit (default: all)");
   app.add_option("--seed", seed, "seed of the random subjects");
+  std::string subject_text;
+  app.add_option("--subject", subject_text,
+                 "one subject instead: TARGET:WEIGHT[+TARGET:WEIGHT...]@HEIGHT (target names as in "
+                 "the shared folder, without .target)");
   CLI11_PARSE(app, argc, argv);
 
-  const std::vector<SubjectSpec> specs = Subjects(count, seed);
+  std::vector<SubjectSpec> specs;
+  if (!subject_text.empty()) {
+    Status parsed = ParseSubject(subject_text, &specs.emplace_back());
+    if (!parsed.ok()) {
+      std::fprintf(stderr, "joint_samples: --subject %s: %s\n", subject_text.c_str(),
+                   parsed.message().c_str());
+      return 1;
+    }
+    count = 1;
+    first = 0;
+    last = 1;
+  } else {
+    specs = Subjects(count, seed);
+  }
   if (last < 0 || last > count) last = count;
   for (int i = first; i < last; ++i) {
     const SubjectSpec& spec = specs[i];
