@@ -166,6 +166,29 @@ BENCHMARK(BM_RenderRoiStride2)
     ->ComputeStatistics("min", Min)
     ->Unit(benchmark::kMillisecond);
 
+// The tracker's render on `threads` threads (its rows in bands over the pool): how far a
+// render of one camera scales.
+void BM_RenderRoiStride2Threads(benchmark::State& state) {
+  const Fixture& fixture = GetFixture();
+  const auto renderer = fixture.MakeRenderer(false);
+  RenderOptions options;
+  options.stride = 2;
+  options.roi = fixture.body_roi;
+  options.threads = static_cast<int>(state.range(0));
+  RenderMaps maps;
+  for (auto _ : state) {
+    renderer->Render(fixture.camera, options, &maps);
+    benchmark::DoNotOptimize(maps.depth.data());
+  }
+  Report(state, maps);
+}
+BENCHMARK(BM_RenderRoiStride2Threads)
+    ->Arg(1)
+    ->Arg(2)
+    ->ComputeStatistics("min", Min)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 // The simulator's render: body, floor and walls, all maps including normals; args: threads.
 void BM_RenderRoomAllMaps(benchmark::State& state) {
   const Fixture& fixture = GetFixture();
