@@ -34,6 +34,48 @@ int ReportUsageError(const std::string& tool, const Status& status) {
 
 void ShowDefaultsInHelp(CLI::App& app) { app.option_defaults()->always_capture_default(); }
 
+namespace {
+
+// Absolute, with the existing part resolved (symbolic links, "..") and no trailing separator.
+std::filesystem::path ComparablePath(const std::string& path) {
+  std::error_code error;
+  std::filesystem::path result =
+      std::filesystem::weakly_canonical(std::filesystem::absolute(path), error);
+  if (error) result = std::filesystem::absolute(path).lexically_normal();
+  if (!result.has_filename() && result.has_parent_path()) result = result.parent_path();
+  return result;
+}
+
+// Whether `inner` is `outer` or lies below it.
+bool SameOrInside(const std::filesystem::path& inner, const std::filesystem::path& outer) {
+  auto i = inner.begin();
+  for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Status CheckOutputsApart(const NamedOutput& folder, const std::vector<NamedOutput>& others) {
+  if (folder.path.empty()) return Status::Ok();
+  const std::filesystem::path outer = ComparablePath(folder.path);
+  for (const NamedOutput& other : others) {
+    if (other.path.empty()) continue;
+    const std::filesystem::path inner = ComparablePath(other.path);
+    if (SameOrInside(inner, outer)) {
+      return Status::Error(other.option + " " + other.path + " lies inside " + folder.option + " " +
+                           folder.path +
+                           ", which is replaced whole when the run ends: write it elsewhere");
+    }
+    if (SameOrInside(outer, inner)) {
+      return Status::Error(folder.option + " " + folder.path + " lies inside " + other.option +
+                           " " + other.path + ": write them side by side");
+    }
+  }
+  return Status::Ok();
+}
+
 Status ParseIndexList(const std::string& text, std::vector<int>* indices) {
   indices->clear();
   if (text.empty()) return Status::Ok();

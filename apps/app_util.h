@@ -59,6 +59,18 @@ void AddQuietFlag(CLI::App& app, bool* quiet);
 // "0,1" -> {0, 1}: distinct non-negative integers; "" leaves *indices empty.
 Status ParseIndexList(const std::string& text, std::vector<int>* indices);
 
+// A tool's output named by its option, e.g. {"--overlay", "/tmp/run/pictures"}.
+struct NamedOutput {
+  std::string option;
+  std::string path;  // empty: not asked for
+};
+
+// The tool replaces `folder` whole when it ends (a staged folder with our marker), so no other
+// output may be the folder, lie inside it (the staging would find a file it did not write, and
+// the next run would refuse the folder), or contain it. Paths compare after making them absolute
+// and resolving what exists of them. Errors name both options and paths.
+Status CheckOutputsApart(const NamedOutput& folder, const std::vector<NamedOutput>& others);
+
 // "A:B" (frames A <= index < B; either side may be empty: *end = -1 for an open end); "" leaves
 // both as they are. Errors: a malformed range, B <= A, a bound beyond 10^9.
 Status ParseFrameRange(const std::string& text, int* begin, int* end);

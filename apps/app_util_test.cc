@@ -1,7 +1,10 @@
 #include "app_util.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -121,6 +124,41 @@ TEST_F(ProgressLineTest, ANoteComesWithTheNextLine) {
   EXPECT_EQ(Output(),
             "mocap-track: joints.csv as it is tracked: /tmp/.r.mocap-tmp.1.0/joints.csv\n"
             "mocap-track: 10/100 frames\n");
+}
+
+// Paths compare as the file system sees them: "..", trailing separators, relative paths and
+// symbolic links to what exists; a sibling whose name starts like the folder is not inside it.
+TEST(CheckOutputsApartTest, RefusesAnOutputInsideTheFolderOrAroundIt) {
+  const std::filesystem::path root =
+      std::filesystem::temp_directory_path() / ("app_util_apart_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(root);
+  std::filesystem::create_directories(root / "run");
+  std::filesystem::create_symlink(root / "run", root / "link");
+  const std::string run = (root / "run").string();
+  const auto apart = [&](const std::string& other) {
+    return CheckOutputsApart({"--out", run}, {{"--overlay", other}});
+  };
+  EXPECT_FALSE(apart(run + "/pictures").ok());
+  EXPECT_FALSE(apart(run).ok());
+  EXPECT_FALSE(apart(run + "/").ok());
+  EXPECT_FALSE(apart((root / "x" / ".." / "run" / "a" / "b.png").string()).ok());
+  EXPECT_FALSE(apart((root / "link" / "pictures").string()).ok());  // through the link
+  EXPECT_FALSE(apart(root.string()).ok());                          // the folder inside it
+  const Status inside = apart(run + "/pictures");
+  EXPECT_NE(inside.message().find("--overlay " + run + "/pictures lies inside --out " + run),
+            std::string::npos)
+      << inside.message();
+  EXPECT_TRUE(apart(run + "-pictures").ok());
+  EXPECT_TRUE(apart((root / "pictures").string()).ok());
+  EXPECT_TRUE(apart("").ok());  // not asked for
+  EXPECT_TRUE(CheckOutputsApart({"--out", ""}, {{"--overlay", run}}).ok());
+  // Relative to the working folder.
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  std::filesystem::current_path(root);
+  EXPECT_FALSE(CheckOutputsApart({"--out", "run"}, {{"--pose", run + "/pose.csv"}}).ok());
+  EXPECT_TRUE(CheckOutputsApart({"--out", "run"}, {{"--pose", "pose.csv"}}).ok());
+  std::filesystem::current_path(cwd);
+  std::filesystem::remove_all(root);
 }
 
 TEST(VersionTest, NamesTheToolAndTheLibrary) {

@@ -98,6 +98,10 @@ int Run(int argc, char** argv) {
     options.use_range = true;
   }
 
+  // The body folder is replaced whole: the other outputs may not lie inside it.
+  const Status apart = CheckOutputsApart(
+      {"--out", out}, {{"--pose", pose_path}, {"--joints", joints_path}, {"--cloud", cloud_path}});
+  if (!apart.ok()) return ReportUsageError(kTool, apart);
   Status status = CheckOutputs(out, pose_path, joints_path, cloud_path);
   if (!status.ok()) return ReportStatus(kTool, status);
   SequenceReader reader;

@@ -116,6 +116,20 @@ int Run(int argc, char** argv) {
     usage = ParseTermWeights(weights_text, &options.tracker.terms).WithContext("--weights");
   }
   if (usage.ok()) usage = options.Validate();
+  // Each folder output is replaced whole at the end: none may hold another output.
+  if (usage.ok()) {
+    usage = CheckOutputsApart({"--out", out}, {{"--overlay", overlay_dir},
+                                               {"--overlay-video", overlay_video},
+                                               {"--record", live.capture.record_dir}});
+  }
+  if (usage.ok()) {
+    usage = CheckOutputsApart({"--overlay", overlay_dir}, {{"--overlay-video", overlay_video},
+                                                           {"--record", live.capture.record_dir}});
+  }
+  if (usage.ok()) {
+    usage = CheckOutputsApart({"--record", live.capture.record_dir},
+                              {{"--overlay-video", overlay_video}});
+  }
   JointStream stream;
   if (usage.ok() && !stream_spec.empty()) usage = stream.Open(stream_spec, EvaluationJointNames());
   if (!usage.ok()) return ReportUsageError(kTool, usage);

@@ -110,7 +110,23 @@ expect_exit(${BIN}/mocap-synth mocap-synth 2 --motion builtin:wave --out ${TMP}/
 expect_exit(${BIN}/mocap-synth mocap-synth 2 --motion builtin:wave --out ${TMP}/s3 --seed -1)
 expect_exit(${BIN}/mocap-body mocap-body 2 export builtin:default --out ${TMP}/b3 --shape height=-1)
 expect_exit(${BIN}/mocap-calibrate mocap-calibrate 2 ${TMP}/seq --out ${TMP}/rig.yaml --joints cam0)
-foreach(path ${TMP}/s3 ${TMP}/b3 ${TMP}/rig.yaml)
+# 12. An output inside a folder output that is replaced whole: refused before any work (the
+# staging found the overlay's files foreign at the end and lost the run; a scan's --pose inside
+# its body folder made the next scan refuse the folder).
+track(2 --out ${TMP}/t4 --overlay ${TMP}/t4/pictures)
+track(2 --out ${TMP}/t4 --overlay-video ${TMP}/t4/fit.mp4)
+track(2 --out ${TMP}/t4/../t4/ --overlay ${TMP}/t4)
+track(2 --out ${TMP}/o4/result --overlay ${TMP}/o4)
+track(2 --out ${TMP}/t4 --overlay ${TMP}/o4 --overlay-video ${TMP}/o4/fit.mp4)
+expect_exit(${BIN}/mocap-scan mocap-scan 2 ${TMP}/seq --out ${TMP}/t4 --pose ${TMP}/t4/pose.csv)
+expect_exit(${BIN}/mocap-scan mocap-scan 2 ${TMP}/seq --out ${TMP}/t4 --cloud ${TMP}/t4/c/x.ply)
+# Side by side is fine, and a name that only starts like the folder is not inside it.
+track(0 --out ${TMP}/t4 --overlay ${TMP}/t4-pictures)
+if(NOT EXISTS ${TMP}/t4/summary.json OR NOT EXISTS ${TMP}/t4-pictures/cam0/000000.png)
+  message(FATAL_ERROR "a run with the pictures beside its result did not write both")
+endif()
+file(REMOVE_RECURSE ${TMP}/t4 ${TMP}/t4-pictures)
+foreach(path ${TMP}/s3 ${TMP}/b3 ${TMP}/rig.yaml ${TMP}/t4 ${TMP}/o4)
   if(EXISTS ${path})
     message(FATAL_ERROR "a refused run wrote ${path}")
   endif()
