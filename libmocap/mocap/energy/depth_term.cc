@@ -111,9 +111,15 @@ Status DepthTerm::BeginFrame(const EnergyContext& context) {
 }
 
 void DepthTerm::TransformVertices(const EnergyContext& context) {
-  camera_vertices_.resize(context.cameras.size());
-  for (size_t c = 0; c < context.cameras.size(); ++c)
-    TransformVertices(context, static_cast<int>(c));
+  // Accumulate right after Associate is at the same state: the vertices are transformed already.
+  const int n = static_cast<int>(context.cameras.size());
+  if (context.state_serial != 0 && context.state_serial == camera_vertices_serial_ &&
+      static_cast<int>(camera_vertices_.size()) == n) {
+    return;
+  }
+  camera_vertices_.resize(n);
+  ParallelForEach(n, context.threads, [&](int c) { TransformVertices(context, c); });
+  camera_vertices_serial_ = context.state_serial;
 }
 
 void DepthTerm::TransformVertices(const EnergyContext& context, int c) {
@@ -134,6 +140,7 @@ void DepthTerm::Associate(const EnergyContext& context) {
     camera_samples_[c].clear();
     AssociateCamera(context, c, &camera_samples_[c]);
   });
+  camera_vertices_serial_ = context.state_serial;
   samples_.clear();
   for (const std::vector<Sample>& samples : camera_samples_)
     samples_.insert(samples_.end(), samples.begin(), samples.end());

@@ -82,10 +82,12 @@ class DepthTerm : public Term {
   // Per camera: the skinned vertices as the camera sees them at the state of the last
   // Associate / Accumulate (each triangle lookup then costs three loads, not three transforms).
   std::vector<Eigen::Matrix3Xd> camera_vertices_;
+  uint64_t camera_vertices_serial_ = 0;  // EnergyContext::state_serial they were made at
   // Per triangle of the body: the part that alone moves all three of its vertices, or -1 when
   // skinning blends parts there (then the surface point's part shares are computed per sample).
   std::vector<int8_t> rigid_part_;
   const BodyModel* rigid_part_body_ = nullptr;
+  // Every camera's (on the context's threads), unless they are at the context's state already.
   void TransformVertices(const EnergyContext& context);
   void TransformVertices(const EnergyContext& context, int camera);
   void AssociateCamera(const EnergyContext& context, int camera, std::vector<Sample>* samples);

@@ -1,6 +1,7 @@
 #include "mocap/energy/term.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -158,6 +159,8 @@ void EnergyContext::SetState(const Eigen::VectorXd& new_state) {
     camera.render_camera.intrinsics = camera.camera.intrinsics;
     camera.render_camera.world_from_camera = camera.transform.camera_from_body_world.inverse();
   }
+  static std::atomic<uint64_t> last_serial{0};
+  state_serial = ++last_serial;
 }
 
 void EnergyContext::SetCorrectionPivot(const Eigen::Vector3d& pivot) {

@@ -4,6 +4,7 @@
 // a term adds its weighted block to the small dense normal equations of the state, so the
 // per-frame solve stays a 42 x 42 LDLT whatever the number of pixels.
 
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <map>
@@ -133,6 +134,9 @@ struct EnergyContext {
   PosedSkeleton posed;
   Eigen::Matrix3Xd vertices;  // skinned, world frame
   Eigen::Matrix3Xd normals;   // unit vertex normals, world frame
+  // New at every SetState, and never the same in two contexts (0: no state set yet): what a
+  // term keys a cache of the model at the current state on.
+  uint64_t state_serial = 0;
   // SetState's scratch for skinning on `threads` threads (built for the body on first use).
   VertexTriangles vertex_triangles;
   Eigen::Matrix3Xd triangle_normals;

@@ -622,5 +622,35 @@ TEST(EnergyContextTest, ValidateNamesTheProblem) {
   EXPECT_FALSE(context.Validate().ok());
 }
 
+// The key of the terms' caches of the model (DepthTerm's camera-frame vertices): new at every
+// SetState, the same state set again included, and never shared by two contexts' own SetState.
+TEST(EnergyContextTest, EverySetStateGivesANewSerial) {
+  Scene scene(62);
+  EnergyContext other = scene.context;  // a copy holds the same state and serial
+  EXPECT_EQ(other.state_serial, scene.context.state_serial);
+  const uint64_t first = scene.context.state_serial;
+  EXPECT_NE(first, 0u);
+  scene.context.SetState(scene.context.state);
+  const uint64_t second = scene.context.state_serial;
+  EXPECT_NE(second, first);
+  other.SetState(other.state);
+  EXPECT_NE(other.state_serial, second);
+  EXPECT_NE(other.state_serial, first);
+
+  // A depth term asked at a new state without a new association evaluates it there: the cost
+  // follows the state, and going back gives the first cost bit for bit.
+  DepthTerm term;
+  ASSERT_TRUE(term.BeginFrame(scene.context).ok());
+  term.Associate(scene.context);
+  const Eigen::VectorXd start = scene.context.state;
+  const double at_start = term.Cost(scene.context);
+  Eigen::VectorXd moved = start;
+  moved[0] += 0.01;  // 1 cm sideways
+  scene.context.SetState(moved);
+  EXPECT_GT(std::abs(term.Cost(scene.context) - at_start), 1e-6 * at_start);
+  scene.context.SetState(start);
+  EXPECT_EQ(term.Cost(scene.context), at_start);
+}
+
 }  // namespace
 }  // namespace mocap
