@@ -149,7 +149,50 @@ def root_excursion(seq):
     return max(dists) if dists else None
 
 
-def run_metrics(run_dir):
+LIMB_ENDS = ("left_wrist", "right_wrist", "left_ankle", "right_ankle")
+
+
+def read_joints(path):
+    """{frame: {joint: (x, y, z)}} of a joints.csv (frame,time,joint,x,y,z[,confidence])."""
+    frames = {}
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+        col = {h: i for i, h in enumerate(header)}
+        for line in f:
+            v = line.strip().split(",")
+            frames.setdefault(int(v[col["frame"]]), {})[v[col["joint"]]] = (
+                float(v[col["x"]]), float(v[col["y"]]), float(v[col["z"]]))
+    return frames
+
+
+def limb_off_pct(result_joints, truth_joints, alignment, threshold_m=0.10):
+    """Share (%) of the result's frames in which a wrist or an ankle lies farther than
+    threshold_m from the truth, after mocap-eval's alignment (truth_from_result, 4x4): a limb
+    lost by the truth's measure, whatever the tracker's own lost-limb flag says."""
+    try:
+        result = read_joints(result_joints)
+        truth = read_joints(truth_joints)
+    except (OSError, KeyError, ValueError, IndexError):
+        return None
+    m = alignment or [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+    frames = off = 0
+    for frame, joints in result.items():
+        if frame not in truth:
+            continue
+        frames += 1
+        for name in LIMB_ENDS:
+            x = joints.get(name)
+            t = truth[frame].get(name)
+            if x is None or t is None:
+                continue
+            y = [m[i][0] * x[0] + m[i][1] * x[1] + m[i][2] * x[2] + m[i][3] for i in range(3)]
+            if math.dist(y, t) > threshold_m:
+                off += 1
+                break
+    return 100.0 * off / frames if frames else None
+
+
+def run_metrics(run_dir, seq=None):
     """The numbers of one tracking run (OUT of track_and_eval), or a failure string."""
     if not os.path.exists(os.path.join(run_dir, "done")):
         return {"status": "not run"}
@@ -171,6 +214,10 @@ def run_metrics(run_dir):
         "offset_corrected_mm": ev.get("mpjpe_offset_corrected_mm"),
         "pck10": ev.get("pck10"),
         "lost_limb_pct": pct("lost_limb_frames"),
+        "limb_off_pct": (limb_off_pct(os.path.join(run_dir, "result", "joints.csv"),
+                                      os.path.join(seq, "truth", "joints.csv"),
+                                      ev.get("alignment"))
+                         if seq else None),
         "reinit_pct": pct("reinit_frames"),
         "failed_pct": pct("failed_frames"),
         # Over all the frames the tracker ran on: those with joints and those it skipped.
@@ -197,7 +244,7 @@ def cell_metrics(bench, name):
     out["status"] = "ok"
     out["excursion_m"] = root_excursion(os.path.join(d, "seq"))
     out["synth_seconds"] = float(read_text(os.path.join(d, "synth.log.seconds"), "nan"))
-    out["true"] = run_metrics(os.path.join(d, "true"))
+    out["true"] = run_metrics(os.path.join(d, "true"), os.path.join(d, "seq"))
     c = os.path.join(d, "calib")
     rc = read_text(os.path.join(c, "calibrate.log.rc"))
     if rc is None:
@@ -211,7 +258,7 @@ def cell_metrics(bench, name):
         out["calibration"] = {"status": "failed", "reason": last_line(os.path.join(c, "calibrate.log"))[:160],
                               "seconds": float(read_text(os.path.join(c, "calibrate.log.seconds"), "nan"))}
     if os.path.exists(os.path.join(d, "pipeline", "done")):
-        out["pipeline"] = run_metrics(os.path.join(d, "pipeline"))
+        out["pipeline"] = run_metrics(os.path.join(d, "pipeline"), os.path.join(d, "seq"))
         out["pipeline"]["notes"] = read_text(os.path.join(d, "pipeline", "notes.txt"), "")
     else:
         out["pipeline"] = {"status": "not run"}
@@ -257,12 +304,12 @@ def median(xs):
 
 def run_cols(r):
     if r.get("status") != "ok":
-        return ["**" + r.get("status", "?").replace("|", "/") + "**"] + ["—"] * 5
+        return ["**" + r.get("status", "?").replace("|", "/") + "**"] + ["—"] * 6
     reinit = fmt(r["reinit_pct"])
     if r.get("skipped_pct"):  # frames without joints are not in the errors: say how many
         reinit += f" (skipped {fmt(r['skipped_pct'])})"
     return [fmt(r["raw_mm"]), fmt(r["offset_corrected_mm"]), fmt(r["pck10"], 3),
-            fmt(r["lost_limb_pct"]), reinit, fmt(r["ms_median"], 0)]
+            fmt(r["lost_limb_pct"]), fmt(r.get("limb_off_pct")), reinit, fmt(r["ms_median"], 0)]
 
 
 def calib_cols(c):
@@ -286,16 +333,16 @@ def pipeline_note(c):
 
 
 def axis_table(cells, label_key):
-    head = ("| cell | " + label_key + " | root max (m) | raw mm | offset-corr. mm | PCK@10 | lost limb % | re-init % | ms/frame |"
-            " raw mm | offset-corr. mm | PCK@10 | lost limb % | re-init % | ms/frame | calib. rot ° | calib. trans mm | calibration |")
-    lines = [head, "|---|---|---|" + "---|" * 15]
+    head = ("| cell | " + label_key + " | root max (m) | raw mm | offset-corr. mm | PCK@10 | lost limb % | limb off % | re-init % | ms/frame |"
+            " raw mm | offset-corr. mm | PCK@10 | lost limb % | limb off % | re-init % | ms/frame | calib. rot ° | calib. trans mm | calibration |")
+    lines = [head, "|---|---|---|" + "---|" * 17]
     for c in cells:
         label = c.get("label", "")
         if c.get("status") != "ok":
-            lines.append(f"| {c['name']} | {label} | **{c.get('status')}** |" + " — |" * 15)
+            lines.append(f"| {c['name']} | {label} | **{c.get('status')}** |" + " — |" * 17)
             continue
         true = run_cols(c["true"])
-        pipe = run_cols(c["pipeline"]) if c["pipeline"].get("status") != "not run" else ["not run"] + ["—"] * 5
+        pipe = run_cols(c["pipeline"]) if c["pipeline"].get("status") != "not run" else ["not run"] + ["—"] * 6
         note = pipeline_note(c)
         if note and pipe[0] != "—":
             pipe[0] += f" ({note})"
@@ -317,11 +364,13 @@ def summary_row(name, cells):
     return (f"| {name} | {len(cells)} ({not_ok} not tracked) | {fmt(mean(r['raw_mm'] for r in ok_t))} | "
             f"{fmt(median(r['raw_mm'] for r in ok_t))} | "
             f"{fmt(mean(r['offset_corrected_mm'] for r in ok_t))} | {fmt(mean(r['pck10'] for r in ok_t), 3)} | "
-            f"{fmt(mean(r['lost_limb_pct'] for r in ok_t))} | {fmt(mean(r['reinit_pct'] for r in ok_t))} | "
+            f"{fmt(mean(r['lost_limb_pct'] for r in ok_t))} | {fmt(mean(r.get('limb_off_pct') for r in ok_t))} | "
+            f"{fmt(mean(r['reinit_pct'] for r in ok_t))} | "
             f"{worst_name} ({fmt(worst['raw_mm']) if worst else '—'}) | "
             f"{len(ok_p)} | {fmt(mean(r['raw_mm'] for r in ok_p))} | {fmt(median(r['raw_mm'] for r in ok_p))} | "
             f"{fmt(mean(r['offset_corrected_mm'] for r in ok_p))} | "
-            f"{fmt(mean(r['lost_limb_pct'] for r in ok_p))} | {fmt(mean(r['reinit_pct'] for r in ok_p))} | "
+            f"{fmt(mean(r['lost_limb_pct'] for r in ok_p))} | {fmt(mean(r.get('limb_off_pct') for r in ok_p))} | "
+            f"{fmt(mean(r['reinit_pct'] for r in ok_p))} | "
             f"{worst_p_name} ({fmt(worst_p['raw_mm']) if worst_p else '—'}) | "
             f"{len(cal) - len(cal_ok)} / {len(cal)} | {fmt(mean(x['rot_deg'] for x in cal_ok), 2)} | "
             f"{fmt(mean(x['trans_mm'] for x in cal_ok))} |")
@@ -372,7 +421,14 @@ Columns:
   the report does not recompute it. It is not bounded by the raw error: when a joint is far off
   in some frames only (a lost arm), removing its mean offset moves the good frames off instead.
 - **PCK@10**: `pck10`, the share of joint estimates within 10 cm.
-- **lost limb %**: frames listed in `summary.json` `lost_limb_frames` over the frames tracked.
+- **lost limb %**: frames listed in `summary.json` `lost_limb_frames` over the frames tracked:
+  the tracker's own flag.
+- **limb off %**: the truth's measure of the same: frames in which a wrist or an ankle lies more
+  than 10 cm from the truth (after mocap-eval's alignment), over the frames tracked
+  (`robustness_report.py` `limb_off_pct`, from `result/joints.csv`, `SEQ/truth/joints.csv` and
+  `eval.json`'s alignment). With a scanned body a wrist can sit 10 cm off by the joint
+  definition alone (its joints against the subject's own rig), so in the pipeline columns it
+  also counts joint placement.
 - **re-init %**: frames in `reinit_frames` (re-initialised by the pose detector after a failed
   frame; the first frame's initialisation is not counted) over the frames tracked. "(skipped
   N)": the share of the frames the tracker ran on that it skipped (`skipped_frames`: nobody
@@ -450,10 +506,10 @@ def main_report(args):
               "how many of the axis's cells have a pipeline run, those tracked with the true rig "
               "after a failed calibration included). \"worst\" is the cell with the highest raw "
               "error. The calibration means are over the calibrations that succeeded.", "",
-              "| axis | cells | raw mm | median raw mm | offset-corr. mm | PCK@10 | lost limb % | re-init % | worst (raw mm) |"
-              " pipeline cells | pipeline raw mm | pipeline median raw mm | pipeline offset-corr. mm | pipeline lost limb % | pipeline re-init % | pipeline worst (raw mm) |"
+              "| axis | cells | raw mm | median raw mm | offset-corr. mm | PCK@10 | lost limb % | limb off % | re-init % | worst (raw mm) |"
+              " pipeline cells | pipeline raw mm | pipeline median raw mm | pipeline offset-corr. mm | pipeline lost limb % | pipeline limb off % | pipeline re-init % | pipeline worst (raw mm) |"
               " calibration failures | calib. rot ° | calib. trans mm |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     axes = [("subjects", "subject"), ("rigs", "rig"), ("motions", "motion"), ("combined", None)]
     for axis, _ in axes:
         group = [c for c in cells if c["axis"] == axis]
@@ -572,8 +628,8 @@ def compare_runs(bench_dirs, threshold_mm=0.5, out=sys.stdout):
     for column in ("true", "pipeline"):
         print(f"## {column}", file=out)
         print("| run | cells | mean raw mm | median raw mm | cells > 40 mm | cells > 20 mm | "
-              "lost limb % | re-init % | median ms/frame |", file=out)
-        print("|---|---|---|---|---|---|---|---|---|", file=out)
+              "lost limb % | limb off % | re-init % | median ms/frame |", file=out)
+        print("|---|---|---|---|---|---|---|---|---|---|", file=out)
         summaries[column] = []
         for d, run in zip(bench_dirs, runs):
             ok = [c[column] for c in run.values()
@@ -584,14 +640,15 @@ def compare_runs(bench_dirs, threshold_mm=0.5, out=sys.stdout):
                 "mean_mm": mean(raw), "median_mm": median(raw),
                 "above_40": sum(x > 40 for x in raw), "above_20": sum(x > 20 for x in raw),
                 "lost_limb_pct": mean(r["lost_limb_pct"] for r in ok),
+                "limb_off_pct": mean(r.get("limb_off_pct") for r in ok),
                 "reinit_pct": mean(r["reinit_pct"] for r in ok),
                 "ms_median": median([r.get("ms_median") for r in ok]),
             }
             summaries[column].append(summary)
             print(f"| {d} | {summary['cells']} | {fmt(summary['mean_mm'])} | "
                   f"{fmt(summary['median_mm'])} | {summary['above_40']} | {summary['above_20']} | "
-                  f"{fmt(summary['lost_limb_pct'])} | {fmt(summary['reinit_pct'])} | "
-                  f"{fmt(summary['ms_median'], 0)} |", file=out)
+                  f"{fmt(summary['lost_limb_pct'])} | {fmt(summary['limb_off_pct'])} | "
+                  f"{fmt(summary['reinit_pct'])} | {fmt(summary['ms_median'], 0)} |", file=out)
         for d, run in zip(bench_dirs[1:], runs[1:]):
             moved = []
             for n in names:
