@@ -22,6 +22,42 @@ fi
 tmp=$binary_dir/tests/robustness_smoke_test
 rm -rf "$tmp"
 mkdir -p "$tmp"
+# The truth's count of frames with a limb off (robustness_report.py limb_off_pct): four frames,
+# a wrist 0.2 m off in one, an ankle 0.05 m off in another; then the same result seen through a
+# translation that the alignment undoes.
+python3 - "$source_dir/bench" "$tmp" <<'LIMBS'
+import os, sys
+sys.path.insert(0, sys.argv[1])
+import robustness_report as rr
+tmp = sys.argv[2]
+joints = ["head", "left_wrist", "right_wrist", "left_ankle", "right_ankle"]
+def write(path, moved, shift=(0.0, 0.0, 0.0)):
+    with open(path, "w") as f:
+        f.write("frame,time,joint,x,y,z\n")
+        for frame in range(4):
+            for k, name in enumerate(joints):
+                x, y, z = 0.1 * k, 1.0, 0.01 * frame
+                dx, dy, dz = moved.get((frame, name), (0.0, 0.0, 0.0))
+                f.write(f"{frame},{frame / 30},{name},{x + dx + shift[0]},{y + dy + shift[1]},"
+                        f"{z + dz + shift[2]}\n")
+truth, result, shifted = (os.path.join(tmp, n) for n in ("truth.csv", "result.csv", "shifted.csv"))
+write(truth, {})
+moved = {(1, "right_wrist"): (0.2, 0.0, 0.0), (2, "left_ankle"): (0.0, 0.05, 0.0)}
+write(result, moved)
+write(shifted, moved, shift=(1.0, 0.0, 0.0))
+undo = [[1, 0, 0, -1.0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+checks = [
+    (rr.limb_off_pct(result, truth, None), 25.0),
+    (rr.limb_off_pct(truth, truth, None), 0.0),
+    (rr.limb_off_pct(shifted, truth, undo), 25.0),
+    (rr.limb_off_pct(shifted, truth, None), 100.0),
+    (rr.limb_off_pct(os.path.join(tmp, "missing.csv"), truth, None), None),
+]
+for got, want in checks:
+    if got != want:
+        print(f"robustness_smoke_test: limb_off_pct {got!r}, expected {want!r}", file=sys.stderr)
+        sys.exit(1)
+LIMBS
 BENCH_DIR=$tmp/bench BIN=$binary_dir/bin DATA=$data CELLS=mot-swing FRAMES=18 \
   SCAN_FRAMES=60 SCAN_ARGS="--shape-sweeps 0 --turn-step 0" RESULTS_MD=$tmp/robustness.md \
   REPORT_ARGS="--json $tmp/report.json" bash "$source_dir/bench/robustness.sh"
@@ -44,7 +80,8 @@ else:
         if r.get("status") != "ok":
             errors.append(f"{which}: {r.get('status')}")
             continue
-        for key in ("raw_mm", "offset_corrected_mm", "pck10", "lost_limb_pct", "reinit_pct", "ms_median"):
+        for key in ("raw_mm", "offset_corrected_mm", "pck10", "lost_limb_pct", "limb_off_pct",
+                    "reinit_pct", "ms_median"):
             if not finite(r.get(key)):
                 errors.append(f"{which}: {key} = {r.get(key)!r} is not a finite number")
         if r.get("frames") != 18:
