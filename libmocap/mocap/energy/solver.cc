@@ -303,8 +303,10 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     // The last state of the solve is rendered (the caller checks the fit on its maps) but not
     // associated: its energy is reported with the associations of the step's linearisation
     // point, the cost that accepted the step. Not with a deadline, whose stop is decided at the
-    // top of the loop, at a linearisation point.
-    if ((converged || summary->iterations >= options.max_iterations) && !has_deadline) {
+    // top of the loop, at a linearisation point, nor without Levenberg-Marquardt, which takes a
+    // step without costing it.
+    if (options.levenberg_marquardt && !has_deadline &&
+        (converged || summary->iterations >= options.max_iterations)) {
       render_only();
       cost = trial_cost;
       term_cost = trial_term_cost;

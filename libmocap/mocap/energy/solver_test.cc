@@ -340,6 +340,10 @@ TEST(SolverTest, GaussNewtonAlsoConverges) {
   LOG(INFO) << summary.BriefReport();
   EXPECT_LT(WorstJointError(scene.body, context.state.head<36>(), scene.truth), 0.01);
   EXPECT_EQ(summary.rejected_steps, 0);
+  // Its steps are taken uncosted, so the final energy is costed at the final state itself.
+  EXPECT_GT(summary.final_cost, 0.0);
+  EXPECT_LT(summary.final_cost, summary.initial_cost);
+  EXPECT_EQ(summary.costs.back(), summary.final_cost);
 }
 
 // Camera 1 is 1.5 degrees and 2 cm off its calibration: its correction takes the error up and
