@@ -144,20 +144,27 @@ BENCHMARK(BM_RenderFullFrameUncropped)
     ->ComputeStatistics("min", Min)
     ->Unit(benchmark::kMillisecond);
 
-// The tracker's render: every second pixel of a region of interest around the body.
-void BM_RenderRoiStride2(benchmark::State& state) {
+// The tracker's render: every second pixel of a region of interest around the body, with
+// Embree packets of `packet_size` rays, on `threads` threads (its rows in bands over the pool).
+void RenderRoiStride2(benchmark::State& state, int packet_size, int threads) {
   const Fixture& fixture = GetFixture();
   const auto renderer = fixture.MakeRenderer(false);
   RenderOptions options;
   options.stride = 2;
   options.roi = fixture.body_roi;
-  options.packet_size = static_cast<int>(state.range(0));
+  options.packet_size = packet_size;
+  options.threads = threads;
   RenderMaps maps;
   for (auto _ : state) {
     renderer->Render(fixture.camera, options, &maps);
     benchmark::DoNotOptimize(maps.depth.data());
   }
   Report(state, maps);
+}
+
+// Arg: packet size, one thread.
+void BM_RenderRoiStride2(benchmark::State& state) {
+  RenderRoiStride2(state, static_cast<int>(state.range(0)), 1);
 }
 BENCHMARK(BM_RenderRoiStride2)
     ->Arg(16)
@@ -166,21 +173,9 @@ BENCHMARK(BM_RenderRoiStride2)
     ->ComputeStatistics("min", Min)
     ->Unit(benchmark::kMillisecond);
 
-// The tracker's render on `threads` threads (its rows in bands over the pool): how far a
-// render of one camera scales.
+// Arg: threads, packets of 16: how far a render of one camera scales.
 void BM_RenderRoiStride2Threads(benchmark::State& state) {
-  const Fixture& fixture = GetFixture();
-  const auto renderer = fixture.MakeRenderer(false);
-  RenderOptions options;
-  options.stride = 2;
-  options.roi = fixture.body_roi;
-  options.threads = static_cast<int>(state.range(0));
-  RenderMaps maps;
-  for (auto _ : state) {
-    renderer->Render(fixture.camera, options, &maps);
-    benchmark::DoNotOptimize(maps.depth.data());
-  }
-  Report(state, maps);
+  RenderRoiStride2(state, 16, static_cast<int>(state.range(0)));
 }
 BENCHMARK(BM_RenderRoiStride2Threads)
     ->Arg(1)

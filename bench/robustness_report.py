@@ -129,29 +129,6 @@ def last_line(path):
     return lines[-1] if lines else ""
 
 
-def root_excursion(seq):
-    """Largest horizontal distance (m) of the truth pelvis (mid-hips) from the rig's centre."""
-    path = os.path.join(seq, "truth", "joints.csv")
-    hips = {}
-    try:
-        with open(path) as f:
-            header = f.readline().strip().split(",")
-            col = {h: i for i, h in enumerate(header)}
-            for line in f:
-                v = line.strip().split(",")
-                if v[col["joint"]] in ("left_hip", "right_hip"):
-                    hips.setdefault(v[col["frame"]], []).append(
-                        (float(v[col["x"]]), float(v[col["z"]])))
-    except (OSError, KeyError, ValueError, IndexError):
-        return None
-    dists = [math.hypot(sum(p[0] for p in h) / len(h), sum(p[1] for p in h) / len(h))
-             for h in hips.values() if h]
-    return max(dists) if dists else None
-
-
-LIMB_ENDS = ("left_wrist", "right_wrist", "left_ankle", "right_ankle")
-
-
 def read_joints(path):
     """{frame: {joint: (x, y, z)}} of a joints.csv (frame,time,joint,x,y,z[,confidence])."""
     frames = {}
@@ -163,6 +140,21 @@ def read_joints(path):
             frames.setdefault(int(v[col["frame"]]), {})[v[col["joint"]]] = (
                 float(v[col["x"]]), float(v[col["y"]]), float(v[col["z"]]))
     return frames
+
+
+def root_excursion(seq):
+    """Largest horizontal distance (m) of the truth pelvis (mid-hips) from the rig's centre."""
+    try:
+        frames = read_joints(os.path.join(seq, "truth", "joints.csv"))
+    except (OSError, KeyError, ValueError, IndexError):
+        return None
+    dists = [math.hypot((j["left_hip"][0] + j["right_hip"][0]) / 2,
+                        (j["left_hip"][2] + j["right_hip"][2]) / 2)
+             for j in frames.values() if "left_hip" in j and "right_hip" in j]
+    return max(dists) if dists else None
+
+
+LIMB_ENDS = ("left_wrist", "right_wrist", "left_ankle", "right_ankle")
 
 
 def limb_off_pct(result_joints, truth_joints, alignment, threshold_m=0.10):

@@ -126,12 +126,9 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
   bool coarse = options.coarse_render_stride > options.render_stride;
   int coarse_steps = 0;
   int stride = coarse ? options.coarse_render_stride : options.render_stride;
-  // Render at the current state and re-associate: a new linearisation point. With two or more
-  // threads the terms associate at once (each reads the context and writes only its own
-  // associations, so the results are those of one thread). The renders are already parallel
-  // over image rows; rendering the cameras at once instead, one thread each, measured slower
-  // (render stage 10.6 -> 11.4 ms per frame on cmu-punch, two threads).
-  const auto relinearise = [&]() {
+  // The maps at the current state. Alone (without a new association) for the solve's last
+  // state, whose associations only the reported cost would use (see SolvePose in solver.h).
+  const auto render = [&]() {
     const Clock::time_point start = Clock::now();
     renderer->UpdateBody(context->vertices);
     for (CameraData& camera : context->cameras) {
@@ -139,6 +136,14 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
       renderer->Render(camera.render_camera, stride, &camera.maps);
     }
     summary->render_ms += MillisecondsSince(start);
+  };
+  // Render at the current state and re-associate: a new linearisation point. With two or more
+  // threads the terms associate at once (each reads the context and writes only its own
+  // associations, so the results are those of one thread). The renders are already parallel
+  // over image rows; rendering the cameras at once instead, one thread each, measured slower
+  // (render stage 10.6 -> 11.4 ms per frame on cmu-punch, two threads).
+  const auto relinearise = [&]() {
+    render();
     if (context->threads <= 1 || num_terms <= 1) {
       for (int t = 0; t < num_terms; ++t)
         timed_term(t, [&](Term* term) { term->Associate(*context); });
@@ -152,21 +157,9 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     });
     summary->terms_ms += MillisecondsSince(associate_start);  // wall time, as for one thread
   };
-  // The maps at the current state without associating: the solve's last state, whose
-  // associations only the reported cost would use (see SolvePose in solver.h).
-  const auto render_only = [&]() {
-    const Clock::time_point start = Clock::now();
-    renderer->UpdateBody(context->vertices);
-    for (CameraData& camera : context->cameras) {
-      camera.render_stride = stride;
-      renderer->Render(camera.render_camera, stride, &camera.maps);
-    }
-    summary->render_ms += MillisecondsSince(start);
-  };
-  // Each term's cost and residuals at the current linearisation point (from its Accumulate),
-  // and its cost at the last trial state.
-  std::vector<double> term_cost(num_terms, 0.0), trial_term_cost(num_terms, 0.0);
-  std::vector<int> term_residuals(num_terms, 0);
+  // Each term's cost at the last trial state (summary->terms holds those at the current
+  // linearisation point, from its Accumulate).
+  std::vector<double> trial_term_cost(num_terms, 0.0);
   const auto total_cost = [&]() {
     double cost = 0.0;
     for (int t = 0; t < num_terms; ++t)
@@ -225,8 +218,8 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
         const double cost_before = system.cost;
         const int residuals_before = system.residuals;
         timed_term(t, [&](Term* term) { term->Accumulate(*context, &system); });
-        term_cost[t] = system.cost - cost_before;
-        term_residuals[t] = system.residuals - residuals_before;
+        summary->terms[t].cost = system.cost - cost_before;
+        summary->terms[t].residuals = system.residuals - residuals_before;
       }
       cost = system.cost;
       cost_known = true;
@@ -307,9 +300,9 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     // step without costing it.
     if (options.levenberg_marquardt && !has_deadline &&
         (converged || summary->iterations >= options.max_iterations)) {
-      render_only();
+      render();
       cost = trial_cost;
-      term_cost = trial_term_cost;
+      for (int t = 0; t < num_terms; ++t) summary->terms[t].cost = trial_term_cost[t];
       summary->costs.push_back(cost);
       linearised = false;
       cost_known = true;
@@ -337,16 +330,12 @@ Status SolvePose(const SolverOptions& options, const std::vector<Term*>& terms,
     for (int t = 0; t < num_terms; ++t) {
       final_system.Reset(size);
       timed_term(t, [&](Term* term) { term->Accumulate(*context, &final_system); });
-      term_cost[t] = final_system.cost;
-      term_residuals[t] = final_system.residuals;
+      summary->terms[t].cost = final_system.cost;
+      summary->terms[t].residuals = final_system.residuals;
       cost += final_system.cost;
       summary->residuals += final_system.residuals;
     }
     summary->costs.push_back(cost);
-  }
-  for (int t = 0; t < num_terms; ++t) {
-    summary->terms[t].cost = term_cost[t];
-    summary->terms[t].residuals = term_residuals[t];
   }
   if (summary->costs.size() == 1) summary->initial_cost = cost;
   summary->final_cost = cost;

@@ -66,6 +66,12 @@ struct RecoveryScene {
     }
   }
 
+  // A two-camera context of the observations at `start`.
+  void MakeContext(const BodyPose& start, EnergyContext* context) const {
+    energy_test::MakeContext(body, cameras, observations, StateFromBodyPose(StateLayout{2}, start),
+                             context);
+  }
+
   // The start: the truth moved by a few cm and ~10 degrees on several joints.
   BodyPose Perturbed() const {
     BodyPose start = truth;
@@ -104,9 +110,7 @@ TEST(SolverTest, RecoversAKnownPoseFromTwoCameras) {
   ASSERT_GT(WorstJointError(scene.body, start, scene.truth), 0.05);
 
   EnergyContext context;
-  StateLayout layout{2};
-  energy_test::MakeContext(scene.body, scene.cameras, scene.observations,
-                           StateFromBodyPose(layout, start), &context);
+  scene.MakeContext(start, &context);
   Terms terms({{"depth", 1.0}, {"extra", 0.08}, {"camera_prior", 1.0}});
   MeshBodyRenderer renderer(scene.renderer.get(), 0);
   SolverOptions options;
@@ -178,9 +182,7 @@ TEST(SolverTest, TheFinalStateIsRenderedButNotAssociatedAgain) {
   RecoveryScene scene;
   scene.Observe(scene.cameras);
   EnergyContext context;
-  StateLayout layout{2};
-  energy_test::MakeContext(scene.body, scene.cameras, scene.observations,
-                           StateFromBodyPose(layout, scene.Perturbed()), &context);
+  scene.MakeContext(scene.Perturbed(), &context);
   Terms terms({{"depth", 1.0}, {"extra", 0.08}, {"camera_prior", 1.0}});
   std::vector<std::unique_ptr<CountingTerm>> counting;
   std::vector<Term*> pointers;
@@ -284,9 +286,7 @@ TEST(SolverTest, CoarseToFineEndsAtTheFineStride) {
   for (const int coarse_stride : {0, 4}) {
     SCOPED_TRACE("coarse stride " + std::to_string(coarse_stride));
     EnergyContext context;
-    StateLayout layout{2};
-    energy_test::MakeContext(scene.body, scene.cameras, scene.observations,
-                             StateFromBodyPose(layout, scene.Perturbed()), &context);
+    scene.MakeContext(scene.Perturbed(), &context);
     SolverOptions options;
     options.max_iterations = 30;
     options.coarse_render_stride = coarse_stride;
@@ -327,9 +327,7 @@ TEST(SolverTest, GaussNewtonAlsoConverges) {
   RecoveryScene scene;
   scene.Observe(scene.cameras);
   EnergyContext context;
-  StateLayout layout{2};
-  energy_test::MakeContext(scene.body, scene.cameras, scene.observations,
-                           StateFromBodyPose(layout, scene.Perturbed()), &context);
+  scene.MakeContext(scene.Perturbed(), &context);
   Terms terms({{"depth", 1.0}, {"extra", 0.08}, {"camera_prior", 1.0}});
   MeshBodyRenderer renderer(scene.renderer.get(), 0);
   SolverOptions options;
@@ -358,9 +356,7 @@ TEST(SolverTest, RecoversACameraCorrection) {
   scene.Observe(observed);
 
   EnergyContext context;
-  StateLayout layout{2};
-  energy_test::MakeContext(scene.body, scene.cameras, scene.observations,
-                           StateFromBodyPose(layout, scene.truth), &context);
+  scene.MakeContext(scene.truth, &context);
   context.SetCorrectionPivot(scene.truth.head<3>());
   context.SetState(context.state);
   Terms terms({{"depth", 1.0}, {"extra", 0.08}, {"camera_prior", 0.01}});
@@ -375,7 +371,7 @@ TEST(SolverTest, RecoversACameraCorrection) {
   // Camera 1 sees x through camera_from_world_1 * C_1; the truth is camera_from_world'_1, so
   // C_1 should be world_from_camera_1 * camera_from_world'_1 = error^-1 on the body.
   const Eigen::Isometry3d correction =
-      CameraCorrection(layout, context.state, 1, context.correction_pivot);
+      CameraCorrection(context.layout, context.state, 1, context.correction_pivot);
   const Eigen::Isometry3d expected = error.inverse();
   for (const Eigen::Vector3d& joint : Joints(scene.body, scene.truth)) {
     EXPECT_LT((correction * joint - expected * joint).norm(), 0.005);
