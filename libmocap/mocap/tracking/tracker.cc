@@ -831,10 +831,16 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
     RenderRestOfBody(limb, stride);
     TrackerFrameResult trial;
     MOCAP_RETURN_IF_ERROR(CheckFit(stride, /*render=*/true, &trial, &rest_support_));
-    LimbFit tracked_fit;
-    tracked_fit.ratio = MeanRatio(trial.effective_ratio);
-    tracked_fit.free = LimbFraction(limb, Evidence::kFree, /*distal=*/false);
-    tracked_fit.exclusive = LimbFraction(limb, Evidence::kExclusive, /*distal=*/false);
+    // The limb's evidence after the last CheckFit (with the rest of the body's support).
+    const auto limb_fit = [&]() {
+      LimbFit fit;
+      fit.distal_free = LimbFraction(limb, Evidence::kFree, /*distal=*/true);
+      fit.free = LimbFraction(limb, Evidence::kFree, /*distal=*/false);
+      fit.exclusive = LimbFraction(limb, Evidence::kExclusive, /*distal=*/false);
+      fit.ratio = MeanRatio(trial.effective_ratio);
+      return fit;
+    };
+    const LimbFit tracked_fit = limb_fit();
     candidates.clear();
     if (search.mirror_candidate) {
       // The partner's pose mirrored: at a start from a detection that lost one arm, the hands
@@ -878,11 +884,7 @@ Status Tracker::RecoverLimbs(int stride, TrackerFrameResult* result) {
       }
       MOCAP_RETURN_IF_ERROR(CheckFit(stride, /*render=*/true, &trial, &rest_support_));
       if (trial.failure.failed) continue;
-      LimbFit fit;
-      fit.distal_free = LimbFraction(limb, Evidence::kFree, /*distal=*/true);
-      fit.free = LimbFraction(limb, Evidence::kFree, /*distal=*/false);
-      fit.exclusive = LimbFraction(limb, Evidence::kExclusive, /*distal=*/false);
-      fit.ratio = MeanRatio(trial.effective_ratio);
+      const LimbFit fit = limb_fit();
       // Better (LimbCandidateIsBetter): the limb explains much more of the person that the rest
       // of the body does not and is seen through less, the views explained at least as well; or
       // somewhat better with the views clearly better explained; or no worse with the views
